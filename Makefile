@@ -1,0 +1,48 @@
+# quad-cascade: every target sets up what it needs on first use.
+#   make demo   fly the default scenario over ROS 2 in periodic and event mode, print the table
+#   make test   the whole test suite
+#   make bench  the benchmarks under bench/ (not part of the tests)
+SHELL := /bin/bash
+ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
+VENV := $(ROOT)/.venv
+PYTHON_BOOT ?= $(shell command -v python3.11 || command -v python3)
+PINS_HASH := $(shell sha256sum $(ROOT)/requirements.txt | cut -c1-16)
+VENV_STAMP := $(VENV)/.pins-$(PINS_HASH)
+BUILD_STAMP := $(ROOT)/install/.quad-built
+SOURCES := $(shell find $(ROOT)/src -type f -not -path '*/__pycache__/*' -not -name '*.pyc')
+
+.PHONY: env demo test bench clean distclean
+.DEFAULT_GOAL := demo
+
+env: $(BUILD_STAMP)
+
+$(VENV_STAMP): $(ROOT)/requirements.txt
+	@echo "[setup] creating $(VENV) from requirements.txt (pins $(PINS_HASH))" >&2
+	@$(PYTHON_BOOT) -c 'import sys; sys.exit(0 if sys.version_info[:2] == (3, 11) else "quad-cascade needs Python 3.11 (ROS 2 Jazzy wheels); found " + sys.version.split()[0])'
+	@rm -rf $(VENV) $(ROOT)/build $(ROOT)/install
+	@$(PYTHON_BOOT) -m venv $(VENV)
+	@$(VENV)/bin/python -m pip install -q --disable-pip-version-check -r $(ROOT)/requirements.txt
+	@touch $@
+
+$(BUILD_STAMP): $(VENV_STAMP) $(SOURCES)
+	@echo "[setup] colcon build" >&2
+	@cd $(ROOT) && source $(VENV)/bin/activate && \
+	  colcon --log-base $(ROOT)/log build --base-paths src --build-base build --install-base install \
+	    --event-handlers console_cohesion- summary- status- terminal_title- >$(ROOT)/log-colcon.txt 2>&1 \
+	  || { cat $(ROOT)/log-colcon.txt >&2; exit 1; }
+	@touch $@
+
+demo: env
+	@$(ROOT)/quad demo
+
+test: env
+	@cd $(ROOT) && ./quad test
+
+bench: env
+	@cd $(ROOT) && ./quad python bench/run_all.py
+
+clean:
+	rm -rf $(ROOT)/build $(ROOT)/install $(ROOT)/log $(ROOT)/log-colcon.txt
+
+distclean: clean
+	rm -rf $(VENV)

@@ -1,0 +1,24 @@
+from setuptools import find_packages, setup
+
+package_name = 'quad_attitude_ctl'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='quad-cascade maintainers',
+    maintainer_email='dev@quad-cascade.local',
+    description='Inner-loop (attitude) controllers and event triggers (pure numpy core) and the attitude_controller node.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'attitude_controller = quad_attitude_ctl.attitude_node:main'
+        ],
+    },
+)

@@ -1,0 +1,1 @@
+"""Composition root of quad-cascade: scenarios, lockstep simulator, graph runner, monitor, launch files and the quad command."""

@@ -1,0 +1,30 @@
+import os
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'quad_bringup'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        (os.path.join('share', package_name, 'launch'), glob('launch/*.launch.py')),
+        (os.path.join('share', package_name, 'config'), glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='quad-cascade maintainers',
+    maintainer_email='dev@quad-cascade.local',
+    description='Composition root of quad-cascade: scenarios, lockstep simulator, graph runner, monitor, launch files and the quad command.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'monitor = quad_bringup.monitor_node:main',
+            'quad = quad_bringup.cli:main'
+        ],
+    },
+)

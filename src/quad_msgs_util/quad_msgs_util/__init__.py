@@ -1,0 +1,1 @@
+"""Topic names, QoS profiles, message conversions, rotations and shared metrics for quad-cascade."""

@@ -1,0 +1,24 @@
+from setuptools import find_packages, setup
+
+package_name = 'quad_plant'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='quad-cascade maintainers',
+    maintainer_email='dev@quad-cascade.local',
+    description='6-DOF quadrotor rigid-body simulator (pure numpy core) and its ROS 2 plant node.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'plant = quad_plant.plant_node:main'
+        ],
+    },
+)
