@@ -1,0 +1,1 @@
+"""Pure numpy inner loop: attitude controllers (one file each) and transmission triggers."""

@@ -1,0 +1,79 @@
+"""The inner-loop (attitude) controller interface and its registry.
+
+An inner controller turns a measured state and an attitude setpoint (roll, pitch, yaw rad,
+thrust N) into a command u = [thrust N, tau_x, tau_y, tau_z N m] in the body frame. It runs at
+every sample; what reaches the plant is decided by a trigger (triggers.py), and the controller is
+told afterwards what the plant really holds (``applied``) -- in event mode that is the last sent
+command, which is what the paper-002 filters and paper-003's impulsive update must integrate.
+"""
+from __future__ import annotations
+
+import importlib
+import pkgutil
+from typing import ClassVar
+
+import numpy as np
+
+from quad_msgs_util.core.params import Registry, build
+from quad_msgs_util.core.rotations import wrap_angle
+from quad_msgs_util.core.state import Measurement
+from quad_plant.core.vehicles import Vehicle
+
+INNER_CONTROLLERS = Registry('inner controller')
+COMMAND_FIELDS = ('thrust', 'tau_x', 'tau_y', 'tau_z')
+
+
+class InnerController:
+    name: ClassVar[str] = ''
+    description: ClassVar[str] = ''
+    Params: ClassVar[type]
+
+    def __init__(self, vehicle: Vehicle, params: object, period: float, batch: int = 1) -> None:
+        if not period > 0:
+            raise ValueError(f'controller period must be positive, got {period}')
+        self.vehicle = vehicle
+        self.p = params
+        self.period = period
+        self.batch = batch
+        self.inertia_diag = np.array(vehicle.inertia[:3], float)
+
+    def reset(self, meas: Measurement, setpoint: np.ndarray) -> None:
+        """Start from the given state and setpoint rows (B, 4)."""
+
+    def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
+        """One sample: command rows (B, 4). Must not assume the command will be sent."""
+        raise NotImplementedError
+
+    def applied(self, command: np.ndarray, sent: np.ndarray) -> None:
+        """After the trigger: command (B, 4) is what the plant now holds; sent (B,) marks rows
+        where this sample's command was transmitted."""
+
+
+class YawUnwrapper:
+    """Continuous yaw from wrapped measurements, so filters never see a 2 pi jump."""
+
+    def __init__(self, yaw: np.ndarray) -> None:
+        self.value = np.array(yaw, float)
+
+    def __call__(self, yaw: np.ndarray) -> np.ndarray:
+        self.value = self.value + wrap_angle(yaw - self.value)
+        return self.value
+
+
+def _load_all() -> None:
+    from . import controllers
+    for info in pkgutil.iter_modules(controllers.__path__):
+        importlib.import_module(f'{controllers.__name__}.{info.name}')
+
+
+def make_inner(name: str, vehicle: Vehicle, values: dict | None = None, period: float = 0.01,
+               batch: int = 1) -> InnerController:
+    """The inner controller registered as name, with its parameters validated."""
+    _load_all()
+    cls = INNER_CONTROLLERS.get_class(name)
+    return cls(vehicle, build(cls.Params, values, prefix=f'{name}.'), period, batch)
+
+
+def inner_registry() -> Registry:
+    _load_all()
+    return INNER_CONTROLLERS

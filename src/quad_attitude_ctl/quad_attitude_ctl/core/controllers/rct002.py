@@ -1,0 +1,106 @@
+"""Paper 002 (Liu, Xi, Zhong 2014) attitude loop: nominal PD + robust filter compensator (RCT).
+
+Per angle i (papers.md 3.3, eq.7-9; internal order roll, pitch, yaw, where the paper orders
+pitch first):
+    u_i^N  = -[k_i1 (i - r_i) + k_i2 (i_dot - r_i_dot) - r_i_ddot] / b_i^N
+    u_i^RC = f g (z2 - i) / b_i^N,  z1' = -g z1 - g^2 i + b_i^N u_i,  z2' = -f z2 + (f + g) i + z1
+where u_i is the input the plant really holds (the last *sent* command in event mode).
+The torque is tau_i = I_i b_i^N u_i (papers.md 3.7: the normalised input scaled by the nominal
+inertia). r_dot, r_ddot are "estimated by the change rates of r_i" [P]: first-order low-pass
+(time constant ref_filter_s) of the setpoint, differenced, low-passed and differenced again.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from quad_msgs_util.core.params import param
+from quad_msgs_util.core.state import Measurement
+
+from ..base import INNER_CONTROLLERS, InnerController, YawUnwrapper
+
+
+@INNER_CONTROLLERS.register
+class RobustCompensationAttitude(InnerController):
+    name = 'rct002'
+    description = 'paper 002 robust compensation: nominal PD + robust filter (Table 1 gains)'
+
+    @dataclass
+    class Params:
+        k1: tuple = param((6.0, 6.0, 4.0), 'k_phi1, k_theta1, k_psi1: angle gains (1/s^2)', 0.0, 1e5)
+        k2: tuple = param((2.0, 2.0, 2.0), 'k_phi2, k_theta2, k_psi2: rate gains (1/s)', 0.0, 1e4)
+        f: tuple = param((20.0, 20.0, 30.0), 'f_phi, f_theta, f_psi: robust filter corner 1 (rad/s)', 1e-3, 1e4)
+        g: tuple = param((4.0, 5.0, 8.0), 'g_phi, g_theta, g_psi: robust filter corner 2 (rad/s)', 1e-3, 1e4)
+        b: tuple = param((9.2, 9.7, 15.99), 'b_phi^N, b_theta^N, b_psi^N: nominal input gains', 1e-6, 1e5)
+        robust: bool = param(True, 'add the robust compensator (false: nominal PD only, the paper comparison)')
+        ref_filter_s: float = param(0.05, 'time constant of the setpoint-derivative filters (s)', 0.0, 10.0)
+
+    def _arrays(self) -> tuple[np.ndarray, ...]:
+        p = self.p
+        return tuple(np.array(v, float) for v in (p.k1, p.k2, p.f, p.g, p.b))
+
+    def reset(self, meas: Measurement, setpoint: np.ndarray) -> None:
+        k1, k2, f, g, b = self._arrays()
+        self.unwrap = YawUnwrapper(meas.euler[:, 2])
+        y = self._angles(meas)
+        # Steady state with zero input (papers.md 3.3): z1 = -g y, z2 = y.
+        self.z1 = -g * y
+        self.z2 = y.copy()
+        self.y = y
+        sp = self._setpoint_angles(setpoint)
+        self.ref = sp.copy()
+        self.ref_rate = np.zeros_like(sp)
+        self.ref_rate_filtered = np.zeros_like(sp)
+        self.ref_accel = np.zeros_like(sp)
+
+    def _angles(self, meas: Measurement) -> np.ndarray:
+        y = meas.euler.copy()
+        y[:, 2] = self.unwrap(meas.euler[:, 2])
+        return y
+
+    def _setpoint_angles(self, setpoint: np.ndarray) -> np.ndarray:
+        sp = setpoint[:, 0:3].copy()
+        # Yaw setpoint on the branch nearest the unwrapped measured yaw.
+        sp[:, 2] = self.unwrap.value + np.angle(np.exp(1j * (sp[:, 2] - self.unwrap.value)))
+        return sp
+
+    def _track_reference(self, sp: np.ndarray) -> None:
+        dt, tau = self.period, self.p.ref_filter_s
+        a = dt / (dt + tau)
+        previous = self.ref
+        self.ref = previous + a * (sp - previous)
+        rate = (self.ref - previous) / dt
+        previous_rate = self.ref_rate_filtered
+        self.ref_rate_filtered = previous_rate + a * (rate - previous_rate)
+        self.ref_rate = self.ref_rate_filtered
+        self.ref_accel = (self.ref_rate_filtered - previous_rate) / dt
+
+    def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
+        k1, k2, f, g, b = self._arrays()
+        y = self._angles(meas)
+        self.y = y
+        sp = self._setpoint_angles(setpoint)
+        self._track_reference(sp)
+        u = -(k1 * (y - sp) + k2 * (meas.euler_rates - self.ref_rate) - self.ref_accel) / b
+        if self.p.robust:
+            u = u + f * g * (self.z2 - y) / b
+        tau = self.inertia_diag * b * u
+        return np.concatenate([setpoint[:, 3:4], tau], axis=1)
+
+    def applied(self, command: np.ndarray, sent: np.ndarray) -> None:
+        k1, k2, f, g, b = self._arrays()
+        bu = command[:, 1:4] / self.inertia_diag  # = b^N u of the held command
+        y, z1 = self.y, self.z1
+        self.z1 = z1 + self.period * (-g * z1 - g * g * y + bu)
+        self.z2 = self.z2 + self.period * (-f * self.z2 + (f + g) * y + z1)
+
+
+@INNER_CONTROLLERS.register
+class NominalAttitude002(RobustCompensationAttitude):
+    name = 'rct002_nominal'
+    description = 'paper 002 nominal PD only (its comparison case: the RCT without the robust filter)'
+
+    @dataclass
+    class Params(RobustCompensationAttitude.Params):
+        robust: bool = param(False, 'add the robust compensator (false: nominal PD only)')

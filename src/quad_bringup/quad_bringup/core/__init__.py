@@ -1,0 +1,1 @@
+"""Pure numpy composition: scenarios and the lockstep simulator."""

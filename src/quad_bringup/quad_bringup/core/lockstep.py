@@ -1,0 +1,133 @@
+"""Headless lockstep simulator: plant, outer loop, inner loop, trigger and zero-order hold.
+
+One loop over physics steps; the outer loop runs every outer period, the inner loop and its
+trigger every inner period, and the plant holds the last *sent* command. Deterministic for a
+seed. Used by ``./quad sim``, the tests, and (batched) by the Monte Carlo of later issues.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from quad_attitude_ctl.core.base import make_inner
+from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, make_trigger
+from quad_msgs_util.core import metrics
+from quad_msgs_util.core.params import ParameterError, build
+from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
+from quad_plant.core.dynamics import QuadrotorPlant
+from quad_plant.core.vehicles import get_vehicle
+from quad_position_ctl.core.base import make_outer
+from quad_position_ctl.core.references import make_reference
+
+from .scenarios import Scenario
+
+
+@dataclass
+class SimResult:
+    """Logs at every inner-loop sample (N rows; batch axis B second)."""
+
+    scenario: Scenario
+    mode: str
+    t: np.ndarray            # (N,)
+    position: np.ndarray     # (N, B, 3) true
+    reference: np.ndarray    # (N, 3)
+    euler: np.ndarray        # (N, B, 3) true
+    setpoint: np.ndarray     # (N, B, 4) roll, pitch, yaw, thrust
+    command: np.ndarray      # (N, B, 4) held by the plant (thrust, torques)
+    reason: np.ndarray       # (N, B) NONE / EVENT / HEARTBEAT
+
+    def report(self, row: int = 0) -> dict[str, Any]:
+        """The metrics keys shared with ``./quad fly`` (README: JSON keys)."""
+        s = self.scenario
+        sends = self.reason[:, row] != 0
+        out = {
+            'scenario': s.name,
+            'mode': self.mode,
+            'duration_s': float(self.t[-1] - self.t[0]),
+            'tracking': metrics.tracking_metrics(self.t, self.position[:, row], self.reference, s.transient_s),
+            'attitude': metrics.attitude_metrics(self.t, self.euler[:, row], self.setpoint[:, row, :3]),
+            'control': metrics.transmission_metrics(
+                self.t[sends], heartbeats=int(np.sum(self.reason[:, row] == HEARTBEAT)),
+                events=int(np.sum(self.reason[:, row] == EVENT))),
+            'iadu': dict(zip(metrics.INPUTS, metrics.iadu(self.command[:, row]))),
+            'samples': int(len(self.t)),
+        }
+        return out
+
+
+def _steps(period: float, dt: float, what: str) -> int:
+    n = int(round(period / dt))
+    if n < 1 or abs(n * dt - period) > 1e-9 + 0.02 * period:
+        raise ParameterError(f'{what} period {period:g} s is not a whole number of physics steps of {dt:g} s')
+    return n
+
+
+def build_plant(s: Scenario, batch: int = 1, seed: int | None = None) -> QuadrotorPlant:
+    vehicle = get_vehicle(s.vehicle).scaled(**s.uncertainty)
+    return QuadrotorPlant(vehicle, batch=batch, dt=s.physics_dt,
+                          disturbance=build(DisturbanceParams, s.disturbance, 'disturbance.'),
+                          noise=build(NoiseParams, s.noise, 'noise.'),
+                          seed=s.seed if seed is None else seed)
+
+
+def simulate(s: Scenario, mode: str = 'periodic', seed: int | None = None,
+             duration_s: float | None = None, batch: int = 1) -> SimResult:
+    """Fly scenario s headless; mode 'periodic' sends every inner sample, 'event' uses its trigger."""
+    trigger_name, trigger_values = s.trigger_for(mode)
+    nominal = get_vehicle(s.vehicle)
+    plant = build_plant(s, batch, seed)
+    reference = make_reference(s.reference, s.reference_params)
+    outer_period, inner_period = 1.0 / s.outer_rate_hz, 1.0 / s.inner_rate_hz
+    outer = make_outer(s.outer, nominal, s.outer_params, outer_period, batch)
+    inner = make_inner(s.inner, nominal, s.inner_params, inner_period, batch)
+    trigger = make_trigger(trigger_name, trigger_values, inner_period, batch)
+    n_outer = _steps(outer_period, s.physics_dt, 'outer loop')
+    n_inner = _steps(inner_period, s.physics_dt, 'inner loop')
+    duration = s.duration_s if duration_s is None else duration_s
+    n_total = int(round(duration / s.physics_dt))
+
+    plant.reset(np.array(s.initial_position, float), s.initial_yaw)
+    ref0 = reference.sample(0.0)
+    meas = plant.measure()
+    outer.reset(meas, ref0)
+    setpoint = outer.update(meas, ref0)
+    inner.reset(meas, setpoint)
+
+    rows = n_total // n_inner + 1
+    log_t = np.zeros(rows)
+    log_pos = np.zeros((rows, batch, 3))
+    log_ref = np.zeros((rows, 3))
+    log_euler = np.zeros((rows, batch, 3))
+    log_sp = np.zeros((rows, batch, 4))
+    log_cmd = np.zeros((rows, batch, 4))
+    log_reason = np.zeros((rows, batch), np.int8)
+    row = 0
+    first_outer = True
+    for k in range(n_total + 1):
+        t = k * s.physics_dt
+        if k % n_outer == 0:
+            ref = reference.sample(t)
+            if not first_outer:
+                setpoint = outer.update(plant.measure(), ref)
+            first_outer = False
+        if k % n_inner == 0:
+            meas = plant.measure()
+            u = inner.update(meas, setpoint)
+            reason = trigger.decide(t, u, meas, setpoint)
+            inner.applied(trigger.held_u, reason != 0)
+            plant.command(trigger.held_u)
+            truth = plant.true_state()
+            log_t[row] = t
+            log_pos[row] = truth.position
+            log_ref[row] = reference.sample(t).position
+            log_euler[row] = truth.euler
+            log_sp[row] = setpoint
+            log_cmd[row] = plant.applied_wrench
+            log_reason[row] = reason
+            row += 1
+        if k < n_total:
+            plant.step()
+    return SimResult(s, mode, log_t[:row], log_pos[:row], log_ref[:row], log_euler[:row],
+                     log_sp[:row], log_cmd[:row], log_reason[:row])

@@ -1,0 +1,116 @@
+"""Named scenarios: everything a flight needs, used alike by the lockstep simulator and the graph.
+
+A scenario is data. ``node_parameters`` turns it into the ROS parameters of each node, so
+``./quad sim`` and ``./quad fly`` run the same configuration.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+from quad_msgs_util.core.params import ParameterError
+
+DEFAULT_SCENARIO = 'demo'
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    vehicle: str
+    reference: str
+    outer: str
+    inner: str
+    trigger: str
+    duration_s: float
+    transient_s: float
+    outer_rate_hz: float = 50.0
+    inner_rate_hz: float = 100.0
+    physics_dt: float = 0.001
+    odom_rate_hz: float = 100.0
+    initial_position: tuple = (0.0, 0.0, 1.0)
+    initial_yaw: float = 0.0
+    uncertainty: dict = field(default_factory=dict)
+    disturbance: dict = field(default_factory=dict)
+    noise: dict = field(default_factory=dict)
+    reference_params: dict = field(default_factory=dict)
+    outer_params: dict = field(default_factory=dict)
+    inner_params: dict = field(default_factory=dict)
+    trigger_params: dict = field(default_factory=dict)
+    seed: int = 1
+
+    def with_changes(self, **changes: Any) -> 'Scenario':
+        return dataclasses.replace(self, **changes)
+
+    def trigger_for(self, mode: str) -> tuple[str, dict]:
+        if mode == 'periodic':
+            return 'periodic', {}
+        if mode == 'event':
+            return self.trigger, dict(self.trigger_params)
+        raise ParameterError(f"mode must be 'periodic' or 'event', got {mode!r}")
+
+
+# A 1 cm / 0.2 deg class sensor and a light random wind: the demo shows the saving under noise.
+_LIGHT_NOISE = {'position_std': (0.005, 0.005, 0.005), 'velocity_std': 0.01, 'angle_std': 0.002, 'rate_std': 0.005}
+
+SCENARIOS: dict[str, Scenario] = {}
+
+
+def _add(s: Scenario) -> None:
+    SCENARIOS[s.name] = s
+
+
+_add(Scenario(
+    name='demo',
+    description='paper-002 vehicle and RCT cascade on a 1 m circle of 20 s at 1 m height, light noise',
+    vehicle='paper002', reference='helix', outer='rct002', inner='rct002', trigger='relative',
+    duration_s=20.0, transient_s=5.0, outer_rate_hz=50.0, inner_rate_hz=100.0,
+    initial_position=(0.0, 0.0, 1.0),
+    noise=_LIGHT_NOISE,
+    disturbance={'force_std': 0.05, 'hold_s': 0.05},
+    reference_params={'start': (0.0, 0.0, 1.0), 'radius': 1.0, 'period': 20.0, 'ramp_s': 4.0},
+    trigger_params={'delta': 0.1, 'margin_thrust': 0.15, 'margin_torque': 0.004,
+                    'min_inter_event_s': 0.02, 'max_silence_s': 0.3},
+))
+
+_add(Scenario(
+    name='hover',
+    description='paper-002 vehicle holding (0, 0, 1) with the PD cascade, no noise',
+    vehicle='paper002', reference='hover', outer='pd', inner='pd', trigger='relative',
+    duration_s=10.0, transient_s=2.0, initial_position=(0.0, 0.0, 1.0),
+    reference_params={'position': (0.0, 0.0, 1.0)},
+))
+
+_add(Scenario(
+    name='pd_circle',
+    description='baseline PD cascade on the demo circle (the comparison for every controller)',
+    vehicle='paper002', reference='helix', outer='pd', inner='pd', trigger='relative',
+    duration_s=20.0, transient_s=5.0, noise=_LIGHT_NOISE,
+    reference_params={'start': (0.0, 0.0, 1.0), 'radius': 1.0, 'period': 20.0, 'ramp_s': 4.0},
+    trigger_params={'delta': 0.1, 'margin_thrust': 0.15, 'margin_torque': 0.004,
+                    'min_inter_event_s': 0.02, 'max_silence_s': 0.3},
+))
+
+# papers.md 3.5-3.7: 33 Hz position / 100 Hz attitude, 200 s, amplitudes 2/2/0.5 m, start in
+# hover at (0, 0, 0.5); actuator gain errors within +-30 % (fixed draw here, so the scenario is
+# one deterministic case), a 0.5 N step force in x and y at 60 s, and the sensor noise listed.
+_add(Scenario(
+    name='paper002',
+    description=('paper 002 experiment substitute: 200 s of the 2/2/0.5 m reference, 33/100 Hz loops, '
+                 'gain errors, 0.5 N steps at 60 s, sensor noise (papers.md 3.5-3.7)'),
+    vehicle='paper002', reference='paper002', outer='rct002', inner='rct002', trigger='relative',
+    duration_s=200.0, transient_s=50.0, outer_rate_hz=100.0 / 3.0, inner_rate_hz=100.0,
+    initial_position=(0.0, 0.0, 0.5),
+    uncertainty={'thrust_gain': 0.8, 'torque_gain': 1.25, 'mass': 1.1, 'inertia': 0.9},
+    disturbance={'step_force': (0.5, 0.5, 0.0), 'step_force_time': 60.0},
+    noise={'position_std': (0.02, 0.02, 0.01), 'velocity_std': 0.02, 'angle_std': 0.0034906585, 'rate_std': 0.0087266463},
+    trigger_params={'delta': 0.1, 'margin_thrust': 0.15, 'margin_torque': 0.004,
+                    'min_inter_event_s': 0.02, 'max_silence_s': 0.3},
+))
+
+
+def get_scenario(name: str) -> Scenario:
+    if name not in SCENARIOS:
+        raise ParameterError(f"unknown scenario {name!r} (known: {', '.join(SCENARIOS)})")
+    return SCENARIOS[name]

@@ -1,0 +1,103 @@
+"""Parameter schemas: one dataclass per configurable thing, with a description and a range per field.
+
+The ROS nodes turn these into declared parameters with descriptors (and the same ranges); the
+headless tools build the same dataclasses from scenario dictionaries. Validation lives here, once.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping, TypeVar
+
+T = TypeVar('T')
+
+
+class ParameterError(ValueError):
+    """An invalid parameter value; its message is one line a user can act on."""
+
+
+def param(default: Any, description: str, lo: float | None = None, hi: float | None = None,
+          choices: tuple[str, ...] | None = None) -> Any:
+    """A dataclass field with the metadata a ROS ParameterDescriptor needs.
+
+    lo/hi bound every element of a numeric or list value (inclusive); choices bound a string.
+    """
+    meta = {'description': description, 'lo': lo, 'hi': hi, 'choices': choices}
+    if isinstance(default, (list, tuple)):
+        return field(default_factory=lambda d=tuple(default): d, metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+def fields_of(cls: type) -> list[dataclasses.Field]:
+    return [f for f in dataclasses.fields(cls) if 'description' in f.metadata]
+
+
+def validate(obj: Any, prefix: str = '') -> Any:
+    """Raise ParameterError naming the first field of obj out of its range; return obj."""
+    for f in fields_of(type(obj)):
+        value = getattr(obj, f.name)
+        name = prefix + f.name
+        lo, hi, choices = f.metadata['lo'], f.metadata['hi'], f.metadata['choices']
+        if choices is not None:
+            if value not in choices:
+                raise ParameterError(f"{name}={value!r} is not one of {', '.join(choices)}")
+            continue
+        if isinstance(value, bool) or isinstance(value, str):
+            continue
+        values = value if isinstance(value, (list, tuple)) else [value]
+        if isinstance(f.default, tuple) or f.default_factory is not dataclasses.MISSING:
+            expected = len(f.default_factory())
+            if len(values) != expected:
+                raise ParameterError(f'{name} needs {expected} values, got {len(values)}')
+        for v in values:
+            if not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ParameterError(f'{name}={value!r} must be finite numbers')
+            if lo is not None and v < lo:
+                raise ParameterError(f'{name}={value!r} is below its minimum {lo:g}')
+            if hi is not None and v > hi:
+                raise ParameterError(f'{name}={value!r} is above its maximum {hi:g}')
+    return obj
+
+
+def build(cls: type[T], values: Mapping[str, Any] | None = None, prefix: str = '') -> T:
+    """cls(**values) with unknown keys refused and every value validated."""
+    values = dict(values or {})
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise ParameterError(f"unknown parameter {prefix}{unknown[0]} (known: {', '.join(sorted(known))})")
+    for f in dataclasses.fields(cls):
+        if f.name in values and isinstance(values[f.name], list):
+            values[f.name] = tuple(values[f.name])
+        if f.name in values and isinstance(f.default, float) and isinstance(values[f.name], int) \
+                and not isinstance(values[f.name], bool):
+            values[f.name] = float(values[f.name])
+    return validate(cls(**values), prefix)
+
+
+def as_dict(obj: Any) -> dict[str, Any]:
+    return {f.name: (list(v) if isinstance(v := getattr(obj, f.name), tuple) else v)
+            for f in dataclasses.fields(obj)}
+
+
+@dataclass
+class Empty:
+    """A schema with no parameters."""
+
+
+class Registry(dict):
+    """Name -> class, for controllers, triggers, references and vehicles; unknown names fail clearly."""
+
+    def __init__(self, kind: str) -> None:
+        super().__init__()
+        self.kind = kind
+
+    def register(self, cls: type) -> type:
+        self[cls.name] = cls
+        return cls
+
+    def get_class(self, name: str) -> type:
+        if name not in self:
+            raise ParameterError(f"unknown {self.kind} {name!r} (known: {', '.join(sorted(self))})")
+        return self[name]

@@ -1,0 +1,91 @@
+"""Rotations in the conventions of the whole project, on arrays with any leading batch shape.
+
+REP 103: world frame ENU (z up), body frame FLU. Quaternions are (x, y, z, w) as on the ROS wire
+and rotate body vectors into the world frame. Euler angles are ZYX (yaw, then pitch, then roll),
+stored in the order (roll, pitch, yaw) -- papers 001/003's eta; paper 002 orders pitch first and
+is mapped inside its controller.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def quat_to_rotmat(q: np.ndarray) -> np.ndarray:
+    """Rotation matrix (..., 3, 3) of unit quaternions (..., 4) in (x, y, z, w) order."""
+    x, y, z, w = np.moveaxis(np.asarray(q, dtype=float), -1, 0)
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    wx, wy, wz = w * x, w * y, w * z
+    r = np.empty(np.shape(x) + (3, 3))
+    r[..., 0, 0] = 1 - 2 * (yy + zz)
+    r[..., 0, 1] = 2 * (xy - wz)
+    r[..., 0, 2] = 2 * (xz + wy)
+    r[..., 1, 0] = 2 * (xy + wz)
+    r[..., 1, 1] = 1 - 2 * (xx + zz)
+    r[..., 1, 2] = 2 * (yz - wx)
+    r[..., 2, 0] = 2 * (xz - wy)
+    r[..., 2, 1] = 2 * (yz + wx)
+    r[..., 2, 2] = 1 - 2 * (xx + yy)
+    return r
+
+
+def euler_to_quat(euler: np.ndarray) -> np.ndarray:
+    """Quaternion (x, y, z, w) of ZYX Euler angles (..., 3) = (roll, pitch, yaw)."""
+    e = np.asarray(euler, dtype=float)
+    hr, hp, hy = e[..., 0] / 2, e[..., 1] / 2, e[..., 2] / 2
+    cr, sr, cp, sp, cy, sy = np.cos(hr), np.sin(hr), np.cos(hp), np.sin(hp), np.cos(hy), np.sin(hy)
+    return np.stack([
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+        cr * cp * cy + sr * sp * sy,
+    ], axis=-1)
+
+
+def rotmat_to_euler(r: np.ndarray) -> np.ndarray:
+    """ZYX Euler angles (roll, pitch, yaw) of rotation matrices (..., 3, 3)."""
+    roll = np.arctan2(r[..., 2, 1], r[..., 2, 2])
+    pitch = -np.arcsin(np.clip(r[..., 2, 0], -1.0, 1.0))
+    yaw = np.arctan2(r[..., 1, 0], r[..., 0, 0])
+    return np.stack([roll, pitch, yaw], axis=-1)
+
+
+def euler_to_rotmat(euler: np.ndarray) -> np.ndarray:
+    """R = Rz(yaw) Ry(pitch) Rx(roll) of Euler angles (..., 3)."""
+    return quat_to_rotmat(euler_to_quat(euler))
+
+
+def quat_to_euler(q: np.ndarray) -> np.ndarray:
+    """ZYX Euler angles (roll, pitch, yaw) of quaternions (..., 4) in (x, y, z, w) order."""
+    return rotmat_to_euler(quat_to_rotmat(q))
+
+
+def body_rates_to_euler_rates(euler: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    """eta_dot = W(eta)^-1 omega for ZYX angles; omega is the body (FLU) angular velocity."""
+    roll, pitch = euler[..., 0], euler[..., 1]
+    p, q, r = omega[..., 0], omega[..., 1], omega[..., 2]
+    sr, cr = np.sin(roll), np.cos(roll)
+    cp = np.cos(pitch)
+    tp = np.tan(pitch)
+    return np.stack([
+        p + sr * tp * q + cr * tp * r,
+        cr * q - sr * r,
+        (sr * q + cr * r) / cp,
+    ], axis=-1)
+
+
+def wrap_angle(a: np.ndarray) -> np.ndarray:
+    """Angles wrapped to [-pi, pi)."""
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product a * b of (x, y, z, w) quaternions."""
+    ax, ay, az, aw = np.moveaxis(a, -1, 0)
+    bx, by, bz, bw = np.moveaxis(b, -1, 0)
+    return np.stack([
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+        aw * bw - ax * bx - ay * by - az * bz,
+    ], axis=-1)

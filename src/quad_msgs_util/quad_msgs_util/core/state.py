@@ -1,0 +1,42 @@
+"""What controllers see of the vehicle: one measured (or true) state, batched."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .rotations import body_rates_to_euler_rates, quat_to_rotmat, rotmat_to_euler
+
+
+@dataclass
+class Measurement:
+    """A vehicle state as the controllers use it; every array has a leading batch axis B.
+
+    position, velocity: world ENU (m, m/s); quat: body->world (x, y, z, w); omega: body FLU rates
+    (rad/s). Derived: rotmat, euler (roll, pitch, yaw) and euler_rates (ZYX angle rates).
+    """
+
+    t: float
+    position: np.ndarray
+    velocity: np.ndarray
+    quat: np.ndarray
+    omega: np.ndarray
+
+    def __post_init__(self) -> None:
+        self.rotmat = quat_to_rotmat(self.quat)
+        self.euler = rotmat_to_euler(self.rotmat)
+        self.euler_rates = body_rates_to_euler_rates(self.euler, self.omega)
+
+    @property
+    def batch(self) -> int:
+        return self.position.shape[0]
+
+    def is_finite(self) -> np.ndarray:
+        """Per batch row: every field finite (a NaN measurement must never be integrated)."""
+        parts = [self.position, self.velocity, self.quat, self.omega]
+        return np.all(np.concatenate([np.isfinite(p) for p in parts], axis=-1), axis=-1)
+
+    @classmethod
+    def from_state_vector(cls, t: float, x: np.ndarray) -> 'Measurement':
+        """From the plant's state rows [p(3), v(3), q(4), omega(3)]."""
+        return cls(t, x[:, 0:3].copy(), x[:, 3:6].copy(), x[:, 6:10].copy(), x[:, 10:13].copy())

@@ -1,0 +1,1 @@
+"""Pure numpy quadrotor plant: vehicles, rigid-body dynamics with a rotor mixer, disturbances."""

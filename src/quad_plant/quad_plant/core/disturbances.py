@@ -1,0 +1,95 @@
+"""Seeded process disturbances and measurement noise (papers.md sections 1.1, 2.6, 3.7, 4.1)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from quad_msgs_util.core.params import param
+from quad_msgs_util.core.rotations import euler_to_quat, quat_multiply
+from quad_msgs_util.core.state import Measurement
+
+
+@dataclass
+class DisturbanceParams:
+    """External force (world frame) and torque (body frame) acting on the vehicle."""
+
+    force_std: float = param(0.0, 'std of the random force per world axis, held for hold_s (N)', 0.0)
+    torque_std: float = param(0.0, 'std of the random torque per body axis, held for hold_s (N m)', 0.0)
+    hold_s: float = param(0.01, 'zero-order-hold period of the random force and torque (s)', 1e-4)
+    step_force: tuple = param((0.0, 0.0, 0.0), 'constant force switched on at step_force_time (N, world)')
+    step_force_time: float = param(-1.0, 'onset of step_force (s of simulated time); negative = never')
+    step_torque: tuple = param((0.0, 0.0, 0.0), 'constant torque switched on at step_torque_time (N m, body)')
+    step_torque_time: float = param(-1.0, 'onset of step_torque (s of simulated time); negative = never')
+
+
+@dataclass
+class NoiseParams:
+    """Gaussian measurement noise on what the plant reports (odometry)."""
+
+    position_std: tuple = param((0.0, 0.0, 0.0), 'position noise std per world axis (m)', 0.0)
+    velocity_std: float = param(0.0, 'velocity noise std (m/s)', 0.0)
+    angle_std: float = param(0.0, 'attitude noise std per axis (rad)', 0.0)
+    rate_std: float = param(0.0, 'body-rate noise std (rad/s)', 0.0)
+
+
+class Disturbances:
+    """Force/torque disturbance generator for a batch of B vehicles.
+
+    Step magnitudes and onsets may be given per batch row ((B, 3) and (B, 3)); a Monte Carlo draws
+    them per run. The random part is resampled every hold_s and held (so it does not depend on
+    the integrator step)."""
+
+    def __init__(self, params: DisturbanceParams, batch: int, rng: np.random.Generator,
+                 step_force: np.ndarray | None = None, step_force_time: np.ndarray | None = None,
+                 step_torque: np.ndarray | None = None, step_torque_time: np.ndarray | None = None
+                 ) -> None:
+        self.p = params
+        self.rng = rng
+        self.batch = batch
+        self.step_force = np.broadcast_to(params.step_force if step_force is None else step_force,
+                                          (batch, 3)).astype(float)
+        self.step_force_time = np.broadcast_to(
+            params.step_force_time if step_force_time is None else step_force_time, (batch, 3)).astype(float)
+        self.step_torque = np.broadcast_to(params.step_torque if step_torque is None else step_torque,
+                                           (batch, 3)).astype(float)
+        self.step_torque_time = np.broadcast_to(
+            params.step_torque_time if step_torque_time is None else step_torque_time, (batch, 3)).astype(float)
+        # A negative onset means the step never comes.
+        self.step_force_time = np.where(self.step_force_time < 0, np.inf, self.step_force_time)
+        self.step_torque_time = np.where(self.step_torque_time < 0, np.inf, self.step_torque_time)
+        self._random = np.zeros((batch, 6))
+        self._next_sample = 0.0
+        self.active = bool(params.force_std or params.torque_std
+                           or np.any(self.step_force * np.isfinite(self.step_force_time))
+                           or np.any(self.step_torque * np.isfinite(self.step_torque_time)))
+
+    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """(force (B,3) world N, torque (B,3) body N m) acting at time t."""
+        if self.p.force_std or self.p.torque_std:
+            while t >= self._next_sample - 1e-12:
+                z = self.rng.standard_normal((self.batch, 6))
+                self._random = z * np.array([self.p.force_std] * 3 + [self.p.torque_std] * 3)
+                self._next_sample += self.p.hold_s
+        force = self._random[:, :3] + np.where(t >= self.step_force_time, self.step_force, 0.0)
+        torque = self._random[:, 3:] + np.where(t >= self.step_torque_time, self.step_torque, 0.0)
+        return force, torque
+
+
+class MeasurementNoise:
+    """Adds seeded Gaussian noise to a true state."""
+
+    def __init__(self, params: NoiseParams, rng: np.random.Generator) -> None:
+        self.p = params
+        self.rng = rng
+
+    def apply(self, m: Measurement) -> Measurement:
+        p = self.p
+        if not (any(p.position_std) or p.velocity_std or p.angle_std or p.rate_std):
+            return m
+        b = m.batch
+        z = self.rng.standard_normal((b, 12))
+        dq = euler_to_quat(z[:, 6:9] * p.angle_std)
+        return Measurement(m.t, m.position + np.asarray(p.position_std) * z[:, 0:3],
+                           m.velocity + p.velocity_std * z[:, 3:6],
+                           quat_multiply(m.quat, dq), m.omega + p.rate_std * z[:, 9:12])

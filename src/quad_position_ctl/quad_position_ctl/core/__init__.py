@@ -1,0 +1,1 @@
+"""Pure numpy outer loop: references and position controllers (one file per controller)."""

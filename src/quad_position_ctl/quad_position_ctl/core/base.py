@@ -1,0 +1,87 @@
+"""The outer-loop (position) controller interface and its registry.
+
+An outer controller turns a measured state and a reference sample into an attitude setpoint:
+roll, pitch, yaw (rad, ZYX) and collective thrust (N). One file per controller in
+``quad_position_ctl.core.controllers``; every file there is imported, so registering a new one
+is writing that file.
+"""
+from __future__ import annotations
+
+import importlib
+import pkgutil
+from typing import ClassVar
+
+import numpy as np
+
+from quad_msgs_util.core.params import Registry, build
+from quad_msgs_util.core.state import Measurement
+from quad_plant.core.vehicles import Vehicle
+
+from .references import RefSample
+
+OUTER_CONTROLLERS = Registry('outer controller')
+SETPOINT_FIELDS = ('roll', 'pitch', 'yaw', 'thrust')
+
+
+class OuterController:
+    """Position loop. Subclasses set name, description, Params and implement update().
+
+    period: the loop's sample time (s), fixed; vehicle: the *nominal* vehicle the controller
+    believes in; batch: number of vehicles controlled in lockstep (rows of every array)."""
+
+    name: ClassVar[str] = ''
+    description: ClassVar[str] = ''
+    Params: ClassVar[type]
+
+    def __init__(self, vehicle: Vehicle, params: object, period: float, batch: int = 1) -> None:
+        if not period > 0:
+            raise ValueError(f'controller period must be positive, got {period}')
+        self.vehicle = vehicle
+        self.p = params
+        self.period = period
+        self.batch = batch
+
+    def reset(self, meas: Measurement, ref: RefSample) -> None:
+        """Start from the given state (initialise integrators and filters)."""
+
+    def update(self, meas: Measurement, ref: RefSample) -> np.ndarray:
+        """One sample: the setpoint rows (B, 4) = roll, pitch, yaw, thrust."""
+        raise NotImplementedError
+
+
+def attitude_from_force(force: np.ndarray, yaw: np.ndarray | float,
+                        max_tilt: float) -> np.ndarray:
+    """Roll, pitch and thrust that point the body z axis along the desired force (paper 001 eq.6).
+
+    u_t = |f|, phi_d = asin((f_x s_psi - f_y c_psi)/u_t), theta_d = atan((f_x c_psi + f_y s_psi)/f_z),
+    with the tilt limited to max_tilt and f_z kept positive (the vehicle cannot push down)."""
+    f = np.array(force, float)
+    f[:, 2] = np.maximum(f[:, 2], 1e-3)
+    horizontal = np.linalg.norm(f[:, :2], axis=1)
+    limit = f[:, 2] * np.tan(max_tilt)
+    scale = np.where(horizontal > limit, limit / np.maximum(horizontal, 1e-12), 1.0)
+    f[:, :2] *= scale[:, None]
+    thrust = np.linalg.norm(f, axis=1)
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    roll = np.arcsin(np.clip((f[:, 0] * sy - f[:, 1] * cy) / thrust, -1.0, 1.0))
+    pitch = np.arctan((f[:, 0] * cy + f[:, 1] * sy) / f[:, 2])
+    return np.stack([roll, pitch, np.broadcast_to(yaw, roll.shape), thrust], axis=1)
+
+
+def _load_all() -> None:
+    from . import controllers
+    for info in pkgutil.iter_modules(controllers.__path__):
+        importlib.import_module(f'{controllers.__name__}.{info.name}')
+
+
+def make_outer(name: str, vehicle: Vehicle, values: dict | None = None, period: float = 0.02,
+               batch: int = 1) -> OuterController:
+    """The outer controller registered as name, with its parameters validated."""
+    _load_all()
+    cls = OUTER_CONTROLLERS.get_class(name)
+    return cls(vehicle, build(cls.Params, values, prefix=f'{name}.'), period, batch)
+
+
+def outer_registry() -> Registry:
+    _load_all()
+    return OUTER_CONTROLLERS

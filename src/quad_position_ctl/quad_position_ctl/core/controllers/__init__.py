@@ -1,0 +1,1 @@
+"""One module per outer-loop controller; each registers itself in OUTER_CONTROLLERS."""
