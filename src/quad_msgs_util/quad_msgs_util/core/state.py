@@ -40,3 +40,21 @@ class Measurement:
     def from_state_vector(cls, t: float, x: np.ndarray) -> 'Measurement':
         """From the plant's state rows [p(3), v(3), q(4), omega(3)]."""
         return cls(t, x[:, 0:3].copy(), x[:, 3:6].copy(), x[:, 6:10].copy(), x[:, 10:13].copy())
+
+
+@dataclass
+class RefSample:
+    """Desired position/velocity/acceleration (world ENU) and yaw with its rates, at time t."""
+
+    t: float
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    yaw: float = 0.0
+    yaw_rate: float = 0.0
+    yaw_acceleration: float = 0.0
+
+    def is_finite(self) -> bool:
+        return bool(np.all(np.isfinite(np.concatenate([
+            self.position, self.velocity, self.acceleration,
+            [self.yaw, self.yaw_rate, self.yaw_acceleration]]))))

@@ -10,24 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_msgs_util.core.params import Registry, build, param
-
-
-@dataclass
-class RefSample:
-    """Desired position/velocity/acceleration (world ENU) and yaw with its rates, at time t."""
-
-    t: float
-    position: np.ndarray
-    velocity: np.ndarray
-    acceleration: np.ndarray
-    yaw: float = 0.0
-    yaw_rate: float = 0.0
-    yaw_acceleration: float = 0.0
-
-    def is_finite(self) -> bool:
-        return bool(np.all(np.isfinite(np.concatenate([
-            self.position, self.velocity, self.acceleration,
-            [self.yaw, self.yaw_rate, self.yaw_acceleration]]))))
+from quad_msgs_util.core.state import RefSample
 
 
 REFERENCES = Registry('reference')

@@ -1,0 +1,125 @@
+"""attitude_controller: the inner loop as a ROS 2 node, periodic or event-triggered.
+
+Samples at ``rate_hz`` from the latest ``odom`` and ``attitude_setpoint``. ``mode:=periodic``
+publishes ``control`` at every sample; ``mode:=event`` publishes only when the ``trigger`` fires
+or its heartbeat is due. Counts what it sent and why, publishes the counters on
+``~/transmissions`` once a second and at exit. A command's header stamp is the stamp of the
+odometry it was computed from, so a receiver can measure the loop's latency.
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+
+from quad_msgs_util import interfaces as io
+from quad_msgs_util.core.params import ParameterError
+from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
+from quad_plant.core.vehicles import VEHICLES, get_vehicle
+
+from .core.base import inner_registry
+from .core.triggers import EVENT, HEARTBEAT, TRIGGERS
+
+MODES = ('periodic', 'event')
+
+
+class AttitudeNode(QuadNode):
+    def __init__(self) -> None:
+        super().__init__('attitude_controller')
+        registry = inner_registry()
+        name = declare(self, 'controller', 'rct002', 'inner-loop controller', choices=tuple(sorted(registry)))
+        vehicle = declare(self, 'vehicle', 'paper002', 'nominal vehicle the controller assumes',
+                          choices=tuple(sorted(VEHICLES)))
+        self.rate = declare(self, 'rate_hz', 100.0, 'sampling rate of the attitude loop (Hz)', 0.1, 10000.0)
+        self.mode = declare(self, 'mode', 'periodic', 'periodic: send every sample; event: send on trigger',
+                            choices=MODES)
+        event_triggers = tuple(sorted(n for n in TRIGGERS if n != 'periodic'))
+        trigger_name = declare(self, 'trigger', 'relative', 'event rule used in mode event',
+                               choices=event_triggers)
+        self.stats_path = declare(self, 'stats_path', '', 'write the transmission counters as JSON here on exit')
+        cls = registry.get_class(name)
+        params = declare_schema(self, cls.Params, f'{name}.')
+        trig_cls = TRIGGERS.get_class(trigger_name)
+        trig_params = declare_schema(self, trig_cls.Params, f'{trigger_name}.')
+        period = 1.0 / self.rate
+        try:
+            self.controller = cls(get_vehicle(vehicle), params, period)
+            if self.mode == 'periodic':
+                periodic = TRIGGERS.get_class('periodic')
+                self.trigger = periodic(periodic.Params(), period)
+            else:
+                self.trigger = trig_cls(trig_params, period)
+        except (ValueError, ParameterError) as e:
+            raise StartupError(str(e)) from None
+        self.control_pub = self.create_publisher(WrenchStamped, io.CONTROL, io.COMMAND_QOS)
+        self.stats_pub = self.create_publisher(DiagnosticStatus, io.TRANSMISSIONS, io.STATE_QOS)
+        self.create_subscription(Odometry, io.ODOM, self.on_odom, io.STATE_QOS)
+        self.create_subscription(JointState, io.ATTITUDE_SETPOINT, self.on_setpoint, io.COMMAND_QOS)
+        self.meas = None
+        self.setpoint = None
+        self.t_start: float | None = None
+        self.counters = {'samples': 0, 'sent': 0, 'events': 0, 'heartbeats': 0,
+                         'dropped_odom': 0, 'dropped_setpoint': 0}
+        self.create_timer(period, self.on_sample)
+        self.create_timer(1.0, self.publish_stats)
+        self.get_logger().info(f'controller {name} at {self.rate:g} Hz, mode {self.mode}'
+                               + (f' (trigger {trigger_name})' if self.mode == 'event' else ''))
+
+    def on_odom(self, msg: Odometry) -> None:
+        m = io.odom_from_msg(msg)
+        if m is None:
+            self._drop('odom')
+            return
+        self.meas = m
+
+    def on_setpoint(self, msg: JointState) -> None:
+        sp = io.setpoint_from_msg(msg)
+        if sp is None:
+            self._drop('setpoint')
+            return
+        self.setpoint = sp
+
+    def _drop(self, what: str) -> None:
+        self.counters[f'dropped_{what}'] += 1
+        self.get_logger().warning(f'dropped malformed {what} message '
+                                  f'({self.counters["dropped_" + what]} so far)', throttle_duration_sec=5.0)
+
+    def on_sample(self) -> None:
+        if self.meas is None or self.setpoint is None:
+            return
+        now = self.get_clock().now().nanoseconds * 1e-9
+        if self.t_start is None:
+            self.t_start = now
+            self.controller.reset(self.meas, self.setpoint)
+        u = self.controller.update(self.meas, self.setpoint)
+        reason = self.trigger.decide(now - self.t_start, u, self.meas, self.setpoint)
+        sent = reason != 0
+        self.controller.applied(self.trigger.held_u, sent)
+        self.counters['samples'] += 1
+        if sent[0]:
+            self.control_pub.publish(io.wrench_to_msg(self.trigger.held_u, self.meas.t))
+            self.counters['sent'] += 1
+            self.counters['events'] += int(reason[0] == EVENT)
+            self.counters['heartbeats'] += int(reason[0] == HEARTBEAT)
+
+    def publish_stats(self) -> None:
+        self.stats_pub.publish(io.transmissions_to_msg(self.get_fully_qualified_name(), self.counters))
+
+    def close(self) -> None:
+        self.publish_stats()
+        self.get_logger().info('transmissions ' + json.dumps(self.counters))
+        if self.stats_path:
+            with open(self.stats_path, 'w') as fh:
+                json.dump({'mode': self.mode, **self.counters}, fh)
+
+
+def main(args: list[str] | None = None) -> None:
+    raise SystemExit(run_node(AttitudeNode, args))
+
+
+if __name__ == '__main__':
+    main()

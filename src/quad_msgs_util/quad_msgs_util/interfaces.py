@@ -1,0 +1,198 @@
+"""The topics of a vehicle, their QoS, and conversions between messages and core arrays.
+
+Every topic name is relative, so a namespace (``--ros-args -r __ns:=/uav1``) moves the vehicle.
+Units SI, frames REP 103 (world ENU, body FLU), quaternions x, y, z, w.
+
+| topic              | type                                  | QoS                        |
+|--------------------|---------------------------------------|----------------------------|
+| odom               | nav_msgs/Odometry                     | reliable, keep last 10     |
+| reference          | trajectory_msgs/MultiDOFJointTrajectory | reliable, keep last 10   |
+| attitude_setpoint  | sensor_msgs/JointState (roll, pitch, yaw, thrust) | reliable, depth 1 |
+| control            | geometry_msgs/WrenchStamped           | reliable, depth 1          |
+| ~/transmissions    | diagnostic_msgs/DiagnosticStatus      | reliable, depth 10         |
+
+A converter that returns None has found the message malformed (wrong names, NaN, not a unit
+quaternion); the node drops it and counts it, and never integrates it.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Transform, Twist, WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.duration import Duration
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+
+from .core.rotations import euler_to_quat, quat_to_rotmat
+from .core.state import Measurement, RefSample
+
+ODOM = 'odom'
+REFERENCE = 'reference'
+ATTITUDE_SETPOINT = 'attitude_setpoint'
+CONTROL = 'control'
+TRANSMISSIONS = '~/transmissions'
+SETPOINT_NAMES = ['roll', 'pitch', 'yaw', 'thrust']
+WORLD_FRAME = 'odom'
+BODY_FRAME = 'base_link'
+
+# A lost event is never resent: the command topics keep only the newest sample, reliably.
+COMMAND_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+                         depth=1, durability=DurabilityPolicy.VOLATILE)
+# Reliable publishers match both reliable and best-effort subscribers of other stacks.
+STATE_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+                       depth=10, durability=DurabilityPolicy.VOLATILE)
+# A recorder or monitor that must see every message queues more on its side.
+MONITOR_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+                         depth=200, durability=DurabilityPolicy.VOLATILE)
+
+
+def stamp_to_sec(stamp) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def sec_to_stamp(t: float, stamp) -> None:
+    sec = math.floor(t)
+    stamp.sec = int(sec)
+    stamp.nanosec = min(int(round((t - sec) * 1e9)), 999_999_999)
+
+
+def _finite(*values: float) -> bool:
+    return all(math.isfinite(v) for v in values)
+
+
+def odom_to_msg(m: Measurement, t: float, row: int = 0, world_frame: str = WORLD_FRAME,
+                body_frame: str = BODY_FRAME) -> Odometry:
+    """Odometry convention: pose in the world frame, twist in the body (child) frame."""
+    msg = Odometry()
+    sec_to_stamp(t, msg.header.stamp)
+    msg.header.frame_id = world_frame
+    msg.child_frame_id = body_frame
+    p, q = m.position[row], m.quat[row]
+    pos, ori = msg.pose.pose.position, msg.pose.pose.orientation
+    pos.x, pos.y, pos.z = float(p[0]), float(p[1]), float(p[2])
+    ori.x, ori.y, ori.z, ori.w = float(q[0]), float(q[1]), float(q[2]), float(q[3])
+    v_body = m.rotmat[row].T @ m.velocity[row]
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    lin.x, lin.y, lin.z = float(v_body[0]), float(v_body[1]), float(v_body[2])
+    w = m.omega[row]
+    ang.x, ang.y, ang.z = float(w[0]), float(w[1]), float(w[2])
+    return msg
+
+
+def odom_from_msg(msg: Odometry) -> Measurement | None:
+    """A one-row Measurement (world velocity) from Odometry, or None if it is malformed."""
+    p, o = msg.pose.pose.position, msg.pose.pose.orientation
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    values = (p.x, p.y, p.z, o.x, o.y, o.z, o.w, lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+    if not _finite(*values):
+        return None
+    q = np.array([[o.x, o.y, o.z, o.w]])
+    n = float(np.linalg.norm(q))
+    if abs(n - 1.0) > 1e-3:
+        return None
+    q /= n
+    v_world = quat_to_rotmat(q)[0] @ np.array([lin.x, lin.y, lin.z])
+    return Measurement(stamp_to_sec(msg.header.stamp), np.array([[p.x, p.y, p.z]]),
+                       v_world[None, :], q, np.array([[ang.x, ang.y, ang.z]]))
+
+
+def setpoint_to_msg(sp: np.ndarray, t: float, row: int = 0) -> JointState:
+    """roll, pitch, yaw (rad) and collective thrust (N) as named JointState positions."""
+    msg = JointState()
+    sec_to_stamp(t, msg.header.stamp)
+    msg.header.frame_id = BODY_FRAME
+    msg.name = list(SETPOINT_NAMES)
+    msg.position = [float(v) for v in sp[row]]
+    return msg
+
+
+def setpoint_from_msg(msg: JointState) -> np.ndarray | None:
+    """(1, 4) roll, pitch, yaw, thrust, looked up by name (any order); None if malformed."""
+    if len(msg.name) != len(msg.position):
+        return None
+    by_name = dict(zip(msg.name, msg.position))
+    if any(n not in by_name for n in SETPOINT_NAMES):
+        return None
+    values = [float(by_name[n]) for n in SETPOINT_NAMES]
+    if not _finite(*values) or values[3] < 0:
+        return None
+    return np.array([values])
+
+
+def wrench_to_msg(u: np.ndarray, t: float, row: int = 0) -> WrenchStamped:
+    """Collective thrust on force.z (N), body torques (N m), frame base_link."""
+    msg = WrenchStamped()
+    sec_to_stamp(t, msg.header.stamp)
+    msg.header.frame_id = BODY_FRAME
+    msg.wrench.force.z = float(u[row, 0])
+    tq = msg.wrench.torque
+    tq.x, tq.y, tq.z = float(u[row, 1]), float(u[row, 2]), float(u[row, 3])
+    return msg
+
+
+def wrench_from_msg(msg: WrenchStamped) -> np.ndarray | None:
+    f, tq = msg.wrench.force, msg.wrench.torque
+    values = (f.z, tq.x, tq.y, tq.z)
+    if not _finite(f.x, f.y, *values) or f.z < 0:
+        return None
+    return np.array([values])
+
+
+def reference_to_msg(ref: RefSample, stamp_t: float) -> MultiDOFJointTrajectory:
+    """One trajectory point: position and yaw, velocity, acceleration (world ENU);
+    time_from_start carries the reference's own time."""
+    msg = MultiDOFJointTrajectory()
+    sec_to_stamp(stamp_t, msg.header.stamp)
+    msg.header.frame_id = WORLD_FRAME
+    msg.joint_names = [BODY_FRAME]
+    point = MultiDOFJointTrajectoryPoint()
+    tf = Transform()
+    tf.translation.x, tf.translation.y, tf.translation.z = (float(v) for v in ref.position)
+    q = euler_to_quat(np.array([0.0, 0.0, ref.yaw]))
+    tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w = (float(v) for v in q)
+    vel, acc = Twist(), Twist()
+    vel.linear.x, vel.linear.y, vel.linear.z = (float(v) for v in ref.velocity)
+    vel.angular.z = float(ref.yaw_rate)
+    acc.linear.x, acc.linear.y, acc.linear.z = (float(v) for v in ref.acceleration)
+    acc.angular.z = float(ref.yaw_acceleration)
+    point.transforms, point.velocities, point.accelerations = [tf], [vel], [acc]
+    point.time_from_start = Duration(seconds=max(ref.t, 0.0)).to_msg()
+    msg.points = [point]
+    return msg
+
+
+def reference_from_msg(msg: MultiDOFJointTrajectory) -> RefSample | None:
+    """The first point as a RefSample (velocity/acceleration zero when absent); None if malformed."""
+    if not msg.points or not msg.points[0].transforms:
+        return None
+    pt = msg.points[0]
+    tr = pt.transforms[0]
+    pos = np.array([tr.translation.x, tr.translation.y, tr.translation.z])
+    r = tr.rotation
+    yaw = math.atan2(2 * (r.w * r.z + r.x * r.y), 1 - 2 * (r.y * r.y + r.z * r.z))
+    vel = np.zeros(3)
+    acc = np.zeros(3)
+    yaw_rate = yaw_acc = 0.0
+    if pt.velocities:
+        v = pt.velocities[0]
+        vel = np.array([v.linear.x, v.linear.y, v.linear.z])
+        yaw_rate = v.angular.z
+    if pt.accelerations:
+        a = pt.accelerations[0]
+        acc = np.array([a.linear.x, a.linear.y, a.linear.z])
+        yaw_acc = a.angular.z
+    ref = RefSample(stamp_to_sec(msg.header.stamp), pos, vel, acc, yaw, yaw_rate, yaw_acc)
+    return ref if ref.is_finite() else None
+
+
+def transmissions_to_msg(node_name: str, counters: dict) -> DiagnosticStatus:
+    msg = DiagnosticStatus()
+    msg.level = DiagnosticStatus.OK
+    msg.name = node_name
+    msg.message = 'control transmissions'
+    msg.values = [KeyValue(key=k, value=str(v)) for k, v in counters.items()]
+    return msg

@@ -1,0 +1,160 @@
+"""What every node of the suite shares: parameters declared from the core's schemas (with
+descriptors and ranges), a one-line exit on bad parameters, and the rclpy ``main()`` idiom."""
+from __future__ import annotations
+
+import dataclasses
+import signal
+import sys
+from typing import Any, Callable
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
+                              ParameterException)
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from .core.params import ParameterError, build, fields_of
+
+_BIG = 1.0e300
+SPIN_WAKE_S = 0.1
+
+
+class StartupError(Exception):
+    """The node cannot start; the message is the one line the user sees."""
+
+
+def _descriptor(f: dataclasses.Field, default: Any) -> ParameterDescriptor:
+    meta = f.metadata
+    d = ParameterDescriptor(description=meta['description'])
+    lo, hi, choices = meta['lo'], meta['hi'], meta['choices']
+    if isinstance(default, bool):
+        d.type = ParameterType.PARAMETER_BOOL
+    elif isinstance(default, str):
+        d.type = ParameterType.PARAMETER_STRING
+        if choices:
+            d.additional_constraints = 'one of: ' + ', '.join(choices)
+    elif isinstance(default, (tuple, list)):
+        d.type = ParameterType.PARAMETER_DOUBLE_ARRAY
+        if lo is not None or hi is not None:
+            d.additional_constraints = f'each element in [{lo if lo is not None else "-inf"}, ' \
+                                       f'{hi if hi is not None else "inf"}]'
+    elif isinstance(default, int):
+        d.type = ParameterType.PARAMETER_INTEGER
+    else:
+        d.type = ParameterType.PARAMETER_DOUBLE
+        if lo is not None or hi is not None:
+            d.floating_point_range = [FloatingPointRange(
+                from_value=float(lo if lo is not None else -_BIG),
+                to_value=float(hi if hi is not None else _BIG), step=0.0)]
+    return d
+
+
+def _default_of(f: dataclasses.Field) -> Any:
+    if f.default_factory is not dataclasses.MISSING:
+        return f.default_factory()
+    return f.default
+
+
+def declare(node: Node, name: str, default: Any, description: str,
+            lo: float | None = None, hi: float | None = None,
+            choices: tuple[str, ...] | None = None) -> Any:
+    """Declare one parameter with a descriptor and return its validated value."""
+    field = dataclasses.field(default=default, metadata={
+        'description': description, 'lo': lo, 'hi': hi, 'choices': choices})
+    field.name = name
+    return _declare_field(node, name, field, default)
+
+
+def _declare_field(node: Node, name: str, f: dataclasses.Field, default: Any) -> Any:
+    value = list(default) if isinstance(default, tuple) else default
+    try:
+        p = node.declare_parameter(name, value, _descriptor(f, default))
+    except (InvalidParameterTypeException, InvalidParameterValueException, ParameterException) as e:
+        raise StartupError(f'parameter {name}: {_one_line(e)}') from None
+    v = p.value
+    if isinstance(default, float) and isinstance(v, int) and not isinstance(v, bool):
+        v = float(v)
+    if isinstance(default, tuple):
+        v = tuple(float(x) for x in v)
+    lo, hi, choices = f.metadata['lo'], f.metadata['hi'], f.metadata['choices']
+    if choices is not None and v not in choices:
+        raise StartupError(f"parameter {name}={v!r} is not one of {', '.join(choices)}")
+    values = v if isinstance(v, tuple) else [v]
+    if not isinstance(v, (str, bool)):
+        for x in values:
+            if lo is not None and x < lo or hi is not None and x > hi:
+                raise StartupError(f'parameter {name}={v!r} is outside [{lo}, {hi}]')
+    return v
+
+
+def declare_schema(node: Node, schema: type, prefix: str, overrides: dict | None = None) -> Any:
+    """Declare every field of a core Params dataclass as '<prefix><field>' and build it."""
+    values = {}
+    for f in fields_of(schema):
+        default = (overrides or {}).get(f.name, _default_of(f))
+        values[f.name] = _declare_field(node, prefix + f.name, f, default)
+    try:
+        return build(schema, values, prefix)
+    except ParameterError as e:
+        raise StartupError(f'parameter {e}') from None
+
+
+def _one_line(e: BaseException) -> str:
+    return ' '.join(str(e).split())
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
+def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
+    """rclpy main idiom: init, build, spin; SIGINT or SIGTERM shut down cleanly with exit 0;
+    a StartupError or bad parameter prints one line and exits 2.
+
+    rclpy's own signal handlers would invalidate the context before the node could publish its
+    final counters, so the signals raise KeyboardInterrupt here instead; the spin loop wakes at
+    least every SPIN_WAKE_S to let Python deliver them."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
+    node = None
+    code = 0
+    executor = SingleThreadedExecutor()
+    try:
+        node = factory()
+        executor.add_node(node)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=SPIN_WAKE_S)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (StartupError, ParameterError) as e:
+        name = getattr(node, 'get_name', lambda: None)() or _program()
+        print(f'{name}: {_one_line(e)}', file=sys.stderr)
+        code = 2
+    finally:
+        # A second Ctrl-C during the clean-up must not leave a traceback.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        if node is not None:
+            try:
+                node.close()
+            finally:
+                executor.remove_node(node)
+                node.destroy_node()
+        executor.shutdown()
+        rclpy.try_shutdown()
+    return code
+
+
+def _program() -> str:
+    import os
+    return os.path.basename(sys.argv[0]) if sys.argv else 'node'
+
+
+class QuadNode(Node):
+    """A Node whose constructor errors become StartupError (one line, exit 2)."""
+
+    def close(self) -> None:
+        """Called once after spinning stops, before destroy_node: flush counters and files."""

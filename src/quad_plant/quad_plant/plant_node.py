@@ -1,0 +1,167 @@
+"""plant: the simulated quadrotor as a ROS 2 node.
+
+Subscribes ``control`` (WrenchStamped: force.z thrust, torques, body frame) and holds the last
+command (zero-order hold); integrates the core plant at ``physics_dt`` paced to the node clock;
+publishes ``odom`` at ``odom_rate_hz``. With ``use_sim_time`` it is the clock authority: it
+publishes ``/clock`` and runs at ``real_time_factor`` times wall time.
+
+The vehicle stays where it was put (held, not falling) until the first command arrives, so a
+graph can come up in any order.
+"""
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from quad_msgs_util import interfaces as io
+from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
+from quad_msgs_util.core.params import ParameterError
+
+from .core.disturbances import DisturbanceParams, NoiseParams
+from .core.dynamics import QuadrotorPlant
+from .core.vehicles import SCALABLE, VEHICLES, get_vehicle
+
+# Longest stretch of physics one tick may integrate: if the process is starved, simulated time
+# falls behind (the achieved real-time factor reports it) instead of jumping.
+MAX_CATCH_UP_S = 0.05
+
+
+class PlantNode(QuadNode):
+    def __init__(self) -> None:
+        super().__init__('plant')
+        vehicle_name = declare(self, 'vehicle', 'paper002', 'vehicle parameter set',
+                               choices=tuple(sorted(VEHICLES)))
+        self.dt = declare(self, 'physics_dt', 0.001, 'fixed RK4 step (s)', 1e-5, 0.1)
+        self.odom_rate = declare(self, 'odom_rate_hz', 100.0, 'odometry publish rate (Hz)', 0.1, 10000.0)
+        self.rtf = declare(self, 'real_time_factor', 1.0,
+                           'simulated seconds per wall second, with use_sim_time only', 0.001, 100.0)
+        self.tick_rate = declare(self, 'tick_rate_hz', 250.0, 'how often physics catches up with the clock (Hz)',
+                                 1.0, 10000.0)
+        position = declare(self, 'initial_position', (0.0, 0.0, 1.0), 'start position (m, world ENU)')
+        yaw = declare(self, 'initial_yaw', 0.0, 'start yaw (rad)', -np.pi, np.pi)
+        seed = declare(self, 'seed', 1, 'seed of the disturbance and noise generators', 0, 2**31 - 1)
+        scales = {k: declare(self, f'scale.{k}', 1.0, f'true {k} / nominal {k} (model uncertainty)', 1e-3, 1e3)
+                  for k in SCALABLE}
+        disturbance = declare_schema(self, DisturbanceParams, 'disturbance.')
+        noise = declare_schema(self, NoiseParams, 'noise.')
+        self.stats_path = declare(self, 'stats_path', '', 'write counters and latencies as JSON here on exit')
+        self.use_sim_time = self.get_parameter('use_sim_time').value
+        if len(position) != 3:
+            raise StartupError('initial_position needs 3 values')
+        try:
+            vehicle = get_vehicle(vehicle_name).scaled(**{k: v for k, v in scales.items() if v != 1.0})
+        except ParameterError as e:
+            raise StartupError(str(e)) from None
+        self.plant = QuadrotorPlant(vehicle, dt=self.dt, disturbance=disturbance, noise=noise, seed=seed)
+        self.plant.reset(np.array(position), yaw)
+        self.vehicle = vehicle
+
+        self.odom_pub = self.create_publisher(Odometry, io.ODOM, io.STATE_QOS)
+        self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10) if self.use_sim_time else None
+        self.create_subscription(WrenchStamped, io.CONTROL, self.on_control, io.COMMAND_QOS)
+        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self.t0_ros = self.get_clock().now().nanoseconds * 1e-9 if not self.use_sim_time else 0.0
+        self.started = False
+        self.wall_start = 0.0
+        self.sim_at_start = 0.0
+        self.last_tick_wall = time.monotonic()
+        self.next_odom = 0.0
+        self.next_idle_odom = 0.0
+        self.received = 0
+        self.dropped = 0
+        self.latency: list[float] = []
+        self.create_timer(1.0 / self.tick_rate, self.on_tick, clock=self.wall)
+        self.get_logger().info(
+            f'vehicle {vehicle.name} ({vehicle.mass:.3g} kg), physics {1 / self.dt:.0f} Hz, odom '
+            f'{self.odom_rate:g} Hz, {"sim time x" + format(self.rtf, "g") if self.use_sim_time else "wall time"};'
+            ' holding until the first control command')
+
+    def stamp_now(self) -> float:
+        """Clock time of the current physics state."""
+        return self.t0_ros + self.plant.t
+
+    def advance(self) -> None:
+        """Integrate up to the time the pacing clock says it is (never more than MAX_CATCH_UP_S)."""
+        if not self.started:
+            return
+        if self.use_sim_time:
+            now = time.monotonic()
+            target = self.plant.t + self.rtf * (now - self.last_tick_wall)
+            self.last_tick_wall = now
+        else:
+            target = self.get_clock().now().nanoseconds * 1e-9 - self.t0_ros
+        n = int((target - self.plant.t) / self.dt + 1e-9)
+        n = min(n, int(MAX_CATCH_UP_S / self.dt))
+        if n > 0:
+            self.plant.step(n)
+
+    def on_control(self, msg: WrenchStamped) -> None:
+        u = io.wrench_from_msg(msg)
+        if u is None:
+            self.dropped += 1
+            self.get_logger().warning(f'dropped malformed control message #{self.dropped}',
+                                      throttle_duration_sec=5.0)
+            return
+        if not self.started:
+            self.started = True
+            self.last_tick_wall = time.monotonic()
+            if not self.use_sim_time:
+                self.t0_ros = self.get_clock().now().nanoseconds * 1e-9
+            self.wall_start = time.monotonic()
+            self.get_logger().info('first control command: integrating')
+        self.advance()
+        self.received += 1
+        self.latency.append(self.stamp_now() - io.stamp_to_sec(msg.header.stamp))
+        self.plant.command(u)
+
+    def on_tick(self) -> None:
+        self.advance()
+        if self.clock_pub is not None:
+            c = ClockMsg()
+            io.sec_to_stamp(self.plant.t, c.clock)
+            self.clock_pub.publish(c)
+        if self.started:
+            due = self.plant.t + 1e-9 >= self.next_odom
+            if due:
+                self.next_odom += 1.0 / self.odom_rate
+                if self.next_odom < self.plant.t:
+                    self.next_odom = self.plant.t + 1.0 / self.odom_rate
+        else:
+            # Held before the first command: report the resting state at the odometry rate.
+            now = time.monotonic()
+            due = now >= self.next_idle_odom
+            if due:
+                self.next_idle_odom = now + 1.0 / self.odom_rate
+                if not self.use_sim_time:
+                    self.t0_ros = self.get_clock().now().nanoseconds * 1e-9
+        if due:
+            self.odom_pub.publish(io.odom_to_msg(self.plant.measure(), self.stamp_now()))
+
+    def close(self) -> None:
+        wall = time.monotonic() - self.wall_start if self.started else 0.0
+        lat = np.array(self.latency[1:]) if len(self.latency) > 1 else np.zeros(0)
+        stats = {
+            'control_received': self.received, 'control_dropped': self.dropped,
+            'sim_time_s': self.plant.t, 'wall_time_s': wall,
+            'rtf': self.plant.t / wall if wall > 0 else None,
+            'latency_p50_s': float(np.percentile(lat, 50)) if len(lat) else None,
+            'latency_p99_s': float(np.percentile(lat, 99)) if len(lat) else None,
+        }
+        self.get_logger().info('stats ' + json.dumps(stats))
+        if self.stats_path:
+            with open(self.stats_path, 'w') as fh:
+                json.dump(stats, fh)
+
+
+def main(args: list[str] | None = None) -> None:
+    raise SystemExit(run_node(PlantNode, args))
+
+
+if __name__ == '__main__':
+    main()

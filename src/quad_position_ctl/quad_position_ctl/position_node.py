@@ -1,0 +1,111 @@
+"""position_controller: the outer loop as a ROS 2 node.
+
+Subscribes ``odom``; tracks a built-in reference chosen by the ``reference`` parameter (and then
+publishes what it tracks on ``reference``), or with ``reference:=topic`` the latest message on
+``reference`` from a planner; publishes one ``attitude_setpoint`` (JointState roll, pitch, yaw,
+thrust) per period. The reference clock starts at the first odometry.
+"""
+from __future__ import annotations
+
+import numpy as np
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+from quad_msgs_util import interfaces as io
+from quad_msgs_util.core.params import ParameterError
+from quad_msgs_util.core.state import RefSample
+from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
+from quad_plant.core.vehicles import VEHICLES, get_vehicle
+
+from .core.base import outer_registry
+from .core.references import REFERENCES
+
+TOPIC = 'topic'
+
+
+class PositionNode(QuadNode):
+    def __init__(self) -> None:
+        super().__init__('position_controller')
+        registry = outer_registry()
+        name = declare(self, 'controller', 'rct002', 'outer-loop controller', choices=tuple(sorted(registry)))
+        vehicle = declare(self, 'vehicle', 'paper002', 'nominal vehicle the controller assumes',
+                          choices=tuple(sorted(VEHICLES)))
+        self.rate = declare(self, 'rate_hz', 50.0, 'control rate (Hz)', 0.1, 10000.0)
+        ref_name = declare(self, 'reference', 'hover', f'built-in reference, or {TOPIC!r} to follow the '
+                           'reference topic', choices=tuple(sorted(REFERENCES)) + (TOPIC,))
+        cls = registry.get_class(name)
+        params = declare_schema(self, cls.Params, f'{name}.')
+        self.vehicle = get_vehicle(vehicle)
+        try:
+            self.controller = cls(self.vehicle, params, 1.0 / self.rate)
+        except (ValueError, ParameterError) as e:
+            raise StartupError(str(e)) from None
+        self.builtin = None
+        if ref_name != TOPIC:
+            ref_cls = REFERENCES.get_class(ref_name)
+            self.builtin = ref_cls(declare_schema(self, ref_cls.Params, f'{ref_name}.'))
+            self.ref_pub = self.create_publisher(MultiDOFJointTrajectory, io.REFERENCE, io.STATE_QOS)
+        else:
+            self.create_subscription(MultiDOFJointTrajectory, io.REFERENCE, self.on_reference, io.STATE_QOS)
+        self.setpoint_pub = self.create_publisher(JointState, io.ATTITUDE_SETPOINT, io.COMMAND_QOS)
+        self.create_subscription(Odometry, io.ODOM, self.on_odom, io.STATE_QOS)
+        self.meas = None
+        self.topic_ref: RefSample | None = None
+        self.t_start: float | None = None
+        self.dropped = {'odom': 0, 'reference': 0}
+        self.published = 0
+        self.create_timer(1.0 / self.rate, self.on_timer)
+        self.get_logger().info(f'controller {name} at {self.rate:g} Hz, reference {ref_name}')
+
+    def on_odom(self, msg: Odometry) -> None:
+        m = io.odom_from_msg(msg)
+        if m is None:
+            self._drop('odom')
+            return
+        self.meas = m
+
+    def on_reference(self, msg: MultiDOFJointTrajectory) -> None:
+        r = io.reference_from_msg(msg)
+        if r is None:
+            self._drop('reference')
+            return
+        self.topic_ref = r
+
+    def _drop(self, what: str) -> None:
+        self.dropped[what] += 1
+        self.get_logger().warning(f'dropped malformed {what} message ({self.dropped[what]} so far)',
+                                  throttle_duration_sec=5.0)
+
+    def current_reference(self, t: float) -> RefSample:
+        if self.builtin is not None:
+            return self.builtin.sample(t)
+        if self.topic_ref is not None:
+            return self.topic_ref
+        # No planner yet: hold where the vehicle is.
+        z = np.zeros(3)
+        return RefSample(t, self.meas.position[0].copy(), z, z.copy(), float(self.meas.euler[0, 2]))
+
+    def on_timer(self) -> None:
+        if self.meas is None:
+            return
+        now = self.get_clock().now().nanoseconds * 1e-9
+        first = self.t_start is None
+        if first:
+            self.t_start = now
+        ref = self.current_reference(now - self.t_start)
+        if first:
+            self.controller.reset(self.meas, ref)
+        sp = self.controller.update(self.meas, ref)
+        self.setpoint_pub.publish(io.setpoint_to_msg(sp, self.meas.t))
+        self.published += 1
+        if self.builtin is not None:
+            self.ref_pub.publish(io.reference_to_msg(ref, now))
+
+
+def main(args: list[str] | None = None) -> None:
+    raise SystemExit(run_node(PositionNode, args))
+
+
+if __name__ == '__main__':
+    main()
