@@ -3,8 +3,9 @@
 Samples at ``rate_hz`` from the latest ``odom`` and ``attitude_setpoint``. ``mode:=periodic``
 publishes ``control`` at every sample; ``mode:=event`` publishes only when the ``trigger`` fires
 or its heartbeat is due. Counts what it sent and why, publishes the counters on
-``~/transmissions`` once a second and at exit. A command's header stamp is the stamp of the
-odometry it was computed from, so a receiver can measure the loop's latency.
+``~/transmissions`` once a second and at exit. A command's header stamp is its
+sampling instant (``command_stamp:=odom``: the stamp of the odometry it was computed from,
+so the plant measures the end-to-end latency).
 """
 from __future__ import annotations
 
@@ -40,6 +41,10 @@ class AttitudeNode(QuadNode):
         event_triggers = tuple(sorted(n for n in TRIGGERS if n != 'periodic'))
         trigger_name = declare(self, 'trigger', 'relative', 'event rule used in mode event',
                                choices=event_triggers)
+        self.command_stamp = declare(
+            self, 'command_stamp', 'sample', 'header stamp of control: sample = when the loop sampled and '
+            'sent it; odom = stamp of the odometry it was computed from (end-to-end latency at the plant)',
+            choices=('sample', 'odom'))
         self.stats_path = declare(self, 'stats_path', '', 'write the transmission counters as JSON here on exit')
         cls = registry.get_class(name)
         params = declare_schema(self, cls.Params, f'{name}.')
@@ -101,7 +106,8 @@ class AttitudeNode(QuadNode):
         self.controller.applied(self.trigger.held_u, sent)
         self.counters['samples'] += 1
         if sent[0]:
-            self.control_pub.publish(io.wrench_to_msg(self.trigger.held_u, self.meas.t))
+            stamp = self.meas.t if self.command_stamp == 'odom' else now
+            self.control_pub.publish(io.wrench_to_msg(self.trigger.held_u, stamp))
             self.counters['sent'] += 1
             self.counters['events'] += int(reason[0] == EVENT)
             self.counters['heartbeats'] += int(reason[0] == HEARTBEAT)

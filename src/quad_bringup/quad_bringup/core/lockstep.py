@@ -105,7 +105,8 @@ def simulate(s: Scenario, mode: str = 'periodic', seed: int | None = None,
     log_reason = np.zeros((rows, batch), np.int8)
     row = 0
     first_outer = True
-    for k in range(n_total + 1):
+    k = 0
+    while k <= n_total:
         t = k * s.physics_dt
         if k % n_outer == 0:
             ref = reference.sample(t)
@@ -127,7 +128,11 @@ def simulate(s: Scenario, mode: str = 'periodic', seed: int | None = None,
             log_cmd[row] = plant.applied_wrench
             log_reason[row] = reason
             row += 1
-        if k < n_total:
-            plant.step()
+        # Integrate in one call up to the next loop instant (the plant is held in between).
+        n = min(n_outer - k % n_outer, n_inner - k % n_inner, n_total - k)
+        if n <= 0:
+            break
+        plant.step(n)
+        k += n
     return SimResult(s, mode, log_t[:row], log_pos[:row], log_ref[:row], log_euler[:row],
                      log_sp[:row], log_cmd[:row], log_reason[:row])

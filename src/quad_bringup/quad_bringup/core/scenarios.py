@@ -61,17 +61,30 @@ def _add(s: Scenario) -> None:
     SCENARIOS[s.name] = s
 
 
+_CIRCLE = {'start': (0.0, 0.0, 1.0), 'radius': 1.0, 'period': 20.0, 'ramp_s': 4.0}
+# Relative threshold on the command, measured on the circle (README "Choosing the trigger"):
+# 0.5 N of thrust is 3 % of hover, 0.02 N m about 3 % of the largest torque the circle needs.
+_DEMO_TRIGGER = {'delta': 0.1, 'margin_thrust': 0.5, 'margin_torque': 0.02,
+                 'min_inter_event_s': 0.02, 'max_silence_s': 0.3}
+
 _add(Scenario(
     name='demo',
-    description='paper-002 vehicle and RCT cascade on a 1 m circle of 20 s at 1 m height, light noise',
+    description='PD cascade on a 1 m circle of 20 s at 1 m height (paper-002 vehicle), light noise and wind',
+    vehicle='paper002', reference='helix', outer='pd', inner='pd', trigger='relative',
+    duration_s=20.0, transient_s=5.0, outer_rate_hz=50.0, inner_rate_hz=100.0,
+    initial_position=(0.0, 0.0, 1.0), noise=_LIGHT_NOISE,
+    disturbance={'force_std': 0.05, 'hold_s': 0.05},
+    reference_params=_CIRCLE, trigger_params=_DEMO_TRIGGER,
+))
+
+_add(Scenario(
+    name='rct002_circle',
+    description='paper-002 RCT cascade (both loops) on the demo circle, same noise and wind',
     vehicle='paper002', reference='helix', outer='rct002', inner='rct002', trigger='relative',
     duration_s=20.0, transient_s=5.0, outer_rate_hz=50.0, inner_rate_hz=100.0,
-    initial_position=(0.0, 0.0, 1.0),
-    noise=_LIGHT_NOISE,
+    initial_position=(0.0, 0.0, 1.0), noise=_LIGHT_NOISE,
     disturbance={'force_std': 0.05, 'hold_s': 0.05},
-    reference_params={'start': (0.0, 0.0, 1.0), 'radius': 1.0, 'period': 20.0, 'ramp_s': 4.0},
-    trigger_params={'delta': 0.1, 'margin_thrust': 0.15, 'margin_torque': 0.004,
-                    'min_inter_event_s': 0.02, 'max_silence_s': 0.3},
+    reference_params=_CIRCLE, trigger_params=_DEMO_TRIGGER,
 ))
 
 _add(Scenario(
@@ -80,16 +93,6 @@ _add(Scenario(
     vehicle='paper002', reference='hover', outer='pd', inner='pd', trigger='relative',
     duration_s=10.0, transient_s=2.0, initial_position=(0.0, 0.0, 1.0),
     reference_params={'position': (0.0, 0.0, 1.0)},
-))
-
-_add(Scenario(
-    name='pd_circle',
-    description='baseline PD cascade on the demo circle (the comparison for every controller)',
-    vehicle='paper002', reference='helix', outer='pd', inner='pd', trigger='relative',
-    duration_s=20.0, transient_s=5.0, noise=_LIGHT_NOISE,
-    reference_params={'start': (0.0, 0.0, 1.0), 'radius': 1.0, 'period': 20.0, 'ramp_s': 4.0},
-    trigger_params={'delta': 0.1, 'margin_thrust': 0.15, 'margin_torque': 0.004,
-                    'min_inter_event_s': 0.02, 'max_silence_s': 0.3},
 ))
 
 # papers.md 3.5-3.7: 33 Hz position / 100 Hz attitude, 200 s, amplitudes 2/2/0.5 m, start in
@@ -105,8 +108,7 @@ _add(Scenario(
     uncertainty={'thrust_gain': 0.8, 'torque_gain': 1.25, 'mass': 1.1, 'inertia': 0.9},
     disturbance={'step_force': (0.5, 0.5, 0.0), 'step_force_time': 60.0},
     noise={'position_std': (0.02, 0.02, 0.01), 'velocity_std': 0.02, 'angle_std': 0.0034906585, 'rate_std': 0.0087266463},
-    trigger_params={'delta': 0.1, 'margin_thrust': 0.15, 'margin_torque': 0.004,
-                    'min_inter_event_s': 0.02, 'max_silence_s': 0.3},
+    trigger_params=_DEMO_TRIGGER,
 ))
 
 

@@ -64,6 +64,8 @@ class QuadrotorPlant:
         self.x[:, 9] = 1.0
         self.rotor_thrusts = np.zeros((b, 4))
         self._wrench = np.zeros((b, 4))
+        self._k_one = self._columns(True) if b == 1 else None
+        self._k_batch = self._columns(False)
 
     def reset(self, position: np.ndarray, yaw: float | np.ndarray = 0.0,
               velocity: np.ndarray | None = None, t: float = 0.0) -> None:
@@ -97,68 +99,69 @@ class QuadrotorPlant:
     def applied_wrench(self) -> np.ndarray:
         return self._wrench
 
-    def derivative(self, x: np.ndarray, wrench: np.ndarray, f_ext: np.ndarray | None,
-                   tau_ext: np.ndarray | None) -> np.ndarray:
-        """x' of the equations in the module docstring.
-
-        Written component by component: for B = 1 the cost is numpy's per-call overhead, and this
-        form makes a few dozen calls instead of hundreds (the lockstep runs 1000 steps per second)."""
-        vx, vy, vz = x[:, 3], x[:, 4], x[:, 5]
-        qx, qy, qz, qw = x[:, 6], x[:, 7], x[:, 8], x[:, 9]
-        wx, wy, wz = x[:, 10], x[:, 11], x[:, 12]
-        thrust = wrench[:, 0]
-        dl = self._drag_lin
-        dx = np.empty_like(x)
-        dx[:, 0:3] = x[:, 3:6]
-        m = self.mass
-        ax = (2 * (qx * qz + qw * qy) * thrust - dl[0] * vx)
-        ay = (2 * (qy * qz - qw * qx) * thrust - dl[1] * vy)
-        az = ((1 - 2 * (qx * qx + qy * qy)) * thrust - dl[2] * vz)
-        if f_ext is not None:
-            ax = ax + f_ext[:, 0]
-            ay = ay + f_ext[:, 1]
-            az = az + f_ext[:, 2]
-        dx[:, 3] = ax / m
-        dx[:, 4] = ay / m
-        dx[:, 5] = az / m - self.gravity
-        dx[:, 6] = 0.5 * (qw * wx + qy * wz - qz * wy)
-        dx[:, 7] = 0.5 * (qw * wy + qz * wx - qx * wz)
-        dx[:, 8] = 0.5 * (qw * wz + qx * wy - qy * wx)
-        dx[:, 9] = -0.5 * (qx * wx + qy * wy + qz * wz)
-        # I = [[a, -c, 0], [-c, b, 0], [0, 0, d]] (principal axes plus the x-y product, paper 001).
+    def _columns(self, batch_one: bool) -> tuple:
+        """Per-vehicle constants as columns: Python floats for B = 1, (B,) arrays otherwise."""
         a, b, c, d = self._inertia_terms
+        cols = (self.mass, self.gravity, a, b, c, d, a * b - c * c,
+                *self._drag_lin, *self._drag_ang)
+        return tuple(float(v[0]) for v in cols) if batch_one else cols
+
+    @staticmethod
+    def derivative(x: tuple, wrench: tuple, ext: tuple | None, k: tuple) -> tuple:
+        """x' of the equations in the module docstring, on state columns.
+
+        Every argument is a tuple of columns that are either Python floats (one vehicle) or (B,)
+        arrays (a batch): the same arithmetic serves both, and for one vehicle it avoids numpy's
+        per-call overhead, which would otherwise dominate a 1 kHz lockstep loop."""
+        _, _, _, vx, vy, vz, qx, qy, qz, qw, wx, wy, wz = x
+        thrust, tx, ty, tz = wrench
+        m, g, a, b, c, d, det, dlx, dly, dlz, dax, day, daz = k
+        ax = 2 * (qx * qz + qw * qy) * thrust - dlx * vx
+        ay = 2 * (qy * qz - qw * qx) * thrust - dly * vy
+        az = (1 - 2 * (qx * qx + qy * qy)) * thrust - dlz * vz
+        # I = [[a, -c, 0], [-c, b, 0], [0, 0, d]]: principal axes plus the x-y product (paper 001).
         iwx, iwy, iwz = a * wx - c * wy, b * wy - c * wx, d * wz
-        da = self._drag_ang
-        rx = wrench[:, 1] - (wy * iwz - wz * iwy) - da[0] * wx
-        ry = wrench[:, 2] - (wz * iwx - wx * iwz) - da[1] * wy
-        rz = wrench[:, 3] - (wx * iwy - wy * iwx) - da[2] * wz
-        if tau_ext is not None:
-            rx = rx + tau_ext[:, 0]
-            ry = ry + tau_ext[:, 1]
-            rz = rz + tau_ext[:, 2]
-        det = a * b - c * c
-        dx[:, 10] = (b * rx + c * ry) / det
-        dx[:, 11] = (c * rx + a * ry) / det
-        dx[:, 12] = rz / d
-        return dx
+        rx = tx - (wy * iwz - wz * iwy) - dax * wx
+        ry = ty - (wz * iwx - wx * iwz) - day * wy
+        rz = tz - (wx * iwy - wy * iwx) - daz * wz
+        if ext is not None:
+            fx, fy, fz, ex, ey, ez = ext
+            ax, ay, az = ax + fx, ay + fy, az + fz
+            rx, ry, rz = rx + ex, ry + ey, rz + ez
+        return (vx, vy, vz, ax / m, ay / m, az / m - g,
+                0.5 * (qw * wx + qy * wz - qz * wy),
+                0.5 * (qw * wy + qz * wx - qx * wz),
+                0.5 * (qw * wz + qx * wy - qy * wx),
+                -0.5 * (qx * wx + qy * wy + qz * wz),
+                (b * rx + c * ry) / det, (c * rx + a * ry) / det, rz / d)
 
     def step(self, n: int = 1) -> None:
         """Advance n fixed RK4 steps of dt with the held wrench; disturbances held per step."""
         h = self.dt
+        one = self.batch == 1
+        k = self._k_one if one else self._k_batch
+        x = tuple(self.x[0].tolist()) if one else tuple(self.x[:, i].copy() for i in range(STATE_SIZE))
+        w = tuple(self._wrench[0].tolist()) if one else tuple(self._wrench[:, i] for i in range(4))
+        deriv = self.derivative
         for _ in range(n):
+            ext = None
             if self.disturbances.active:
                 f_ext, tau_ext = self.disturbances.sample(self.t)
-            else:
-                f_ext = tau_ext = None
-            x, w = self.x, self._wrench
-            k1 = self.derivative(x, w, f_ext, tau_ext)
-            k2 = self.derivative(x + 0.5 * h * k1, w, f_ext, tau_ext)
-            k3 = self.derivative(x + 0.5 * h * k2, w, f_ext, tau_ext)
-            k4 = self.derivative(x + h * k3, w, f_ext, tau_ext)
-            x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
-            x[:, 6:10] /= np.linalg.norm(x[:, 6:10], axis=1, keepdims=True)
-            self.x = x
+                e = np.concatenate([f_ext, tau_ext], axis=1)
+                ext = tuple(e[0].tolist()) if one else tuple(e[:, i] for i in range(6))
+            k1 = deriv(x, w, ext, k)
+            k2 = deriv(tuple(xi + 0.5 * h * di for xi, di in zip(x, k1)), w, ext, k)
+            k3 = deriv(tuple(xi + 0.5 * h * di for xi, di in zip(x, k2)), w, ext, k)
+            k4 = deriv(tuple(xi + h * di for xi, di in zip(x, k3)), w, ext, k)
+            x = [xi + (h / 6.0) * (a1 + 2 * a2 + 2 * a3 + a4) for xi, a1, a2, a3, a4 in zip(x, k1, k2, k3, k4)]
+            norm = (x[6] * x[6] + x[7] * x[7] + x[8] * x[8] + x[9] * x[9]) ** 0.5
+            x[6], x[7], x[8], x[9] = x[6] / norm, x[7] / norm, x[8] / norm, x[9] / norm
+            x = tuple(x)
             self.t += h
+        if one:
+            self.x[0] = x
+        else:
+            self.x = np.stack(x, axis=1)
 
     def true_state(self) -> Measurement:
         return Measurement.from_state_vector(self.t, self.x)

@@ -1,0 +1,236 @@
+"""Start a vehicle's ROS graph as separate processes, fly it, stop it, report from the topics.
+
+The processes are the installed executables that ``ros2 run`` finds (``<prefix>/lib/<pkg>/<exe>``
+of each package in the ament index), each started with ``--ros-args --params-file``. Each flight
+gets its own ROS_DOMAIN_ID (a lock file per id keeps parallel flights apart) and localhost-only
+discovery; every process is stopped by its own pid with SIGINT, and killed if it does not exit.
+"""
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import signal
+import subprocess
+import tempfile
+import threading
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterator
+
+import yaml
+
+from quad_msgs_util import interfaces as io
+
+from .core.scenarios import Scenario
+from .node_params import as_params_file, node_parameters
+
+NODES = (  # (node name, package, executable), in start order; the plant last (see start_graph).
+    ('position_controller', 'quad_position_ctl', 'position_controller'),
+    ('attitude_controller', 'quad_attitude_ctl', 'attitude_controller'),
+    ('plant', 'quad_plant', 'plant'),
+)
+DOMAIN_IDS = range(20, 230)  # valid ROS 2 domain ids on Linux, clear of the default 0
+LOCK_DIR = Path(tempfile.gettempdir()) / 'quad-cascade-domains'
+
+
+class GraphError(RuntimeError):
+    """The graph could not be brought up or stopped as expected; one readable line."""
+
+
+def executable(package: str, name: str) -> str:
+    """The path ``ros2 run package name`` would execute."""
+    from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+    try:
+        prefix = get_package_prefix(package)
+    except PackageNotFoundError:
+        raise GraphError(f'package {package} is not installed (run make, or source install/setup.bash)') from None
+    path = os.path.join(prefix, 'lib', package, name)
+    if not os.access(path, os.X_OK):
+        raise GraphError(f'{path} is missing or not executable')
+    return path
+
+
+@contextmanager
+def domain_lease(preferred: int | None = None) -> Iterator[int]:
+    """A ROS_DOMAIN_ID no other flight on this machine holds, for the duration of the block."""
+    LOCK_DIR.mkdir(parents=True, exist_ok=True)
+    candidates = [preferred] if preferred is not None else list(DOMAIN_IDS)
+    if preferred is None:
+        start = (os.getpid() * 7) % len(candidates)
+        candidates = candidates[start:] + candidates[:start]
+    for domain in candidates:
+        fh = open(LOCK_DIR / f'{domain}.lock', 'w')
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.close()
+            continue
+        try:
+            yield domain
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+            fh.close()
+        return
+    raise GraphError('no free ROS_DOMAIN_ID (every one is held by another flight)')
+
+
+def graph_env(domain: int) -> dict[str, str]:
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(domain)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env.pop('ROS_LOCALHOST_ONLY', None)  # deprecated in Jazzy; the range above replaces it
+    env.pop('ROS_STATIC_PEERS', None)
+    env['PYTHONUNBUFFERED'] = '1'
+    env['RCUTILS_COLORIZED_OUTPUT'] = '0'
+    return env
+
+
+@dataclass
+class Proc:
+    name: str
+    popen: subprocess.Popen
+    log_path: Path
+
+    def log_tail(self, n: int = 6) -> str:
+        try:
+            lines = self.log_path.read_text(errors='replace').strip().splitlines()
+        except OSError:
+            return ''
+        return '\n'.join(lines[-n:])
+
+
+def stop(procs: list[Proc], timeout: float = 10.0) -> dict[str, int]:
+    """SIGINT each process by its pid (in the order given), wait, SIGKILL what is left."""
+    codes: dict[str, int] = {}
+    for p in procs:
+        if p.popen.poll() is None:
+            p.popen.send_signal(signal.SIGINT)
+        try:
+            codes[p.name] = p.popen.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            p.popen.kill()
+            codes[p.name] = p.popen.wait()
+    return codes
+
+
+@dataclass
+class Flight:
+    report: dict[str, Any]
+    exit_codes: dict[str, int]
+    node_stats: dict[str, Any]
+    workdir: Path
+
+
+def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
+        connect_timeout_s: float = 60.0, domain: int | None = None, namespace: str = '',
+        extra_params: dict[str, dict[str, Any]] | None = None) -> Flight:
+    """Fly scenario s over the ROS graph for duration_s seconds of flight (after connection)."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    from .monitor import Monitor, flight_report
+
+    workdir = Path(workdir or tempfile.mkdtemp(prefix=f'quad-fly-{mode}-'))
+    workdir.mkdir(parents=True, exist_ok=True)
+    params = node_parameters(s, mode)
+    params['plant']['stats_path'] = str(workdir / 'plant_stats.json')
+    params['attitude_controller']['stats_path'] = str(workdir / 'attitude_stats.json')
+    for node, extra in (extra_params or {}).items():
+        params[node].update(extra)
+    params_file = workdir / 'params.yaml'
+    params_file.write_text(yaml.safe_dump(as_params_file(params), sort_keys=False))
+    commands = [(name, [executable(pkg, exe), '--ros-args', '--params-file', str(params_file)]
+                 + (['-r', f'__ns:={namespace}'] if namespace else [])) for name, pkg, exe in NODES]
+
+    with domain_lease(domain) as dom:
+        env = graph_env(dom)
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        context = rclpy.Context()
+        rclpy.init(context=context, domain_id=dom, signal_handler_options=SignalHandlerOptions.NO)
+        monitor = Monitor(namespace, context=context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(monitor)
+        spinning = threading.Event()
+        spinning.set()
+
+        def spin() -> None:
+            while spinning.is_set() and context.ok():
+                executor.spin_once(timeout_sec=0.05)
+
+        spinner = threading.Thread(target=spin, daemon=True)
+        spinner.start()
+        procs: list[Proc] = []
+        codes: dict[str, int] = {}
+        timings: dict[str, float] = {}
+        t_launch = time.monotonic()
+        try:
+            deadline = time.monotonic() + connect_timeout_s
+
+            def wait_for(done: Any, what: str) -> None:
+                while not done():
+                    for p in procs:
+                        if p.popen.poll() is not None:
+                            raise GraphError(f'{p.name} exited with code {p.popen.returncode} before the '
+                                             f'flight started:\n{p.log_tail()}')
+                    if time.monotonic() > deadline:
+                        raise GraphError(f'{what} within {connect_timeout_s:g} s; logs in {workdir}')
+                    time.sleep(0.02)
+
+            for name, cmd in commands:
+                if name == 'plant':
+                    # The monitor must hear the controllers' publishers before anything moves,
+                    # or it would miss the first commands.
+                    wait_for(lambda: all(monitor.count_publishers(t) > 0 for t in
+                                         (io.CONTROL, io.ATTITUDE_SETPOINT)), 'controllers not discovered')
+                log_path = workdir / f'{name}.log'
+                with open(log_path, 'w') as log:
+                    popen = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT,
+                                             stdin=subprocess.DEVNULL, start_new_session=True)
+                procs.append(Proc(name, popen, log_path))
+            wait_for(lambda: monitor.count(io.CONTROL) > 0, 'no control message')
+            timings['connected_s'] = time.monotonic() - t_launch
+            t_start = monitor.snapshot()[io.CONTROL][0][0]
+            t_end = t_start + duration_s
+            while monitor.get_clock().now().nanoseconds * 1e-9 < t_end:
+                for p in procs:
+                    if p.popen.poll() is not None:
+                        raise GraphError(f'{p.name} exited with code {p.popen.returncode} during the '
+                                         f'flight:\n{p.log_tail()}')
+                time.sleep(0.05)
+            # The attitude loop first (no command after the end), the plant last.
+            by_name = {p.name: p for p in procs}
+            t_stop = time.monotonic()
+            codes = stop([by_name['attitude_controller'], by_name['position_controller'], by_name['plant']])
+            timings['stop_s'] = time.monotonic() - t_stop
+            time.sleep(0.2)  # let the final transmission counters arrive
+        finally:
+            codes = {**stop(procs), **codes}
+            spinning.clear()
+            spinner.join(timeout=2.0)
+            executor.shutdown()
+            monitor.destroy_node()
+            rclpy.try_shutdown(context=context)
+        data = monitor.snapshot()
+        transmissions = dict(monitor.transmissions)
+
+    stats = {}
+    for name, path in (('plant', workdir / 'plant_stats.json'), ('attitude_controller', workdir / 'attitude_stats.json')):
+        try:
+            stats[name] = json.loads(path.read_text())
+        except (OSError, ValueError):
+            stats[name] = None
+    if stats.get('attitude_controller'):
+        # The sender's own count at exit is complete even if its last diagnostic was missed.
+        transmissions = {**transmissions, **stats['attitude_controller']}
+    report = flight_report(data, transmissions, s.transient_s, mode, t_start, t_end)
+    report['scenario'] = s.name
+    report['exit_codes'] = codes
+    plant_stats = stats.get('plant') or {}
+    report['latency_s'] = {'p50': plant_stats.get('latency_p50_s'), 'p99': plant_stats.get('latency_p99_s')}
+    report['plant_rtf'] = plant_stats.get('rtf')
+    report['timings'] = timings
+    return Flight(report, codes, stats, workdir)

@@ -1,0 +1,64 @@
+"""A scenario as the ROS parameters of each node: what ``./quad fly`` passes and what a launch
+file or a user's ``--ros-args`` would set to get the same flight."""
+from __future__ import annotations
+
+from typing import Any
+
+from quad_attitude_ctl.core.base import inner_registry
+from quad_attitude_ctl.core.triggers import TRIGGERS
+from quad_msgs_util.core.params import build, fields_of
+from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
+from quad_position_ctl.core.base import outer_registry
+from quad_position_ctl.core.references import REFERENCES
+
+from .core.scenarios import Scenario
+
+
+def _typed(schema: type, values: dict, prefix: str) -> dict[str, Any]:
+    """values validated against schema and typed the way ROS will declare them (floats stay floats)."""
+    obj = build(schema, values, prefix)
+    out = {}
+    for f in fields_of(schema):
+        if f.name not in values:
+            continue
+        v = getattr(obj, f.name)
+        if isinstance(v, tuple):
+            v = [float(x) for x in v]
+        out[prefix + f.name] = v
+    return out
+
+
+def node_parameters(s: Scenario, mode: str) -> dict[str, dict[str, Any]]:
+    """{node name: {parameter: value}} for plant, position_controller and attitude_controller."""
+    trigger, trigger_values = s.trigger_for(mode)
+    plant: dict[str, Any] = {
+        'vehicle': s.vehicle, 'physics_dt': float(s.physics_dt), 'odom_rate_hz': float(s.odom_rate_hz),
+        'initial_position': [float(v) for v in s.initial_position], 'initial_yaw': float(s.initial_yaw),
+        'seed': int(s.seed),
+    }
+    plant.update({f'scale.{k}': float(v) for k, v in s.uncertainty.items()})
+    plant.update(_typed(DisturbanceParams, s.disturbance, 'disturbance.'))
+    plant.update(_typed(NoiseParams, s.noise, 'noise.'))
+    outer_cls = outer_registry().get_class(s.outer)
+    position: dict[str, Any] = {
+        'controller': s.outer, 'vehicle': s.vehicle, 'rate_hz': float(s.outer_rate_hz),
+        'reference': s.reference,
+    }
+    position.update(_typed(REFERENCES.get_class(s.reference).Params, s.reference_params, f'{s.reference}.'))
+    position.update(_typed(outer_cls.Params, s.outer_params, f'{s.outer}.'))
+    inner_cls = inner_registry().get_class(s.inner)
+    attitude: dict[str, Any] = {
+        'controller': s.inner, 'vehicle': s.vehicle, 'rate_hz': float(s.inner_rate_hz), 'mode': mode,
+    }
+    if mode == 'event':
+        attitude['trigger'] = trigger
+        attitude.update(_typed(TRIGGERS.get_class(trigger).Params, trigger_values, f'{trigger}.'))
+    attitude.update(_typed(inner_cls.Params, s.inner_params, f'{s.inner}.'))
+    return {'plant': plant, 'position_controller': position, 'attitude_controller': attitude}
+
+
+def as_params_file(params: dict[str, dict[str, Any]]) -> dict:
+    """The ROS 2 parameter-file layout ({node: {ros__parameters: {...}}})."""
+    return {node: {'ros__parameters': values} for node, values in params.items()}
+
+
