@@ -74,6 +74,7 @@ class PlantNode(QuadNode):
         self.next_odom = 0.0
         self.next_idle_odom = 0.0
         self.received = 0
+        self.odom_published = 0
         self.dropped = 0
         self.latency: list[float] = []
         self.create_timer(1.0 / self.tick_rate, self.on_tick, clock=self.wall)
@@ -142,12 +143,14 @@ class PlantNode(QuadNode):
                     self.t0_ros = self.get_clock().now().nanoseconds * 1e-9
         if due:
             self.odom_pub.publish(io.odom_to_msg(self.plant.measure(), self.stamp_now()))
+            self.odom_published += 1
 
     def close(self) -> None:
         wall = time.monotonic() - self.wall_start if self.started else 0.0
         lat = np.array(self.latency[1:]) if len(self.latency) > 1 else np.zeros(0)
         stats = {
             'control_received': self.received, 'control_dropped': self.dropped,
+            'odom_published': self.odom_published,
             'sim_time_s': self.plant.t, 'wall_time_s': wall,
             'rtf': self.plant.t / wall if wall > 0 else None,
             'latency_p50_s': float(np.percentile(lat, 50)) if len(lat) else None,

@@ -3,11 +3,14 @@
 Subscribes ``odom``; tracks a built-in reference chosen by the ``reference`` parameter (and then
 publishes what it tracks on ``reference``), or with ``reference:=topic`` the latest message on
 ``reference`` from a planner; publishes one ``attitude_setpoint`` (JointState roll, pitch, yaw,
-thrust) per period. The reference clock starts at the first odometry.
+thrust) per period. A built-in reference holds its t = 0 sample until the vehicle is flying --
+the first ``control`` command seen, which is also when the plant starts integrating -- so the
+nodes may come up in any order and at any speed.
 """
 from __future__ import annotations
 
 import numpy as np
+from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
@@ -50,9 +53,14 @@ class PositionNode(QuadNode):
             self.create_subscription(MultiDOFJointTrajectory, io.REFERENCE, self.on_reference, io.STATE_QOS)
         self.setpoint_pub = self.create_publisher(JointState, io.ATTITUDE_SETPOINT, io.COMMAND_QOS)
         self.create_subscription(Odometry, io.ODOM, self.on_odom, io.STATE_QOS)
+        self.armed_sub = None
+        if self.builtin is not None:
+            self.armed_sub = self.create_subscription(WrenchStamped, io.CONTROL, self.on_first_control,
+                                                      io.COMMAND_QOS)
         self.meas = None
         self.topic_ref: RefSample | None = None
         self.t_start: float | None = None
+        self.initialised = False
         self.dropped = {'odom': 0, 'reference': 0}
         self.published = 0
         self.create_timer(1.0 / self.rate, self.on_timer)
@@ -64,6 +72,14 @@ class PositionNode(QuadNode):
             self._drop('odom')
             return
         self.meas = m
+
+    def on_first_control(self, msg: WrenchStamped) -> None:
+        if self.t_start is None:
+            self.t_start = self.get_clock().now().nanoseconds * 1e-9
+            self.get_logger().info('vehicle flying: reference clock started')
+        if self.armed_sub is not None:
+            self.destroy_subscription(self.armed_sub)
+            self.armed_sub = None
 
     def on_reference(self, msg: MultiDOFJointTrajectory) -> None:
         r = io.reference_from_msg(msg)
@@ -90,12 +106,12 @@ class PositionNode(QuadNode):
         if self.meas is None:
             return
         now = self.get_clock().now().nanoseconds * 1e-9
-        first = self.t_start is None
-        if first:
+        if self.builtin is None and self.t_start is None:
             self.t_start = now
-        ref = self.current_reference(now - self.t_start)
-        if first:
+        ref = self.current_reference(0.0 if self.t_start is None else now - self.t_start)
+        if not self.initialised:
             self.controller.reset(self.meas, ref)
+            self.initialised = True
         sp = self.controller.update(self.meas, ref)
         self.setpoint_pub.publish(io.setpoint_to_msg(sp, self.meas.t))
         self.published += 1

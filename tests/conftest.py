@@ -1,0 +1,25 @@
+"""Shared fixtures. Tests run through ``./quad test`` (make test), so the installed packages
+(install/, what ``ros2 run`` uses) are the ones under test."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope='session')
+def root() -> Path:
+    return ROOT
+
+
+def run_quad(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
+    env = dict(os.environ, QUAD_SKIP_SETUP='1')
+    return subprocess.run([str(ROOT / 'quad'), *args], capture_output=True, text=True, timeout=timeout, env=env)
+
+
+sys.path.insert(0, str(Path(__file__).parent))

@@ -1,0 +1,31 @@
+"""The quad command: help, sim JSON keys, clear errors."""
+import json
+
+from conftest import run_quad
+
+
+def test_help_lists_commands_and_scenarios():
+    out = run_quad('--help')
+    assert out.returncode == 0
+    for word in ('sim', 'fly', 'demo', 'paper002', 'demo'):
+        assert word in out.stdout
+    sim = run_quad('sim', '--help')
+    assert sim.returncode == 0 and 'paper002' in sim.stdout and '--mode' in sim.stdout
+
+
+def test_sim_json_has_the_shared_keys():
+    out = run_quad('sim', '--mode', 'event', '--duration', '4', '--json')
+    assert out.returncode == 0, out.stderr
+    r = json.loads(out.stdout)
+    assert r['scenario'] == 'demo' and r['mode'] == 'event'
+    for key in ('rms_m', 'max_m', 'rms_xyz_m', 'steady_state_xyz_m'):
+        assert key in r['tracking']
+    for key in ('sent', 'events', 'heartbeats', 'min_inter_event_s', 'mean_inter_event_s'):
+        assert key in r['control']
+    assert r['control']['sent'] == r['control']['events'] + r['control']['heartbeats']
+
+
+def test_unknown_scenario_is_one_clear_line():
+    out = run_quad('sim', '--scenario', 'nope')
+    assert out.returncode == 2
+    assert 'Traceback' not in out.stderr and 'nope' in out.stderr

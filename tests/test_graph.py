@@ -1,0 +1,87 @@
+"""The graph: real processes, both modes, over real topics (ISSUE 2 sections 4 and 5).
+
+Bounds, and why:
+- tracking RMS < 0.05 m: headless, the demo tracks to about 0.013 m; the graph adds 5 mm/axis of
+  odometry noise to what the monitor sees (odom is the measured state) and 10-25 ms of loop
+  latency, and a 2-core machine shared with three other processes adds jitter. 0.05 m is far
+  below what a broken cascade does (it diverges, or falls: metres) yet leaves 3x margin.
+- event-mode control count < 30 % of periodic (the issue's bound; headless gives about 14 %).
+- headless vs graph agree: the graph's RMS is compared with the headless RMS combined with the
+  odometry noise the monitor sees, sqrt(rms^2 + sum sigma^2), within 0.012 m or 40 %,
+  whichever is larger (latency and scheduling jitter are not in the headless model); the
+  event counts within 40 % of each other (the trigger sees different noise and timing).
+"""
+import math
+
+import numpy as np
+import pytest
+
+from quad_bringup.core.lockstep import simulate
+from quad_bringup.core.scenarios import get_scenario
+from quad_bringup.graph import fly
+
+DURATION_S = 12.0
+
+
+@pytest.fixture(scope='module')
+def flights(tmp_path_factory):
+    s = get_scenario('demo')
+    out = {}
+    for mode in ('periodic', 'event'):
+        out[mode] = fly(s, mode, DURATION_S, workdir=tmp_path_factory.mktemp(mode))
+    return out
+
+
+@pytest.fixture(scope='module')
+def headless():
+    s = get_scenario('demo')
+    return {mode: simulate(s, mode, duration_s=DURATION_S).report() for mode in ('periodic', 'event')}
+
+
+@pytest.mark.parametrize('mode', ['periodic', 'event'])
+def test_it_flies_and_every_process_exits_cleanly(flights, mode):
+    f = flights[mode]
+    assert f.exit_codes == {'attitude_controller': 0, 'position_controller': 0, 'plant': 0}
+    r = f.report
+    assert r['duration_s'] == pytest.approx(DURATION_S, abs=0.1)
+    assert r['tracking']['rms_m'] < 0.05, r['tracking']
+    assert r['rtf'] == pytest.approx(1.0, abs=0.05)
+    assert r['topics']['odom']['rate_hz'] == pytest.approx(100.0, rel=0.2)
+    assert r['topics']['attitude_setpoint']['rate_hz'] == pytest.approx(50.0, rel=0.2)
+
+
+def test_periodic_sends_every_sample(flights):
+    r = flights['periodic'].report
+    assert r['topics']['control']['rate_hz'] == pytest.approx(100.0, rel=0.1)
+    assert r['control']['heartbeats'] == 0
+
+
+def test_event_mode_saves_real_traffic(flights):
+    p, e = flights['periodic'].report, flights['event'].report
+    assert e['topics']['control']['count'] < 0.3 * p['topics']['control']['count']
+    c = e['control']
+    assert c['sent'] >= 1 and c['events'] >= 1
+    # The sender's own split adds up to what it sent; the monitor saw (almost) all of it.
+    assert c['events'] + c['heartbeats'] == c['sender_sent']
+    assert c['sent'] >= 0.95 * c['sender_sent']
+    # Sampling instants in the stamps: the minimum inter-event time holds up to timer jitter.
+    assert c['min_inter_event_s'] >= 0.02 - 0.008
+    assert c['max_inter_event_s'] <= 0.3 + 0.05
+
+
+def test_headless_and_graph_agree(flights, headless):
+    noise = get_scenario('demo').noise['position_std']
+    seen_noise2 = float(np.sum(np.square(noise)))
+    for mode in ('periodic', 'event'):
+        g = flights[mode].report['tracking']['rms_m']
+        h = math.sqrt(headless[mode]['tracking']['rms_m'] ** 2 + seen_noise2)
+        assert abs(g - h) <= max(0.012, 0.4 * h), (mode, g, h)
+    ge = flights['event'].report['control']['sent']
+    he = headless['event']['control']['sent']
+    assert abs(ge - he) <= 0.4 * he, (ge, he)
+
+
+def test_the_plant_measured_the_loop_latency(flights):
+    lat = flights['periodic'].report['latency_s']
+    assert lat['p50'] is not None and 0 < lat['p50'] < 0.05
+    assert lat['p99'] >= lat['p50']

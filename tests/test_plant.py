@@ -1,0 +1,116 @@
+"""Core physics of the plant (ISSUE 2 section 5): hover, free fall, torque, RK4 order, mixer."""
+import numpy as np
+import pytest
+
+from quad_plant.core.dynamics import QuadrotorPlant
+from quad_plant.core.vehicles import PAPER000, PAPER001, PAPER002, VEHICLES, Vehicle
+
+
+def hover_command(v: Vehicle, torque=(0.0, 0.0, 0.0)) -> np.ndarray:
+    return np.array([[v.hover_thrust, *torque]])
+
+
+@pytest.mark.parametrize('name', sorted(VEHICLES))
+def test_hover_holds_with_exactly_the_hover_thrust(name):
+    v = VEHICLES[name]
+    plant = QuadrotorPlant(v)
+    plant.reset([1.0, -2.0, 3.0], yaw=0.3)
+    plant.command(hover_command(v))
+    plant.step(5000)
+    assert np.allclose(plant.x[0, 0:3], [1.0, -2.0, 3.0], atol=1e-9)
+    assert np.allclose(plant.x[0, 3:6], 0.0, atol=1e-9)
+    assert np.allclose(plant.rotor_thrusts.sum(), v.hover_thrust)
+
+
+def test_free_fall_follows_g_t_squared_over_two():
+    v = PAPER000  # no drag
+    plant = QuadrotorPlant(v)
+    plant.reset([0.0, 0.0, 100.0])
+    plant.command(np.zeros((1, 4)))
+    plant.step(2000)
+    t = plant.t
+    assert t == pytest.approx(2.0)
+    assert plant.x[0, 2] == pytest.approx(100.0 - 0.5 * v.gravity * t * t, abs=1e-9)
+    assert plant.x[0, 5] == pytest.approx(-v.gravity * t, abs=1e-9)
+
+
+@pytest.mark.parametrize('axis', [0, 1, 2])
+def test_pure_torque_gives_angular_acceleration_tau_over_inertia(axis):
+    v = PAPER002.scaled(drag_angular=1e-9)
+    torque = [0.0, 0.0, 0.0]
+    torque[axis] = 0.01
+    plant = QuadrotorPlant(v)
+    plant.reset([0.0, 0.0, 0.0])
+    applied = plant.command(hover_command(v, torque))
+    assert np.allclose(applied[0, 1:], torque)
+    plant.step(100)
+    expected = np.zeros(3)
+    expected[axis] = 0.01 / v.inertia[axis] * plant.t
+    assert np.allclose(plant.x[0, 10:13], expected, rtol=1e-6, atol=1e-12)
+
+
+def _final_state(dt: float) -> np.ndarray:
+    v = PAPER001  # product of inertia and drag: every term of the equations is active
+    plant = QuadrotorPlant(v, dt=dt)
+    plant.reset([0.0, 0.0, 1.0], yaw=0.2, velocity=[0.5, -0.3, 0.1])
+    plant.x[0, 10:13] = [1.5, -2.0, 0.7]
+    plant.command(np.array([[1.1 * v.hover_thrust, 2e-3, -1e-3, 5e-4]]))
+    plant.step(int(round(0.64 / dt)))
+    return plant.x[0].copy()
+
+
+def test_rk4_converges_at_fourth_order():
+    reference = _final_state(0.64 / 2560)
+    errors = [np.linalg.norm(_final_state(0.64 / n) - reference) for n in (40, 80, 160)]
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(orders > 3.7), (errors, orders)
+    assert np.all(orders < 4.4), (errors, orders)
+
+
+def test_mixer_clips_each_rotor_to_its_limits():
+    v = PAPER002
+    plant = QuadrotorPlant(v)
+    plant.reset([0.0, 0.0, 1.0])
+    wrench = plant.command(np.array([[1000.0, 0.0, 0.0, 0.0]]))
+    assert np.allclose(plant.rotor_thrusts, v.rotor_max)
+    assert wrench[0, 0] == pytest.approx(4 * v.rotor_max)
+    plant.command(np.array([[0.0, 1.0, 0.0, 0.0]]))
+    assert np.all(plant.rotor_thrusts >= 0.0)
+
+
+def test_x_and_plus_frames_deliver_the_commanded_wrench():
+    for frame in ('x', '+'):
+        v = Vehicle('t', mass=1.0, inertia=(0.01, 0.01, 0.02, 0.0), frame=frame, rotor_max=10.0)
+        plant = QuadrotorPlant(v)
+        u = np.array([[12.0, 0.1, -0.2, 0.03]])
+        assert np.allclose(plant.command(u), u)
+
+
+def test_batch_rows_equal_single_runs_and_scaling_changes_the_plant():
+    heavy = PAPER002.scaled(mass=1.5)
+    batch = QuadrotorPlant([PAPER002, heavy])
+    batch.reset([0.0, 0.0, 1.0])
+    batch.command(np.tile(hover_command(PAPER002), (2, 1)))
+    batch.step(500)
+    single = QuadrotorPlant(heavy)
+    single.reset([0.0, 0.0, 1.0])
+    single.command(hover_command(PAPER002))
+    single.step(500)
+    assert np.allclose(batch.x[1], single.x[0], atol=1e-12)
+    assert batch.x[0, 2] == pytest.approx(1.0)
+    assert batch.x[1, 2] < 0.9  # 50 % heavier with nominal hover thrust: it sinks
+
+
+def test_disturbances_and_noise_are_seeded():
+    from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
+    d = DisturbanceParams(force_std=0.2, torque_std=0.01)
+    n = NoiseParams(position_std=(0.01, 0.01, 0.01), angle_std=0.01)
+    runs = []
+    for seed in (3, 3, 4):
+        p = QuadrotorPlant(PAPER002, disturbance=d, noise=n, seed=seed)
+        p.reset([0.0, 0.0, 1.0])
+        p.command(hover_command(PAPER002))
+        p.step(300)
+        runs.append((p.x[0].copy(), p.measure().position[0]))
+    assert np.array_equal(runs[0][0], runs[1][0]) and np.array_equal(runs[0][1], runs[1][1])
+    assert not np.allclose(runs[0][0], runs[2][0])
