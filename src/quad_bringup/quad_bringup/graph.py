@@ -126,8 +126,11 @@ class Flight:
 
 def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
         connect_timeout_s: float = 60.0, domain: int | None = None, namespace: str = '',
-        extra_params: dict[str, dict[str, Any]] | None = None) -> Flight:
-    """Fly scenario s over the ROS graph for duration_s seconds of flight (after connection)."""
+        extra_params: dict[str, dict[str, Any]] | None = None, rtf: float | None = None) -> Flight:
+    """Fly scenario s over the ROS graph for duration_s seconds of flight (after connection).
+
+    rtf: run every node on simulated time, the plant publishing /clock at this real-time
+    factor (durations are then simulated seconds); None: wall time."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
@@ -139,10 +142,14 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
     params = node_parameters(s, mode)
     params['plant']['stats_path'] = str(workdir / 'plant_stats.json')
     params['attitude_controller']['stats_path'] = str(workdir / 'attitude_stats.json')
+    if rtf is not None:
+        for node in params.values():
+            node['use_sim_time'] = True
+        params['plant']['real_time_factor'] = float(rtf)
     for node, extra in (extra_params or {}).items():
         params[node].update(extra)
     params_file = workdir / 'params.yaml'
-    params_file.write_text(yaml.safe_dump(as_params_file(params), sort_keys=False))
+    params_file.write_text(yaml.safe_dump(as_params_file(params, namespace), sort_keys=False))
     commands = [(name, [executable(pkg, exe), '--ros-args', '--params-file', str(params_file)]
                  + (['-r', f'__ns:={namespace}'] if namespace else [])) for name, pkg, exe in NODES]
 
@@ -151,7 +158,7 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
         context = rclpy.Context()
         rclpy.init(context=context, domain_id=dom, signal_handler_options=SignalHandlerOptions.NO)
-        monitor = Monitor(namespace, context=context)
+        monitor = Monitor(namespace, context=context, use_sim_time=rtf is not None)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(monitor)
         spinning = threading.Event()
@@ -194,8 +201,12 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
             wait_for(lambda: monitor.count(io.CONTROL) > 0, 'no control message')
             timings['connected_s'] = time.monotonic() - t_launch
             t_start = monitor.snapshot()[io.CONTROL][0][0]
+            # On simulated time the flight lasts duration_s of /clock, however long that takes.
+            wall_deadline = time.monotonic() + duration_s / (rtf or 1.0) * 3 + 30
             t_end = t_start + duration_s
             while monitor.get_clock().now().nanoseconds * 1e-9 < t_end:
+                if time.monotonic() > wall_deadline:
+                    raise GraphError(f'the flight did not reach {duration_s:g} s of simulated time')
                 for p in procs:
                     if p.popen.poll() is not None:
                         raise GraphError(f'{p.name} exited with code {p.popen.returncode} during the '

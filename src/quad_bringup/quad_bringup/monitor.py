@@ -5,6 +5,7 @@ same metrics as the headless simulator, from the topics alone."""
 from __future__ import annotations
 
 import threading
+import time
 from typing import Any
 
 import numpy as np
@@ -25,8 +26,10 @@ STATS_TOPIC = 'attitude_controller/transmissions'
 class Monitor(Node):
     """Records (arrival time, stamp, values) per topic; thread-safe snapshot()."""
 
-    def __init__(self, namespace: str = '', context: Any = None) -> None:
-        super().__init__('quad_monitor', namespace=namespace or '', context=context)
+    def __init__(self, namespace: str = '', context: Any = None, use_sim_time: bool = False) -> None:
+        from rclpy.parameter import Parameter
+        super().__init__('quad_monitor', namespace=namespace or '', context=context,
+                         parameter_overrides=[Parameter('use_sim_time', Parameter.Type.BOOL, use_sim_time)])
         self.lock = threading.Lock()
         self.rows: dict[str, list] = {t: [] for t in TOPICS}
         self.transmissions: dict[str, int] = {}
@@ -42,7 +45,7 @@ class Monitor(Node):
 
     def _add(self, topic: str, stamp: float, values: Any) -> None:
         with self.lock:
-            self.rows[topic].append((self._now(), stamp, values))
+            self.rows[topic].append((self._now(), time.monotonic(), stamp, values))
 
     def _odom(self, msg: Odometry) -> None:
         m = io.odom_from_msg(msg)
@@ -72,18 +75,20 @@ class Monitor(Node):
         with self.lock:
             return len(self.rows[topic])
 
-    def snapshot(self) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    def snapshot(self) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+        """Per topic: (arrival on the node clock, arrival on the steady wall clock, stamp, values)."""
         out = {}
         with self.lock:
             for topic, rows in self.rows.items():
                 if rows:
                     arrival = np.array([r[0] for r in rows])
-                    stamp = np.array([r[1] for r in rows])
-                    values = np.array([r[2] for r in rows])
+                    wall = np.array([r[1] for r in rows])
+                    stamp = np.array([r[2] for r in rows])
+                    values = np.array([r[3] for r in rows])
                 else:
-                    arrival = stamp = np.zeros(0)
+                    arrival = wall = stamp = np.zeros(0)
                     values = np.zeros((0, 4))
-                out[topic] = (arrival, stamp, values)
+                out[topic] = (arrival, wall, stamp, values)
         return out
 
 
@@ -92,11 +97,11 @@ def flight_report(data: dict, transmissions: dict, transient_s: float, mode: str
     """Metrics (README: JSON keys) from monitor data between t_start and t_end (arrival times)."""
     duration = t_end - t_start
     topics = {}
-    for topic, (arrival, _, _) in data.items():
+    for topic, (arrival, _, _, _) in data.items():
         n = int(np.sum((arrival >= t_start) & (arrival <= t_end)))
-        topics[topic] = {'count': n, 'rate_hz': n / duration if duration > 0 else 0.0}
-    odom_arr, odom_t, odom = data[io.ODOM]
-    ref_arr, ref_t, ref = data[io.REFERENCE]
+        topics[topic] = {'count': n, 'rate_hz': float(n / duration) if duration > 0 else 0.0}
+    odom_arr, odom_wall, odom_t, odom = data[io.ODOM]
+    _, _, ref_t, ref = data[io.REFERENCE]
     inside = (odom_arr >= t_start) & (odom_arr <= t_end)
     if len(ref_t) >= 2:
         inside &= (odom_t >= ref_t[0]) & (odom_t <= ref_t[-1])
@@ -107,11 +112,11 @@ def flight_report(data: dict, transmissions: dict, transient_s: float, mode: str
         pos = odom[inside, :3]
         ref_pos = np.stack([np.interp(t, ref_t, ref[:, k]) for k in range(3)], axis=1)
         tracking = metrics.tracking_metrics(t, pos, ref_pos, transient_s)
-        sp_t, sp = data[io.ATTITUDE_SETPOINT][1], data[io.ATTITUDE_SETPOINT][2]
+        sp_t, sp = data[io.ATTITUDE_SETPOINT][2], data[io.ATTITUDE_SETPOINT][3]
         if len(sp_t):
             idx = np.clip(np.searchsorted(sp_t, t, side='right') - 1, 0, len(sp_t) - 1)
             attitude = metrics.attitude_metrics(t, odom[inside, 3:6], sp[idx, :3])
-    ctl_arr, ctl_t, ctl = data[io.CONTROL]
+    ctl_arr, _, ctl_t, ctl = data[io.CONTROL]
     in_ctl = (ctl_arr >= t_start) & (ctl_arr <= t_end)
     # Inter-event times from the stamps (the sampling instants the trigger chose); the same from
     # arrival times shows what the transport added (queueing on a busy machine bunches arrivals).
@@ -121,10 +126,11 @@ def flight_report(data: dict, transmissions: dict, transient_s: float, mode: str
     control.update({f'arrival_{k}': arrival[k] for k in
                     ('min_inter_event_s', 'mean_inter_event_s', 'max_inter_event_s')})
     control['sender_sent'] = transmissions.get('sent')
-    span = odom_arr[inside]
+    # Achieved real-time factor: simulated seconds the odometry stamps advanced per wall second.
+    wall = odom_wall[inside]
     rtf = None
-    if len(span) >= 2 and span[-1] > span[0]:
-        rtf = float((odom_t[inside][-1] - odom_t[inside][0]) / (span[-1] - span[0]))
+    if len(wall) >= 2 and wall[-1] > wall[0]:
+        rtf = float((odom_t[inside][-1] - odom_t[inside][0]) / (wall[-1] - wall[0]))
     return {
         'mode': mode,
         'duration_s': float(duration),

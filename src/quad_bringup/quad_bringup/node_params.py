@@ -57,8 +57,10 @@ def node_parameters(s: Scenario, mode: str) -> dict[str, dict[str, Any]]:
     return {'plant': plant, 'position_controller': position, 'attitude_controller': attitude}
 
 
-def as_params_file(params: dict[str, dict[str, Any]]) -> dict:
-    """The ROS 2 parameter-file layout ({node: {ros__parameters: {...}}})."""
-    return {node: {'ros__parameters': values} for node, values in params.items()}
+def as_params_file(params: dict[str, dict[str, Any]], namespace: str = '') -> dict:
+    """The ROS 2 parameter-file layout ({node: {ros__parameters: {...}}}); under a namespace the
+    keys are the fully qualified node names, as ROS matches them."""
+    ns = '/' + namespace.strip('/') if namespace.strip('/') else ''
+    return {(f'{ns}/{node}' if ns else node): {'ros__parameters': values} for node, values in params.items()}
 
 

@@ -70,7 +70,7 @@ class PlantNode(QuadNode):
         self.started = False
         self.wall_start = 0.0
         self.sim_at_start = 0.0
-        self.last_tick_wall = time.monotonic()
+        self.wall_anchor = time.monotonic()
         self.next_odom = 0.0
         self.next_idle_odom = 0.0
         self.received = 0
@@ -88,19 +88,30 @@ class PlantNode(QuadNode):
         return self.t0_ros + self.plant.t
 
     def advance(self) -> None:
-        """Integrate up to the time the pacing clock says it is (never more than MAX_CATCH_UP_S)."""
-        if not self.started:
-            return
+        """Bring physics up to the pacing clock (at most MAX_CATCH_UP_S per call).
+
+        Wall time: the node clock. Simulated time: real_time_factor x the steady wall clock
+        since start; if the process was starved, the anchor moves, so the achieved factor drops
+        instead of time jumping. Before the first command the state is held; on simulated time
+        the clock still runs (the controllers' timers need it to send that first command)."""
         if self.use_sim_time:
-            now = time.monotonic()
-            target = self.plant.t + self.rtf * (now - self.last_tick_wall)
-            self.last_tick_wall = now
-        else:
+            target = self.rtf * (time.monotonic() - self.wall_anchor)
+        elif self.started:
             target = self.get_clock().now().nanoseconds * 1e-9 - self.t0_ros
+        else:
+            return
         n = int((target - self.plant.t) / self.dt + 1e-9)
-        n = min(n, int(MAX_CATCH_UP_S / self.dt))
-        if n > 0:
+        limit = int(MAX_CATCH_UP_S / self.dt)
+        if n > limit:
+            if self.use_sim_time:
+                self.wall_anchor += (target - self.plant.t - limit * self.dt) / self.rtf
+            n = limit
+        if n <= 0:
+            return
+        if self.started:
             self.plant.step(n)
+        else:
+            self.plant.t += n * self.dt
 
     def on_control(self, msg: WrenchStamped) -> None:
         u = io.wrench_from_msg(msg)
@@ -111,10 +122,11 @@ class PlantNode(QuadNode):
             return
         if not self.started:
             self.started = True
-            self.last_tick_wall = time.monotonic()
+            self.next_odom = self.plant.t
             if not self.use_sim_time:
                 self.t0_ros = self.get_clock().now().nanoseconds * 1e-9
             self.wall_start = time.monotonic()
+            self.sim_at_start = self.plant.t
             self.get_logger().info('first control command: integrating')
         self.advance()
         self.received += 1
@@ -133,6 +145,10 @@ class PlantNode(QuadNode):
                 self.next_odom += 1.0 / self.odom_rate
                 if self.next_odom < self.plant.t:
                     self.next_odom = self.plant.t + 1.0 / self.odom_rate
+        elif self.use_sim_time:
+            due = self.plant.t + 1e-9 >= self.next_odom
+            if due:
+                self.next_odom = self.plant.t + 1.0 / self.odom_rate
         else:
             # Held before the first command: report the resting state at the odometry rate.
             now = time.monotonic()
@@ -147,12 +163,13 @@ class PlantNode(QuadNode):
 
     def close(self) -> None:
         wall = time.monotonic() - self.wall_start if self.started else 0.0
+        flown = self.plant.t - self.sim_at_start
         lat = np.array(self.latency[1:]) if len(self.latency) > 1 else np.zeros(0)
         stats = {
             'control_received': self.received, 'control_dropped': self.dropped,
             'odom_published': self.odom_published,
-            'sim_time_s': self.plant.t, 'wall_time_s': wall,
-            'rtf': self.plant.t / wall if wall > 0 else None,
+            'sim_time_s': flown, 'wall_time_s': wall,
+            'rtf': flown / wall if wall > 0 else None,
             'latency_p50_s': float(np.percentile(lat, 50)) if len(lat) else None,
             'latency_p99_s': float(np.percentile(lat, 99)) if len(lat) else None,
         }

@@ -1,0 +1,104 @@
+"""Graph options and bad input on the wire: simulated time with /clock, a namespace that moves
+the whole vehicle, malformed messages dropped and counted (never integrated)."""
+import json
+import math
+import signal
+import subprocess
+import time
+
+import pytest
+import rclpy
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+
+from quad_bringup.core.scenarios import get_scenario
+from quad_bringup.graph import domain_lease, executable, fly, graph_env
+from quad_msgs_util import interfaces as io
+
+
+def test_simulated_time_runs_at_the_requested_real_time_factor(tmp_path):
+    f = fly(get_scenario('demo'), 'event', 4.0, workdir=tmp_path, rtf=0.5)
+    r = f.report
+    assert set(f.exit_codes.values()) == {0}
+    assert r['rtf'] == pytest.approx(0.5, abs=0.05)
+    assert r['duration_s'] == pytest.approx(4.0, abs=0.1)  # simulated seconds
+    assert r['topics']['odom']['rate_hz'] == pytest.approx(100.0, rel=0.1)  # per simulated second
+    assert r['tracking']['rms_m'] < 0.05
+
+
+def test_a_namespace_moves_the_whole_vehicle(tmp_path):
+    f = fly(get_scenario('demo'), 'periodic', 4.0, workdir=tmp_path, namespace='/uav7')
+    assert set(f.exit_codes.values()) == {0}
+    assert f.report['topics']['control']['count'] > 300
+    assert f.report['tracking']['rms_m'] < 0.05
+    assert 'uav7.plant' in (tmp_path / 'plant.log').read_text()
+
+
+def _publish_and_stop(exe_pkg, exe, stats, publish):
+    with domain_lease() as dom:
+        proc = subprocess.Popen([executable(exe_pkg, exe), '--ros-args', '-p', f'stats_path:={stats}'],
+                                env=graph_env(dom), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        ctx = rclpy.Context()
+        rclpy.init(context=ctx, domain_id=dom)
+        node = rclpy.create_node('bad_input_source', context=ctx)
+        try:
+            publish(node, proc)
+        finally:
+            proc.send_signal(signal.SIGINT)
+            out, _ = proc.communicate(timeout=15)
+            node.destroy_node()
+            rclpy.try_shutdown(context=ctx)
+    assert proc.returncode == 0, out
+    return json.loads(stats.read_text()), out
+
+
+def _wait_matched(pub, proc, timeout=20.0):
+    deadline = time.monotonic() + timeout
+    while pub.get_subscription_count() == 0:
+        assert proc.poll() is None and time.monotonic() < deadline
+        time.sleep(0.05)
+    time.sleep(0.3)
+
+
+def test_attitude_node_drops_and_counts_malformed_odometry_and_setpoints(tmp_path):
+    def publish(node, proc):
+        odom_pub = node.create_publisher(Odometry, io.ODOM, io.STATE_QOS)
+        sp_pub = node.create_publisher(JointState, io.ATTITUDE_SETPOINT, io.COMMAND_QOS)
+        _wait_matched(odom_pub, proc)
+        _wait_matched(sp_pub, proc)
+        for bad in range(3):
+            m = Odometry()
+            m.pose.pose.orientation.w = 1.0
+            m.pose.pose.position.x = math.nan if bad == 0 else 0.0
+            m.twist.twist.angular.y = math.inf if bad == 1 else 0.0
+            if bad == 2:
+                m.pose.pose.orientation.w = 0.5  # not a unit quaternion
+            odom_pub.publish(m)
+            time.sleep(0.05)
+        sp = JointState(name=['roll', 'pitch'], position=[0.0, 0.0])
+        sp_pub.publish(sp)
+        time.sleep(0.05)
+        sp_pub.publish(JointState(name=['roll', 'pitch', 'yaw', 'thrust'], position=[0.0, math.nan, 0.0, 15.0]))
+        time.sleep(0.5)
+
+    stats, out = _publish_and_stop('quad_attitude_ctl', 'attitude_controller', tmp_path / 's.json', publish)
+    assert stats['dropped_odom'] == 3 and stats['dropped_setpoint'] == 2, stats
+    assert stats['sent'] == 0  # nothing valid arrived: nothing computed, nothing sent
+    assert 'Traceback' not in out
+
+
+def test_plant_drops_malformed_commands_and_stays_held(tmp_path):
+    def publish(node, proc):
+        pub = node.create_publisher(WrenchStamped, io.CONTROL, io.COMMAND_QOS)
+        _wait_matched(pub, proc)
+        for value in (math.nan, -5.0, math.inf):
+            m = WrenchStamped()
+            m.wrench.force.z = value
+            pub.publish(m)
+            time.sleep(0.1)
+        time.sleep(0.3)
+
+    stats, out = _publish_and_stop('quad_plant', 'plant', tmp_path / 'p.json', publish)
+    assert stats['control_dropped'] == 3 and stats['control_received'] == 0, stats
+    assert stats['sim_time_s'] == 0.0  # never started integrating
