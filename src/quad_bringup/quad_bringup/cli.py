@@ -133,6 +133,21 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0 if codes_ok else 1
 
 
+def cmd_params(args: argparse.Namespace) -> int:
+    import yaml
+
+    from .node_params import as_params_file, node_parameters
+    s = _scenario(args)
+    print(yaml.safe_dump(as_params_file(node_parameters(s, args.mode), args.namespace), sort_keys=False), end='')
+    return 0
+
+
+def cmd_describe(args: argparse.Namespace) -> int:
+    from .describe import markdown
+    print(markdown())
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from quad_attitude_ctl.core.base import inner_registry
     from quad_position_ctl.core.base import outer_registry
@@ -177,7 +192,15 @@ def build_parser() -> argparse.ArgumentParser:
             'Fly the scenario over ROS 2 twice, attitude loop periodic then event-triggered, and print '
             'messages per topic, the reduction on control, tracking RMS and inter-event times.')
     common(p, mode=False)
-    p = add('scenarios', 'list the scenarios', cmd_scenarios, 'List the named scenarios.')
+    p = add('params', 'print a scenario as a ROS 2 parameter file', cmd_params,
+            'Print the --params-file that gives plant, position_controller and attitude_controller the '
+            'scenario (for ros2 run / ros2 launch on a normal ROS 2 install).')
+    common(p)
+    p.add_argument('--namespace', default='', metavar='NS', help='node names under this namespace')
+    add('describe', 'print every node, controller, trigger and reference parameter', cmd_describe,
+        'Print Markdown tables of the parameters: each node\'s own (read from the node) and every '
+        'controller, trigger and reference schema.')
+    add('scenarios', 'list the scenarios', cmd_scenarios, 'List the named scenarios.')
     return parser
 
 

@@ -8,7 +8,7 @@ import sys
 from typing import Any, Callable
 
 import rclpy
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
                               ParameterException)
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -42,6 +42,8 @@ def _descriptor(f: dataclasses.Field, default: Any) -> ParameterDescriptor:
                                        f'{hi if hi is not None else "inf"}]'
     elif isinstance(default, int):
         d.type = ParameterType.PARAMETER_INTEGER
+        if lo is not None and hi is not None:
+            d.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=1)]
     else:
         d.type = ParameterType.PARAMETER_DOUBLE
         if lo is not None or hi is not None:

@@ -1,0 +1,120 @@
+"""Parameter tables generated from the nodes and the core schemas (``./quad describe``).
+
+The README's parameter section is this output; a test keeps the two equal."""
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+from quad_msgs_util.core.params import fields_of
+
+NODE_CLASSES = (
+    ('plant', 'quad_plant.plant_node', 'PlantNode'),
+    ('position_controller', 'quad_position_ctl.position_node', 'PositionNode'),
+    ('attitude_controller', 'quad_attitude_ctl.attitude_node', 'AttitudeNode'),
+)
+# Declared per selected controller/trigger/reference (tabulated from the schemas instead).
+SCHEMA_PREFIXES = ('pd.', 'rct002.', 'rct002_nominal.', 'relative.', 'state_error.', 'hover.', 'helix.',
+                   'step.', 'paper002.')
+
+
+def _fmt_value(v: Any) -> str:
+    if isinstance(v, (list, tuple)):
+        return '[' + ', '.join(_fmt_value(x) for x in v) + ']'
+    if isinstance(v, float):
+        return f'{v:g}'
+    if isinstance(v, str):
+        return f'`{v}`' if v else "`''`"
+    return str(v).lower() if isinstance(v, bool) else str(v)
+
+
+def _range(lo: Any, hi: Any, choices: Any) -> str:
+    if choices:
+        return ', '.join(choices)
+    if lo is None and hi is None:
+        return ''
+    lo_s = '-inf' if lo is None or lo <= -1e299 else f'{lo:g}'
+    hi_s = 'inf' if hi is None or hi >= 1e299 else f'{hi:g}'
+    return f'[{lo_s}, {hi_s}]'
+
+
+def node_tables() -> str:
+    """Each node's own parameters, read from a running instance of it (defaults, descriptors)."""
+    import importlib
+
+    import rclpy
+
+    from .graph import domain_lease
+
+    out = []
+    with domain_lease() as dom:
+        ctx = rclpy.Context()
+        rclpy.init(context=ctx, domain_id=dom)
+        try:
+            for node_name, module, cls_name in NODE_CLASSES:
+                cls = getattr(importlib.import_module(module), cls_name)
+                original = rclpy.node.Node.__init__
+
+                def init(self, name, *a, _orig=original, **kw):
+                    kw['context'] = ctx
+                    _orig(self, name, *a, **kw)
+                rclpy.node.Node.__init__ = init
+                try:
+                    node = cls()
+                finally:
+                    rclpy.node.Node.__init__ = original
+                out.append(f'#### `{node_name}`\n')
+                out.append('| parameter | default | range | description |')
+                out.append('|---|---|---|---|')
+                for name in sorted(node._parameters):
+                    if name.startswith(SCHEMA_PREFIXES) or name in ('use_sim_time', 'start_type_description_service'):
+                        continue
+                    d = node.describe_parameter(name)
+                    value = node.get_parameter(name).value
+                    rng = ''
+                    if d.floating_point_range:
+                        r = d.floating_point_range[0]
+                        rng = _range(r.from_value, r.to_value, None)
+                    elif d.integer_range:
+                        r = d.integer_range[0]
+                        rng = _range(r.from_value, r.to_value, None)
+                    elif d.additional_constraints:
+                        rng = d.additional_constraints.removeprefix('one of: ')
+                    out.append(f'| `{name}` | {_fmt_value(value)} | {rng} | {d.description} |')
+                out.append('')
+                node.destroy_node()
+        finally:
+            rclpy.try_shutdown(context=ctx)
+    return '\n'.join(out)
+
+
+def schema_tables() -> str:
+    from quad_attitude_ctl.core.base import inner_registry
+    from quad_attitude_ctl.core.triggers import TRIGGERS
+    from quad_position_ctl.core.base import outer_registry
+    from quad_position_ctl.core.references import REFERENCES
+
+    groups = (
+        ('Outer controllers (`position_controller`, parameter prefix `<controller>.`)', outer_registry()),
+        ('Inner controllers (`attitude_controller`, prefix `<controller>.`)', inner_registry()),
+        ('Triggers (`attitude_controller` in `mode:=event`, prefix `<trigger>.`)',
+         {k: v for k, v in TRIGGERS.items() if k != 'periodic'}),
+        ('References (`position_controller`, prefix `<reference>.`)', REFERENCES),
+    )
+    out = []
+    for title, registry in groups:
+        out.append(f'#### {title}\n')
+        out.append('| name.parameter | default | range | description |')
+        out.append('|---|---|---|---|')
+        for name in sorted(registry):
+            cls = registry[name]
+            for f in fields_of(cls.Params):
+                default = f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
+                rng = _range(f.metadata['lo'], f.metadata['hi'], f.metadata['choices'])
+                out.append(f'| `{name}.{f.name}` | {_fmt_value(default)} | {rng} | {f.metadata["description"]} |')
+        out.append('')
+    return '\n'.join(out)
+
+
+def markdown() -> str:
+    return node_tables() + '\n' + schema_tables()
