@@ -102,6 +102,15 @@ class Proc:
         return '\n'.join(lines[-n:])
 
 
+def cpu_seconds(pid: int) -> float | None:
+    """User + system CPU time of a process so far (Linux /proc), None if it is gone."""
+    try:
+        fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
 def stop(procs: list[Proc], timeout: float = 10.0) -> dict[str, int]:
     """SIGINT each process by its pid (in the order given), wait, SIGKILL what is left."""
     codes: dict[str, int] = {}
@@ -201,6 +210,9 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
             wait_for(lambda: monitor.count(io.CONTROL) > 0, 'no control message')
             timings['connected_s'] = time.monotonic() - t_launch
             t_start = monitor.snapshot()[io.CONTROL][0][0]
+            cpu0 = {p.name: cpu_seconds(p.popen.pid) for p in procs}
+            cpu0['monitor'] = time.process_time()
+            wall0 = time.monotonic()
             # On simulated time the flight lasts duration_s of /clock, however long that takes.
             wall_deadline = time.monotonic() + duration_s / (rtf or 1.0) * 3 + 30
             t_end = t_start + duration_s
@@ -212,6 +224,11 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
                         raise GraphError(f'{p.name} exited with code {p.popen.returncode} during the '
                                          f'flight:\n{p.log_tail()}')
                 time.sleep(0.05)
+            wall = time.monotonic() - wall0
+            cpu1 = {p.name: cpu_seconds(p.popen.pid) for p in procs}
+            cpu1['monitor'] = time.process_time()
+            timings['cpu_pct'] = {k: (100.0 * (cpu1[k] - cpu0[k]) / wall if cpu1[k] is not None and cpu0[k] is not None
+                                      else None) for k in cpu0}
             # The attitude loop first (no command after the end), the plant last.
             by_name = {p.name: p for p in procs}
             t_stop = time.monotonic()

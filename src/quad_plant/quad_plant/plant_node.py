@@ -130,7 +130,8 @@ class PlantNode(QuadNode):
             self.get_logger().info('first control command: integrating')
         self.advance()
         self.received += 1
-        self.latency.append(self.stamp_now() - io.stamp_to_sec(msg.header.stamp))
+        arrival = self.get_clock().now().nanoseconds * 1e-9
+        self.latency.append(arrival - io.stamp_to_sec(msg.header.stamp))
         self.plant.command(u)
 
     def on_tick(self) -> None:
