@@ -14,7 +14,6 @@ import json
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
-from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
 from quad_msgs_util import interfaces as io
@@ -62,36 +61,26 @@ class AttitudeNode(QuadNode):
             raise StartupError(str(e)) from None
         self.control_pub = self.create_publisher(WrenchStamped, io.CONTROL, io.COMMAND_QOS)
         self.stats_pub = self.create_publisher(DiagnosticStatus, io.TRANSMISSIONS, io.STATE_QOS)
-        self.create_subscription(Odometry, io.ODOM, self.on_odom, io.STATE_QOS)
+        self.subscribe_odometry()
         self.create_subscription(JointState, io.ATTITUDE_SETPOINT, self.on_setpoint, io.COMMAND_QOS)
-        self.meas = None
         self.setpoint = None
         self.t_start: float | None = None
-        self.counters = {'samples': 0, 'sent': 0, 'events': 0, 'heartbeats': 0,
-                         'dropped_odom': 0, 'dropped_setpoint': 0}
+        self.counters = {'samples': 0, 'sent': 0, 'events': 0, 'heartbeats': 0}
         self.create_timer(period, self.on_sample)
         self.create_timer(1.0, self.publish_stats)
         self.get_logger().info(f'controller {name} at {self.rate:g} Hz, mode {self.mode}'
                                + (f' (trigger {trigger_name})' if self.mode == 'event' else ''))
 
-    def on_odom(self, msg: Odometry) -> None:
-        m = io.odom_from_msg(msg)
-        if m is None:
-            self._drop('odom')
-            return
-        self.meas = m
-
     def on_setpoint(self, msg: JointState) -> None:
         sp = io.setpoint_from_msg(msg)
         if sp is None:
-            self._drop('setpoint')
+            self.drop('setpoint')
             return
         self.setpoint = sp
 
-    def _drop(self, what: str) -> None:
-        self.counters[f'dropped_{what}'] += 1
-        self.get_logger().warning(f'dropped malformed {what} message '
-                                  f'({self.counters["dropped_" + what]} so far)', throttle_duration_sec=5.0)
+    def all_counters(self) -> dict[str, int]:
+        return {**self.counters, 'dropped_odom': self.dropped.get('odom', 0),
+                'dropped_setpoint': self.dropped.get('setpoint', 0)}
 
     def on_sample(self) -> None:
         if self.meas is None or self.setpoint is None:
@@ -113,14 +102,15 @@ class AttitudeNode(QuadNode):
             self.counters['heartbeats'] += int(reason[0] == HEARTBEAT)
 
     def publish_stats(self) -> None:
-        self.stats_pub.publish(io.transmissions_to_msg(self.get_fully_qualified_name(), self.counters))
+        self.stats_pub.publish(io.transmissions_to_msg(self.get_fully_qualified_name(), self.all_counters()))
 
     def close(self) -> None:
         self.publish_stats()
-        self.get_logger().info('transmissions ' + json.dumps(self.counters))
+        counters = self.all_counters()
+        self.get_logger().info('transmissions ' + json.dumps(counters))
         if self.stats_path:
             with open(self.stats_path, 'w') as fh:
-                json.dump({'mode': self.mode, **self.counters}, fh)
+                json.dump({'mode': self.mode, **counters}, fh)
 
 
 def main(args: list[str] | None = None) -> None:

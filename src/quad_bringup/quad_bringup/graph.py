@@ -29,8 +29,8 @@ from .node_params import as_params_file, node_parameters
 
 NODES = (  # (node name, package, executable), in start order (see fly()).
     ('plant', 'quad_plant', 'plant'),
-    ('position_controller', 'quad_position_ctl', 'position_controller'),
     ('attitude_controller', 'quad_attitude_ctl', 'attitude_controller'),
+    ('position_controller', 'quad_position_ctl', 'position_controller'),
 )
 DOMAIN_IDS = range(20, 230)  # valid ROS 2 domain ids on Linux, clear of the default 0
 LOCK_DIR = Path(tempfile.gettempdir()) / 'quad-cascade-domains'
@@ -197,11 +197,12 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
                     time.sleep(0.02)
 
             for name, cmd in commands:
-                if name == 'attitude_controller':
-                    # Nothing moves before the attitude loop sends; by then the monitor must
-                    # already receive the plant's and the position loop's topics.
-                    wait_for(lambda: monitor.count(io.ODOM) > 0 and monitor.count(io.ATTITUDE_SETPOINT) > 0,
-                             'no odom and setpoint')
+                if name == 'position_controller':
+                    # Nothing moves before the first setpoint reaches the attitude loop; by then
+                    # the monitor must hear the plant and the attitude loop's publisher, or it
+                    # would miss the first commands.
+                    wait_for(lambda: monitor.count(io.ODOM) > 0 and monitor.count_publishers(io.CONTROL) > 0,
+                             'plant and attitude loop not discovered')
                 log_path = workdir / f'{name}.log'
                 with open(log_path, 'w') as log:
                     popen = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT,

@@ -156,7 +156,33 @@ def _program() -> str:
 
 
 class QuadNode(Node):
-    """A Node whose constructor errors become StartupError (one line, exit 2)."""
+    """Base of the suite's nodes: counts dropped input, keeps the latest odometry, and has a
+    close() hook that run_node calls once after spinning stops."""
+
+    def __init__(self, name: str, **kwargs: Any) -> None:
+        super().__init__(name, **kwargs)
+        self.dropped: dict[str, int] = {}
+        self.meas = None
+
+    def drop(self, what: str) -> None:
+        """Count (and log, throttled) a malformed message that was not used."""
+        self.dropped[what] = self.dropped.get(what, 0) + 1
+        self.get_logger().warning(f'dropped malformed {what} message ({self.dropped[what]} so far)',
+                                  throttle_duration_sec=5.0)
+
+    def subscribe_odometry(self) -> None:
+        """Keep the newest valid odometry in self.meas (a one-row Measurement)."""
+        from nav_msgs.msg import Odometry
+
+        from . import interfaces as io
+
+        def on_odom(msg: Odometry) -> None:
+            m = io.odom_from_msg(msg)
+            if m is None:
+                self.drop('odom')
+            else:
+                self.meas = m
+        self.create_subscription(Odometry, io.ODOM, on_odom, io.STATE_QOS)
 
     def close(self) -> None:
         """Called once after spinning stops, before destroy_node: flush counters and files."""

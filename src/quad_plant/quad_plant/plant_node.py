@@ -75,7 +75,6 @@ class PlantNode(QuadNode):
         self.next_idle_odom = 0.0
         self.received = 0
         self.odom_published = 0
-        self.dropped = 0
         self.latency: list[float] = []
         self.create_timer(1.0 / self.tick_rate, self.on_tick, clock=self.wall)
         self.get_logger().info(
@@ -116,9 +115,7 @@ class PlantNode(QuadNode):
     def on_control(self, msg: WrenchStamped) -> None:
         u = io.wrench_from_msg(msg)
         if u is None:
-            self.dropped += 1
-            self.get_logger().warning(f'dropped malformed control message #{self.dropped}',
-                                      throttle_duration_sec=5.0)
+            self.drop('control')
             return
         if not self.started:
             self.started = True
@@ -167,7 +164,7 @@ class PlantNode(QuadNode):
         flown = self.plant.t - self.sim_at_start
         lat = np.array(self.latency[1:]) if len(self.latency) > 1 else np.zeros(0)
         stats = {
-            'control_received': self.received, 'control_dropped': self.dropped,
+            'control_received': self.received, 'control_dropped': self.dropped.get('control', 0),
             'odom_published': self.odom_published,
             'sim_time_s': flown, 'wall_time_s': wall,
             'rtf': flown / wall if wall > 0 else None,

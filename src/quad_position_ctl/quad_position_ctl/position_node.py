@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
-from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
@@ -52,26 +51,17 @@ class PositionNode(QuadNode):
         else:
             self.create_subscription(MultiDOFJointTrajectory, io.REFERENCE, self.on_reference, io.STATE_QOS)
         self.setpoint_pub = self.create_publisher(JointState, io.ATTITUDE_SETPOINT, io.COMMAND_QOS)
-        self.create_subscription(Odometry, io.ODOM, self.on_odom, io.STATE_QOS)
+        self.subscribe_odometry()
         self.armed_sub = None
         if self.builtin is not None:
             self.armed_sub = self.create_subscription(WrenchStamped, io.CONTROL, self.on_first_control,
                                                       io.COMMAND_QOS)
-        self.meas = None
         self.topic_ref: RefSample | None = None
         self.t_start: float | None = None
         self.initialised = False
-        self.dropped = {'odom': 0, 'reference': 0}
         self.published = 0
         self.create_timer(1.0 / self.rate, self.on_timer)
         self.get_logger().info(f'controller {name} at {self.rate:g} Hz, reference {ref_name}')
-
-    def on_odom(self, msg: Odometry) -> None:
-        m = io.odom_from_msg(msg)
-        if m is None:
-            self._drop('odom')
-            return
-        self.meas = m
 
     def on_first_control(self, msg: WrenchStamped) -> None:
         if self.t_start is None:
@@ -84,14 +74,9 @@ class PositionNode(QuadNode):
     def on_reference(self, msg: MultiDOFJointTrajectory) -> None:
         r = io.reference_from_msg(msg)
         if r is None:
-            self._drop('reference')
+            self.drop('reference')
             return
         self.topic_ref = r
-
-    def _drop(self, what: str) -> None:
-        self.dropped[what] += 1
-        self.get_logger().warning(f'dropped malformed {what} message ({self.dropped[what]} so far)',
-                                  throttle_duration_sec=5.0)
 
     def current_reference(self, t: float) -> RefSample:
         if self.builtin is not None:

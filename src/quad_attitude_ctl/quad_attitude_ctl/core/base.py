@@ -8,8 +8,6 @@ command, which is what the paper-002 filters and paper-003's impulsive update mu
 """
 from __future__ import annotations
 
-import importlib
-import pkgutil
 from typing import ClassVar
 
 import numpy as np
@@ -19,7 +17,7 @@ from quad_msgs_util.core.rotations import wrap_angle
 from quad_msgs_util.core.state import Measurement
 from quad_plant.core.vehicles import Vehicle
 
-INNER_CONTROLLERS = Registry('inner controller')
+INNER_CONTROLLERS = Registry('inner controller', plugins='quad_attitude_ctl.core.controllers')
 COMMAND_FIELDS = ('thrust', 'tau_x', 'tau_y', 'tau_z')
 
 
@@ -60,20 +58,12 @@ class YawUnwrapper:
         return self.value
 
 
-def _load_all() -> None:
-    from . import controllers
-    for info in pkgutil.iter_modules(controllers.__path__):
-        importlib.import_module(f'{controllers.__name__}.{info.name}')
-
-
 def make_inner(name: str, vehicle: Vehicle, values: dict | None = None, period: float = 0.01,
                batch: int = 1) -> InnerController:
     """The inner controller registered as name, with its parameters validated."""
-    _load_all()
     cls = INNER_CONTROLLERS.get_class(name)
     return cls(vehicle, build(cls.Params, values, prefix=f'{name}.'), period, batch)
 
 
 def inner_registry() -> Registry:
-    _load_all()
-    return INNER_CONTROLLERS
+    return INNER_CONTROLLERS.load()

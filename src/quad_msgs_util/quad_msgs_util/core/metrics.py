@@ -22,11 +22,15 @@ def _integral(t: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.sum(0.5 * (y[1:] + y[:-1]) * dt.reshape((-1,) + (1,) * (y.ndim - 1)), axis=0)
 
 
+SETTLING_BAND_M = 0.05
+
+
 def tracking_metrics(t: np.ndarray, position: np.ndarray, reference: np.ndarray,
-                     transient_s: float) -> dict[str, Any]:
-    """Position tracking: RMS and max of the error norm, per axis RMS/max, ISE per axis, and
-    ``steady_state_xyz_m``, the mean absolute error per axis for t >= transient_s (time from the
-    start of the series)."""
+                     transient_s: float, settling_band_m: float = SETTLING_BAND_M) -> dict[str, Any]:
+    """Position tracking: RMS and max of the error norm, per axis RMS/max, ISE per axis,
+    ``steady_state_xyz_m`` (the mean absolute error per axis for t >= transient_s, time from the
+    start of the series) and ``settling_time_xyz_s`` (when each axis error enters and stays in
+    +-settling_band_m)."""
     t = np.asarray(t, float)
     err = np.asarray(position, float) - np.asarray(reference, float)
     norm = np.linalg.norm(err, axis=1)
@@ -41,6 +45,8 @@ def tracking_metrics(t: np.ndarray, position: np.ndarray, reference: np.ndarray,
         'steady_state_xyz_m': [float(v) for v in np.mean(np.abs(err[steady]), axis=0)],
         'steady_state_window_s': [float(t[steady][0] - t[0]), float(t[-1] - t[0])],
         'ise_xyz': [float(v) for v in _integral(t, err ** 2)],
+        'settling_band_m': settling_band_m,
+        'settling_time_xyz_s': settling_time(t, err, settling_band_m),
         'samples': int(len(t)),
     }
 

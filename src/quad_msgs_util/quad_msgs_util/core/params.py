@@ -87,17 +87,33 @@ class Empty:
 
 
 class Registry(dict):
-    """Name -> class, for controllers, triggers, references and vehicles; unknown names fail clearly."""
+    """Name -> class, for controllers, triggers, references and vehicles; unknown names fail clearly.
 
-    def __init__(self, kind: str) -> None:
+    With plugins (a package name), every module of that package is imported on first use, so a
+    new controller is registered by writing its file."""
+
+    def __init__(self, kind: str, plugins: str | None = None) -> None:
         super().__init__()
         self.kind = kind
+        self.plugins = plugins
+        self._loaded = plugins is None
+
+    def load(self) -> 'Registry':
+        if not self._loaded:
+            import importlib
+            import pkgutil
+            package = importlib.import_module(self.plugins)
+            for info in pkgutil.iter_modules(package.__path__):
+                importlib.import_module(f'{self.plugins}.{info.name}')
+            self._loaded = True
+        return self
 
     def register(self, cls: type) -> type:
         self[cls.name] = cls
         return cls
 
     def get_class(self, name: str) -> type:
+        self.load()
         if name not in self:
             raise ParameterError(f"unknown {self.kind} {name!r} (known: {', '.join(sorted(self))})")
         return self[name]

@@ -7,8 +7,6 @@ is writing that file.
 """
 from __future__ import annotations
 
-import importlib
-import pkgutil
 from typing import ClassVar
 
 import numpy as np
@@ -19,7 +17,7 @@ from quad_plant.core.vehicles import Vehicle
 
 from .references import RefSample
 
-OUTER_CONTROLLERS = Registry('outer controller')
+OUTER_CONTROLLERS = Registry('outer controller', plugins='quad_position_ctl.core.controllers')
 SETPOINT_FIELDS = ('roll', 'pitch', 'yaw', 'thrust')
 
 
@@ -68,20 +66,12 @@ def attitude_from_force(force: np.ndarray, yaw: np.ndarray | float,
     return np.stack([roll, pitch, np.broadcast_to(yaw, roll.shape), thrust], axis=1)
 
 
-def _load_all() -> None:
-    from . import controllers
-    for info in pkgutil.iter_modules(controllers.__path__):
-        importlib.import_module(f'{controllers.__name__}.{info.name}')
-
-
 def make_outer(name: str, vehicle: Vehicle, values: dict | None = None, period: float = 0.02,
                batch: int = 1) -> OuterController:
     """The outer controller registered as name, with its parameters validated."""
-    _load_all()
     cls = OUTER_CONTROLLERS.get_class(name)
     return cls(vehicle, build(cls.Params, values, prefix=f'{name}.'), period, batch)
 
 
 def outer_registry() -> Registry:
-    _load_all()
-    return OUTER_CONTROLLERS
+    return OUTER_CONTROLLERS.load()
