@@ -11,6 +11,7 @@ Bounds, and why:
   whichever is larger (latency and scheduling jitter are not in the headless model); the
   event counts within 40 % of each other (the trigger sees different noise and timing).
 """
+import json
 import math
 
 import numpy as np
@@ -38,16 +39,25 @@ def headless():
     return {mode: simulate(s, mode, duration_s=DURATION_S).report() for mode in ('periodic', 'event')}
 
 
+def diagnosis(flight) -> str:
+    """What a failing assertion shows: the report and the end of every node's log."""
+    logs = '\n'.join(f'--- {p.name}\n' + '\n'.join(p.read_text(errors='replace').splitlines()[-15:])
+                     for p in sorted(flight.workdir.glob('*.log')))
+    return json.dumps({k: flight.report[k] for k in ('exit_codes', 'rtf', 'topics', 'control', 'timings')},
+                      default=str) + '\n' + logs
+
+
 @pytest.mark.parametrize('mode', ['periodic', 'event'])
 def test_it_flies_and_every_process_exits_cleanly(flights, mode):
     f = flights[mode]
-    assert f.exit_codes == {'attitude_controller': 0, 'position_controller': 0, 'plant': 0}
+    why = diagnosis(f)
+    assert f.exit_codes == {'attitude_controller': 0, 'position_controller': 0, 'plant': 0}, why
     r = f.report
-    assert r['duration_s'] == pytest.approx(DURATION_S, abs=0.1)
-    assert r['tracking']['rms_m'] < 0.05, r['tracking']
-    assert r['rtf'] == pytest.approx(1.0, abs=0.05)
-    assert r['topics']['odom']['rate_hz'] == pytest.approx(100.0, rel=0.2)
-    assert r['topics']['attitude_setpoint']['rate_hz'] == pytest.approx(50.0, rel=0.2)
+    assert r['duration_s'] == pytest.approx(DURATION_S, abs=0.1), why
+    assert r['tracking']['rms_m'] < 0.05, why + json.dumps(r['tracking'])
+    assert r['rtf'] == pytest.approx(1.0, abs=0.05), why
+    assert r['topics']['odom']['rate_hz'] == pytest.approx(100.0, rel=0.2), why
+    assert r['topics']['attitude_setpoint']['rate_hz'] == pytest.approx(50.0, rel=0.2), why
 
 
 def test_periodic_sends_every_sample(flights):
@@ -58,15 +68,16 @@ def test_periodic_sends_every_sample(flights):
 
 def test_event_mode_saves_real_traffic(flights):
     p, e = flights['periodic'].report, flights['event'].report
-    assert e['topics']['control']['count'] < 0.3 * p['topics']['control']['count']
+    why = diagnosis(flights['event'])
+    assert e['topics']['control']['count'] < 0.3 * p['topics']['control']['count'], why
     c = e['control']
     assert c['sent'] >= 1 and c['events'] >= 1
     # The sender's own split adds up to what it sent; the monitor saw (almost) all of it.
-    assert c['events'] + c['heartbeats'] == c['sender_sent']
-    assert c['sent'] >= 0.95 * c['sender_sent']
+    assert c['events'] + c['heartbeats'] == c['sender_sent'], why
+    assert c['sent'] >= 0.95 * c['sender_sent'], why
     # Sampling instants in the stamps: the minimum inter-event time holds up to timer jitter.
-    assert c['min_inter_event_s'] >= 0.02 - 0.008
-    assert c['max_inter_event_s'] <= 0.3 + 0.05
+    assert c['min_inter_event_s'] >= 0.02 - 0.008, why
+    assert c['max_inter_event_s'] <= 0.3 + 0.05, why
 
 
 def test_headless_and_graph_agree(flights, headless):

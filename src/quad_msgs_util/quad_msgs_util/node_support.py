@@ -107,8 +107,17 @@ def _one_line(e: BaseException) -> str:
     return ' '.join(str(e).split())
 
 
-def _interrupt(signum: int, frame: Any) -> None:
-    raise KeyboardInterrupt
+class _StopRequest:
+    """Set by SIGINT/SIGTERM; the spin loop checks it between callbacks.
+
+    Raising from the handler instead could land inside rclpy's C++ message conversion and
+    surface as a RuntimeError there (seen); a flag is only read where it is safe."""
+
+    requested = False
+
+    @classmethod
+    def handler(cls, signum: int, frame: Any) -> None:
+        cls.requested = True
 
 
 def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
@@ -116,18 +125,19 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     a StartupError or bad parameter prints one line and exits 2.
 
     rclpy's own signal handlers would invalidate the context before the node could publish its
-    final counters, so the signals raise KeyboardInterrupt here instead; the spin loop wakes at
-    least every SPIN_WAKE_S to let Python deliver them."""
+    final counters, so the signals set a flag here instead; the spin loop wakes at least every
+    SPIN_WAKE_S to look at it."""
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGINT, _interrupt)
-    signal.signal(signal.SIGTERM, _interrupt)
+    _StopRequest.requested = False
+    signal.signal(signal.SIGINT, _StopRequest.handler)
+    signal.signal(signal.SIGTERM, _StopRequest.handler)
     node = None
     code = 0
     executor = SingleThreadedExecutor()
     try:
         node = factory()
         executor.add_node(node)
-        while rclpy.ok():
+        while rclpy.ok() and not _StopRequest.requested:
             executor.spin_once(timeout_sec=SPIN_WAKE_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -136,9 +146,6 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
         print(f'{name}: {_one_line(e)}', file=sys.stderr)
         code = 2
     finally:
-        # A second Ctrl-C during the clean-up must not leave a traceback.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
         if node is not None:
             try:
                 node.close()
