@@ -18,7 +18,8 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-
+            'recorder = quad_msgs_util.recorder_node:main',
+            'player = quad_msgs_util.player_node:main',
         ],
     },
 )

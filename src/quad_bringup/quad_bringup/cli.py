@@ -80,7 +80,8 @@ def cmd_fly(args: argparse.Namespace) -> int:
     duration = args.duration if args.duration is not None else s.duration_s
     if not args.json:
         print(f'flying {s.name} in {args.mode} mode for {duration:g} s over ROS 2 ...', file=sys.stderr)
-    flight = fly(s, args.mode, duration, workdir=args.workdir, rtf=args.rtf, namespace=args.namespace)
+    flight = fly(s, args.mode, duration, workdir=args.workdir, rtf=args.rtf, namespace=args.namespace,
+                 record=args.record)
     if args.json:
         print(json.dumps(flight.report))
     else:
@@ -188,6 +189,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--rtf', type=float, metavar='F',
                    help='run on simulated time (use_sim_time), the plant publishing /clock at F x real time')
     p.add_argument('--namespace', default='', metavar='NS', help='push the whole vehicle into namespace NS')
+    p.add_argument('--record', metavar='DIR', help='record the flight into the bag folder DIR (must not exist)')
     p = add('demo', 'fly periodic then event mode and compare', cmd_demo,
             'Fly the scenario over ROS 2 twice, attitude loop periodic then event-triggered, and print '
             'messages per topic, the reduction on control, tracking RMS and inter-event times.')

@@ -32,6 +32,14 @@ NODES = (  # (node name, package, executable), in start order (see fly()).
     ('attitude_controller', 'quad_attitude_ctl', 'attitude_controller'),
     ('position_controller', 'quad_position_ctl', 'position_controller'),
 )
+# What ./quad fly --record keeps: the vehicle's topics and the sender's transmission counters.
+RECORDED = (
+    (io.ODOM, 'nav_msgs/msg/Odometry'),
+    (io.REFERENCE, 'trajectory_msgs/msg/MultiDOFJointTrajectory'),
+    (io.ATTITUDE_SETPOINT, 'sensor_msgs/msg/JointState'),
+    (io.CONTROL, 'geometry_msgs/msg/WrenchStamped'),
+    ('attitude_controller/transmissions', 'diagnostic_msgs/msg/DiagnosticStatus'),
+)
 DOMAIN_IDS = range(20, 230)  # valid ROS 2 domain ids on Linux, clear of the default 0
 LOCK_DIR = Path(tempfile.gettempdir()) / 'quad-cascade-domains'
 
@@ -135,11 +143,14 @@ class Flight:
 
 def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
         connect_timeout_s: float = 60.0, domain: int | None = None, namespace: str = '',
-        extra_params: dict[str, dict[str, Any]] | None = None, rtf: float | None = None) -> Flight:
+        extra_params: dict[str, dict[str, Any]] | None = None, rtf: float | None = None,
+        record: str | os.PathLike | None = None) -> Flight:
     """Fly scenario s over the ROS graph for duration_s seconds of flight (after connection).
 
     rtf: run every node on simulated time, the plant publishing /clock at this real-time
-    factor (durations are then simulated seconds); None: wall time."""
+    factor (durations are then simulated seconds); None: wall time.
+    record: a bag folder to create; the recorder runs as its own process, started before
+    anything moves and stopped last, so the bag holds the whole flight."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
@@ -159,8 +170,18 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
         params[node].update(extra)
     params_file = workdir / 'params.yaml'
     params_file.write_text(yaml.safe_dump(as_params_file(params, namespace), sort_keys=False))
-    commands = [(name, [executable(pkg, exe), '--ros-args', '--params-file', str(params_file)]
-                 + (['-r', f'__ns:={namespace}'] if namespace else [])) for name, pkg, exe in NODES]
+    ns_args = ['-r', f'__ns:={namespace}'] if namespace else []
+    commands = [(name, [executable(pkg, exe), '--ros-args', '--params-file', str(params_file)] + ns_args)
+                for name, pkg, exe in NODES]
+    if record is not None:
+        rec = {'output': str(Path(record).resolve()), 'topics': [t for t, _ in RECORDED],
+               'types': [ty for _, ty in RECORDED]}
+        if rtf is not None:
+            rec['use_sim_time'] = True
+        rec_file = workdir / 'recorder.yaml'
+        rec_file.write_text(yaml.safe_dump(as_params_file({'recorder': rec}, namespace), sort_keys=False))
+        commands.insert(0, ('recorder', [executable('quad_msgs_util', 'recorder'), '--ros-args',
+                                         '--params-file', str(rec_file)] + ns_args))
 
     with domain_lease(domain) as dom:
         env = graph_env(dom)
@@ -197,6 +218,8 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
                     time.sleep(0.02)
 
             for name, cmd in commands:
+                if name == 'plant' and record is not None:
+                    wait_for(lambda: monitor.recorder_ready([t for t, _ in RECORDED]), 'recorder not subscribed')
                 if name == 'position_controller':
                     # Nothing moves before the first setpoint reaches the attitude loop; by then
                     # the monitor must hear the plant and the attitude loop's publisher, or it
@@ -233,7 +256,8 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
             # The attitude loop first (no command after the end), the plant last.
             by_name = {p.name: p for p in procs}
             t_stop = time.monotonic()
-            codes = stop([by_name['attitude_controller'], by_name['position_controller'], by_name['plant']])
+            order = ['attitude_controller', 'position_controller', 'plant'] + (['recorder'] if record else [])
+            codes = stop([by_name[n] for n in order])
             timings['stop_s'] = time.monotonic() - t_stop
             time.sleep(0.2)  # let the final transmission counters arrive
         finally:
@@ -262,4 +286,6 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
     report['latency_s'] = {'p50': plant_stats.get('latency_p50_s'), 'p99': plant_stats.get('latency_p99_s')}
     report['plant_rtf'] = plant_stats.get('rtf')
     report['timings'] = timings
+    if record is not None:
+        report['bag'] = str(Path(record).resolve())
     return Flight(report, codes, stats, workdir)

@@ -71,6 +71,14 @@ class Monitor(Node):
         with self.lock:
             self.transmissions = {kv.key: int(kv.value) for kv in msg.values if kv.value.lstrip('-').isdigit()}
 
+    def recorder_ready(self, topics: list[str]) -> bool:
+        """Whether a node named recorder subscribes to every one of topics."""
+        for t in topics:
+            name = self.resolve_topic_name(t)
+            if not any(i.node_name == 'recorder' for i in self.get_subscriptions_info_by_topic(name)):
+                return False
+        return True
+
     def count(self, topic: str) -> int:
         with self.lock:
             return len(self.rows[topic])

@@ -120,9 +120,16 @@ class _StopRequest:
         cls.requested = True
 
 
-def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
+def stop_requested() -> bool:
+    """True once SIGINT or SIGTERM arrived (for nodes that run their own loop)."""
+    return _StopRequest.requested
+
+
+def run_node(factory: Callable[[], Node], args: list[str] | None = None,
+             loop: Callable[[Node, Any], None] | None = None) -> int:
     """rclpy main idiom: init, build, spin; SIGINT or SIGTERM shut down cleanly with exit 0;
-    a StartupError or bad parameter prints one line and exits 2.
+    a StartupError or bad parameter prints one line and exits 2. loop(node, executor), if
+    given, replaces the plain spin (it must return once stop_requested()).
 
     rclpy's own signal handlers would invalidate the context before the node could publish its
     final counters, so the signals set a flag here instead; the spin loop wakes at least every
@@ -137,8 +144,11 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     try:
         node = factory()
         executor.add_node(node)
-        while rclpy.ok() and not _StopRequest.requested:
-            executor.spin_once(timeout_sec=SPIN_WAKE_S)
+        if loop is not None:
+            loop(node, executor)
+        else:
+            while rclpy.ok() and not _StopRequest.requested:
+                executor.spin_once(timeout_sec=SPIN_WAKE_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (StartupError, ParameterError) as e:
