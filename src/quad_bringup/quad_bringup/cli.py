@@ -114,24 +114,158 @@ def demo_table(periodic: dict[str, Any], event: dict[str, Any]) -> str:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
+    """Both flights recorded to bags; the table is built from the two bags."""
+    import time
+    from pathlib import Path
+
+    from quad_msgs_util.bag.report import flight as bag_flight
+    from quad_msgs_util.bag.store import read_bag
+
     from .graph import fly
     s = _scenario(args)
     duration = args.duration if args.duration is not None else s.duration_s
+    out = Path(args.out or time.strftime('out/demo_%Y%m%d_%H%M%S'))
+    if out.exists():
+        print(f'quad: {out} already exists (nothing is overwritten)', file=sys.stderr)
+        return 2
     results = {}
     codes_ok = True
     for mode in MODES:
         if not args.json:
-            print(f'[demo] flying {s.name} over ROS 2, attitude loop {mode}, {duration:g} s ...', file=sys.stderr)
-        flight = fly(s, mode, duration)
-        results[mode] = flight.report
+            print(f'[demo] flying {s.name} over ROS 2, attitude loop {mode}, {duration:g} s, '
+                  f'recording {out / mode} ...', file=sys.stderr)
+        flight = fly(s, mode, duration, record=out / mode)
         codes_ok &= all(c == 0 for c in flight.exit_codes.values())
+        results[mode] = bag_flight(read_bag(out / mode, allow_incomplete=False), s.transient_s)
+        results[mode]['scenario'] = s.name
+        results[mode]['mode'] = mode
     red = reduction_pct(results['periodic']['control']['sent'], results['event']['control']['sent'])
     if args.json:
-        print(json.dumps({'periodic': results['periodic'], 'event': results['event'], 'reduction_pct': red}))
+        print(json.dumps({'periodic': results['periodic'], 'event': results['event'], 'reduction_pct': red,
+                          'bags': {m: str(out / m) for m in MODES}}))
     else:
         print(f'\nscenario {s.name}: {s.description}\n')
         print(demo_table(results['periodic'], results['event']))
+        print(f'\nfrom the bags {out / "periodic"} and {out / "event"} '
+              f'(./quad bag compare {out / "periodic"} {out / "event"})')
     return 0 if codes_ok else 1
+
+
+def _bag_error(e: Exception) -> int:
+    print(f'quad: {e}', file=sys.stderr)
+    return 2
+
+
+def cmd_bag(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from quad_msgs_util.bag import report
+    from quad_msgs_util.bag.store import BagError, read_bag, repair
+    try:
+        if args.bag_command == 'repair':
+            target = repair(args.bag)
+            out: Any = {'repaired': str(target), 'messages': len(read_bag(target).messages)}
+            text = f'wrote a finished copy: {target} ({out["messages"]} messages)'
+        elif args.bag_command == 'compare':
+            out = report.compare(read_bag(args.bag), read_bag(args.other), args.transient)
+            text = _compare_text(out)
+        else:
+            bag = read_bag(args.bag)
+            if args.bag_command == 'info':
+                out = report.info(bag)
+                text = _info_text(out)
+            elif args.bag_command == 'traffic':
+                out = report.traffic(bag)
+                text = _traffic_text(out)
+            elif args.bag_command == 'export':
+                out = report.export(bag, Path(args.out or f'{bag.path}_csv'))
+                text = '\n'.join(f'{t}: {f}' for t, f in out.items())
+            else:
+                out = report.plot(bag, Path(args.out or f'{bag.path}_plots'))
+                text = '\n'.join(f'{k}: {f}' for k, f in out.items())
+    except (BagError, OSError, ValueError) as e:
+        return _bag_error(e)
+    print(json.dumps(out) if args.json else text)
+    return 0
+
+
+def _info_text(i: dict) -> str:
+    state = 'finished' if i['complete'] else f'UNFINISHED ({i["problem"] or "no summary"}; ./quad bag repair)'
+    rows = [f"bag {i['path']}  ({state})", f"file {i['file']}",
+            f"duration {i['duration_s']:.3f} s, {i['messages']} messages"]
+    for t in i['topics']:
+        rows.append(f"  {t['name']:<40} {t['type']:<45} {t['count']:>8}  {t['rate_hz']:8.1f} Hz")
+    return '\n'.join(rows)
+
+
+def _traffic_text(tr: dict) -> str:
+    rows = [f"bag {tr['path']}, {tr['duration_s']:.2f} s"]
+    for name, t in tr['topics'].items():
+        rows.append(f"  {name:<40} {t['count']:>8} msgs {t['rate_hz']:8.1f} Hz {t['bytes']:>10} bytes")
+    c = tr['control']
+    if c:
+        rows.append(f"  control: {c['sent']} sent (trigger {_fmt(c['events'])}, heartbeat {_fmt(c['heartbeats'])}), "
+                    f"inter-event min/mean/max {_fmt(c['min_inter_event_s'])}/{_fmt(c['mean_inter_event_s'])}/"
+                    f"{_fmt(c['max_inter_event_s'])} s")
+    return '\n'.join(rows)
+
+
+def _compare_text(c: dict) -> str:
+    a, b = c['a'], c['b']
+    rows = [f"A = {a['bag']} ({a['mode']})", f"B = {b['bag']} ({b['mode']})", '',
+            f"{'':<28}{'A':>14}{'B':>14}"]
+    for topic in a['topics']:
+        rows.append(f"{'msgs on ' + topic:<28}{a['topics'][topic]['count']:>14}{b['topics'][topic]['count']:>14}")
+    rows.append(f"{'tracking RMS (m)':<28}{_fmt(a['tracking'].get('rms_m'), 4):>14}{_fmt(b['tracking'].get('rms_m'), 4):>14}")
+    rows.append(f"{'min inter-event (s)':<28}{_fmt(a['control']['min_inter_event_s']):>14}"
+                f"{_fmt(b['control']['min_inter_event_s']):>14}")
+    rows.append(f"{'heartbeats':<28}{_fmt(a['control']['heartbeats']):>14}{_fmt(b['control']['heartbeats']):>14}")
+    rows.append('')
+    rows.append(f"control messages: B sends {c['reduction_pct']:.1f} % fewer than A")
+    return '\n'.join(rows)
+
+
+def _key_values(items: list[str]) -> dict:
+    import yaml
+    out = {}
+    for item in items or []:
+        if '=' not in item:
+            raise ValueError(f'expected KEY=VALUE, got {item!r}')
+        k, v = item.split('=', 1)
+        out[k] = yaml.safe_load(v)
+    return out
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    from quad_msgs_util.bag.store import BagError, read_bag
+
+    from .replay import replay
+    s = get_scenario(args.scenario)
+    controller = args.controller or s.inner
+    trigger = args.trigger or s.trigger
+    # The scenario's own parameters apply to its own controller and trigger only.
+    c_params = dict(s.inner_params) if controller == s.inner else {}
+    t_params = dict(s.trigger_params) if trigger == s.trigger else {}
+    try:
+        c_params.update(_key_values(args.controller_param))
+        t_params.update(_key_values(args.trigger_param))
+        r = replay(read_bag(args.bag), controller, trigger, args.vehicle or s.vehicle,
+                   args.rate or s.inner_rate_hz, c_params, t_params)
+    except (BagError, OSError, ValueError, ParameterError) as e:
+        return _bag_error(e)
+    if args.json:
+        print(json.dumps(r))
+        return 0
+    w = r['would_send']
+    print(f"replayed {r['bag']}: {r['samples']} samples of {r['controller']} at {r['rate_hz']:g} Hz, trigger {r['trigger']}")
+    print(f"  would send {w['sent']} (trigger {w['events']}, heartbeat {w['heartbeats']}); the flight sent "
+          f"{r['recorded']['sent']}")
+    print(f"  inter-event min/mean/max {_fmt(w['min_inter_event_s'])}/{_fmt(w['mean_inter_event_s'])}/"
+          f"{_fmt(w['max_inter_event_s'])} s")
+    d = r['command_difference']
+    print('  held command minus recorded, rms: ' + ', '.join(f'{k} {v:.4g}' for k, v in d['rms'].items()))
+    print('                               max: ' + ', '.join(f'{k} {v:.4g}' for k, v in d['max'].items()))
+    return 0
 
 
 def cmd_params(args: argparse.Namespace) -> int:
@@ -151,6 +285,7 @@ def cmd_describe(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     from quad_attitude_ctl.core.base import inner_registry
+    from quad_attitude_ctl.core.triggers import TRIGGERS as TRIGGER_NAMES
     from quad_position_ctl.core.base import outer_registry
 
     parser = argparse.ArgumentParser(
@@ -190,10 +325,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help='run on simulated time (use_sim_time), the plant publishing /clock at F x real time')
     p.add_argument('--namespace', default='', metavar='NS', help='push the whole vehicle into namespace NS')
     p.add_argument('--record', metavar='DIR', help='record the flight into the bag folder DIR (must not exist)')
-    p = add('demo', 'fly periodic then event mode and compare', cmd_demo,
-            'Fly the scenario over ROS 2 twice, attitude loop periodic then event-triggered, and print '
-            'messages per topic, the reduction on control, tracking RMS and inter-event times.')
+    p = add('demo', 'fly periodic then event mode, record both, compare the bags', cmd_demo,
+            'Fly the scenario over ROS 2 twice, attitude loop periodic then event-triggered, record each '
+            'flight to a bag, and print from the two bags: messages per topic, the reduction on control, '
+            'tracking RMS and inter-event times.')
     common(p, mode=False)
+    p.add_argument('--out', metavar='DIR', help='new folder for the two bags (default: out/demo_<time>)')
     p = add('params', 'print a scenario as a ROS 2 parameter file', cmd_params,
             'Print the --params-file that gives plant, position_controller and attitude_controller the '
             'scenario (for ros2 run / ros2 launch on a normal ROS 2 install).')
@@ -203,6 +340,43 @@ def build_parser() -> argparse.ArgumentParser:
         'Print Markdown tables of the parameters: each node\'s own (read from the node) and every '
         'controller, trigger and reference schema.')
     add('scenarios', 'list the scenarios', cmd_scenarios, 'List the named scenarios.')
+
+    bag = sub.add_parser('bag', help='read rosbag2 MCAP bags (no ROS graph needed)',
+                         description='Inspect, count, compare, plot, export and repair bags.')
+    bag_sub = bag.add_subparsers(dest='bag_command', metavar='SUBCOMMAND', required=True)
+    for name, help_ in (('info', 'topics, types, counts, duration, rates'),
+                        ('traffic', 'per topic count, rate and bytes; control split and inter-event times'),
+                        ('plot', 'PNG figures: position, attitude, control with send instants, inter-event histogram'),
+                        ('export', 'one CSV per topic'),
+                        ('repair', 'write a finished copy of an unfinished bag beside it (never over it)'),
+                        ('compare', 'two bags side by side: counts, reduction, tracking RMS')):
+        p = bag_sub.add_parser(name, help=help_, description=help_)
+        p.add_argument('bag', help='bag folder or .mcap file')
+        if name == 'compare':
+            p.add_argument('other', help='the second bag (the reduction is of B against A)')
+            p.add_argument('--transient', type=float, default=5.0, metavar='S',
+                           help='steady state starts this long after the first command (default 5)')
+        if name in ('plot', 'export'):
+            p.add_argument('--out', metavar='DIR', help='new folder for the files (default: BAG_plots / BAG_csv)')
+        p.add_argument('--json', action='store_true', help='print one JSON object')
+        p.set_defaults(func=cmd_bag)
+
+    p = sub.add_parser('replay', help='re-drive an attitude controller and trigger from a bag (open loop)',
+                       description='Feed the recorded odometry and setpoints to an attitude controller and '
+                       'trigger and report what it would have sent: how many messages, when, and how far '
+                       'its commands differ from the recorded ones.')
+    p.add_argument('bag', help='bag folder or .mcap file (a recorded flight)')
+    p.add_argument('--scenario', default=DEFAULT_SCENARIO, choices=list(SCENARIOS), metavar='NAME',
+                   help=f'take controller, trigger, their parameters, vehicle and rate from this scenario '
+                   f'(default {DEFAULT_SCENARIO}); the options below override')
+    p.add_argument('--controller', choices=sorted(inner_registry()), help='inner controller')
+    p.add_argument('--trigger', choices=sorted(TRIGGER_NAMES), help='trigger')
+    p.add_argument('--vehicle', help='nominal vehicle of the controller')
+    p.add_argument('--rate', type=float, metavar='HZ', help='sampling rate')
+    p.add_argument('--trigger-param', action='append', metavar='KEY=VALUE', help='trigger parameter, repeatable')
+    p.add_argument('--controller-param', action='append', metavar='KEY=VALUE', help='controller parameter')
+    p.add_argument('--json', action='store_true', help='print one JSON object')
+    p.set_defaults(func=cmd_replay)
     return parser
 
 

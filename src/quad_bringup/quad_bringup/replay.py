@@ -1,0 +1,82 @@
+"""Re-drive an attitude controller and trigger from a recorded flight, open loop.
+
+The recorded odometry and setpoints are fed to the inner controller at its sampling rate; its
+trigger decides what it would have sent. Reports how many messages, when, and how far the
+command the plant would have held differs from the one it really held. This is how a trigger
+threshold is tuned on one periodic flight without flying again (open loop: the vehicle does not
+react to the replayed commands, so it shows the trigger's cost in command error, not in
+tracking).
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from quad_attitude_ctl.core.base import make_inner
+from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, make_trigger
+from quad_msgs_util import interfaces as io
+from quad_msgs_util.bag.report import find_topic
+from quad_msgs_util.bag.store import Bag, BagError, iter_decoded
+from quad_msgs_util.core import metrics
+from quad_msgs_util.core.state import Measurement
+from quad_plant.core.vehicles import get_vehicle
+
+
+def _series(bag: Bag, rel: str, convert: Any) -> tuple[np.ndarray, list]:
+    topic = find_topic(bag, rel)
+    if topic is None:
+        raise BagError(f'{bag.path}: no {rel} topic: replay needs odom, attitude_setpoint and control')
+    t, rows = [], []
+    for rec, msg in iter_decoded(bag, topic):
+        v = convert(msg)
+        if v is not None:
+            t.append(rec.log_ns / 1e9)
+            rows.append(v)
+    return np.array(t), rows
+
+
+def replay(bag: Bag, controller: str, trigger: str, vehicle: str = 'paper002', rate_hz: float = 100.0,
+           controller_params: dict | None = None, trigger_params: dict | None = None) -> dict[str, Any]:
+    odom_t, odom = _series(bag, io.ODOM, io.odom_from_msg)
+    sp_t, sps = _series(bag, io.ATTITUDE_SETPOINT, io.setpoint_from_msg)
+    ctl_t, ctls = _series(bag, io.CONTROL, io.wrench_from_msg)
+    if not len(odom_t) or not len(sp_t) or not len(ctl_t):
+        raise BagError(f'{bag.path}: odom, attitude_setpoint and control must all hold messages')
+    period = 1.0 / rate_hz
+    inner = make_inner(controller, get_vehicle(vehicle), controller_params, period)
+    trig = make_trigger(trigger, trigger_params, period)
+    recorded = np.vstack(ctls)
+    samples = np.arange(ctl_t[0], min(ctl_t[-1], odom_t[-1]) + 1e-9, period)
+    held_replay = np.zeros((len(samples), 4))
+    held_recorded = np.zeros((len(samples), 4))
+    reasons = np.zeros(len(samples), int)
+    for k, t in enumerate(samples):
+        i = max(int(np.searchsorted(odom_t, t, side='right')) - 1, 0)
+        j = max(int(np.searchsorted(sp_t, t, side='right')) - 1, 0)
+        c = max(int(np.searchsorted(ctl_t, t, side='right')) - 1, 0)
+        m: Measurement = odom[i]
+        sp = sps[j]
+        if k == 0:
+            inner.reset(m, sp)
+        u = inner.update(m, sp)
+        r = trig.decide(t - samples[0], u, m, sp)
+        inner.applied(trig.held_u, r != 0)
+        reasons[k] = r[0]
+        held_replay[k] = trig.held_u[0]
+        held_recorded[k] = recorded[c]
+    sends = samples[reasons != 0] - samples[0]
+    diff = held_replay - held_recorded
+    recorded_gaps = metrics.transmission_metrics(ctl_t - ctl_t[0])
+    return {
+        'bag': str(bag.path), 'controller': controller, 'trigger': trigger, 'rate_hz': rate_hz,
+        'samples': int(len(samples)),
+        'would_send': metrics.transmission_metrics(sends, heartbeats=int(np.sum(reasons == HEARTBEAT)),
+                                                   events=int(np.sum(reasons == EVENT))),
+        'recorded': {'sent': int(len(ctl_t)), 'mean_inter_event_s': recorded_gaps['mean_inter_event_s']},
+        'send_times_s': [float(v) for v in sends],
+        'command_difference': {
+            'rms': dict(zip(metrics.INPUTS, (float(v) for v in np.sqrt(np.mean(diff ** 2, axis=0))))),
+            'max': dict(zip(metrics.INPUTS, (float(v) for v in np.max(np.abs(diff), axis=0)))),
+        },
+    }

@@ -1,0 +1,87 @@
+"""Flight metrics from what crossed the topics: the monitor's arrivals or a bag's records.
+
+Input is one table per topic: (arrival time on the node clock, arrival on a steady wall clock,
+header stamp, values), the layout of ``Monitor.snapshot()`` and of ``bag_flight_data``.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from . import interfaces as io
+from .core import metrics
+
+# Per topic: how its messages become a row of values (None: malformed, skipped).
+_ROWS = {
+    io.ODOM: lambda msg: (None if (m := io.odom_from_msg(msg)) is None
+                          else (m.t, np.concatenate([m.position[0], m.euler[0]]))),
+    io.REFERENCE: lambda msg: (None if (r := io.reference_from_msg(msg)) is None
+                               else (r.t, np.append(r.position, r.yaw))),
+    io.ATTITUDE_SETPOINT: lambda msg: (None if (sp := io.setpoint_from_msg(msg)) is None
+                                       else (io.stamp_to_sec(msg.header.stamp), sp[0])),
+    io.CONTROL: lambda msg: (None if (u := io.wrench_from_msg(msg)) is None
+                             else (io.stamp_to_sec(msg.header.stamp), u[0])),
+}
+TOPICS = tuple(_ROWS)
+TRANSMISSIONS_TOPIC = 'attitude_controller/transmissions'
+
+
+def message_row(topic: str, msg: Any) -> tuple[float, np.ndarray] | None:
+    """(stamp, values) of a message on one of TOPICS."""
+    return _ROWS[topic](msg)
+
+
+def transmissions_counters(msg: Any) -> dict[str, int]:
+    return {kv.key: int(kv.value) for kv in msg.values if kv.value.lstrip('-').isdigit()}
+
+
+def flight_report(data: dict, transmissions: dict, transient_s: float, mode: str,
+                  t_start: float, t_end: float) -> dict[str, Any]:
+    """Metrics (README: JSON keys) from monitor data between t_start and t_end (arrival times)."""
+    duration = t_end - t_start
+    topics = {}
+    for topic, (arrival, _, _, _) in data.items():
+        n = int(np.sum((arrival >= t_start) & (arrival <= t_end)))
+        topics[topic] = {'count': n, 'rate_hz': float(n / duration) if duration > 0 else 0.0}
+    odom_arr, odom_wall, odom_t, odom = data[io.ODOM]
+    _, _, ref_t, ref = data[io.REFERENCE]
+    inside = (odom_arr >= t_start) & (odom_arr <= t_end)
+    if len(ref_t) >= 2:
+        inside &= (odom_t >= ref_t[0]) & (odom_t <= ref_t[-1])
+    tracking: dict[str, Any] = {}
+    attitude: dict[str, Any] = {}
+    if np.sum(inside) >= 2 and len(ref_t) >= 2:
+        t = odom_t[inside]
+        pos = odom[inside, :3]
+        ref_pos = np.stack([np.interp(t, ref_t, ref[:, k]) for k in range(3)], axis=1)
+        tracking = metrics.tracking_metrics(t, pos, ref_pos, transient_s)
+        sp_t, sp = data[io.ATTITUDE_SETPOINT][2], data[io.ATTITUDE_SETPOINT][3]
+        if len(sp_t):
+            idx = np.clip(np.searchsorted(sp_t, t, side='right') - 1, 0, len(sp_t) - 1)
+            attitude = metrics.attitude_metrics(t, odom[inside, 3:6], sp[idx, :3])
+    ctl_arr, _, ctl_t, ctl = data[io.CONTROL]
+    in_ctl = (ctl_arr >= t_start) & (ctl_arr <= t_end)
+    # Inter-event times from the stamps (the sampling instants the trigger chose); the same from
+    # arrival times shows what the transport added (queueing on a busy machine bunches arrivals).
+    control = metrics.transmission_metrics(
+        ctl_t[in_ctl], heartbeats=transmissions.get('heartbeats'), events=transmissions.get('events'))
+    arrival = metrics.transmission_metrics(ctl_arr[in_ctl])
+    control.update({f'arrival_{k}': arrival[k] for k in
+                    ('min_inter_event_s', 'mean_inter_event_s', 'max_inter_event_s')})
+    control['sender_sent'] = transmissions.get('sent')
+    # Achieved real-time factor: simulated seconds the odometry stamps advanced per wall second.
+    wall = odom_wall[inside]
+    rtf = None
+    if len(wall) >= 2 and wall[-1] > wall[0]:
+        rtf = float((odom_t[inside][-1] - odom_t[inside][0]) / (wall[-1] - wall[0]))
+    return {
+        'mode': mode,
+        'duration_s': float(duration),
+        'rtf': rtf,
+        'topics': topics,
+        'control': control,
+        'tracking': tracking,
+        'attitude': attitude,
+        'iadu': dict(zip(metrics.INPUTS, metrics.iadu(ctl[in_ctl]))) if np.any(in_ctl) else {},
+    }
