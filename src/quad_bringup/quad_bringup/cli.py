@@ -167,14 +167,22 @@ def cmd_bag(args: argparse.Namespace) -> int:
             out: Any = {'repaired': str(target), 'messages': len(read_bag(target).messages)}
             text = f'wrote a finished copy: {target} ({out["messages"]} messages)'
         elif args.bag_command == 'compare':
-            out = report.compare(read_bag(args.bag), read_bag(args.other), args.transient)
+            out = report.compare(read_bag(args.bag, allow_incomplete=False),
+                                 read_bag(args.other, allow_incomplete=False), args.transient)
             text = _compare_text(out)
-        else:
+        elif args.bag_command == 'info':
+            # info reports what even an unfinished bag holds, and says so on stderr (exit 1).
             bag = read_bag(args.bag)
-            if args.bag_command == 'info':
-                out = report.info(bag)
-                text = _info_text(out)
-            elif args.bag_command == 'traffic':
+            out = report.info(bag)
+            print(json.dumps(out) if args.json else _info_text(out))
+            if not bag.complete:
+                print(f'quad: {bag.mcap_path} is unfinished ({bag.problem or "no summary"}): '
+                      f'./quad bag repair {args.bag} writes a finished copy', file=sys.stderr)
+                return 1
+            return 0
+        else:
+            bag = read_bag(args.bag, allow_incomplete=False)
+            if args.bag_command == 'traffic':
                 out = report.traffic(bag)
                 text = _traffic_text(out)
             elif args.bag_command == 'export':

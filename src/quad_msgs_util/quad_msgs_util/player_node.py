@@ -48,11 +48,9 @@ class PlayerNode(QuadNode):
         if not path:
             raise StartupError('parameter bag is required (-p bag:=FOLDER)')
         try:
-            self.bag = read_bag(path)
+            self.bag = read_bag(path, allow_incomplete=False)
         except BagError as e:
             raise StartupError(str(e)) from None
-        if not self.bag.complete:
-            self.get_logger().warning(f'{path} is unfinished ({self.bag.problem}); playing what it holds')
         names = [t for t in self.bag.topics if (not include or t in include) and t not in exclude]
         missing = [t for t in include if t not in self.bag.topics]
         if missing:

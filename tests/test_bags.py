@@ -1,0 +1,225 @@
+"""Record and replay (ISSUE 3): the recorder writes real rosbag2 bags that independent readers
+read completely; the player publishes them with their timing; unfinished bags are repaired."""
+from __future__ import annotations
+
+import hashlib
+import math
+import signal
+import time
+
+import numpy as np
+import pytest
+import yaml
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+
+from bagtools import ros_domain, start, stop, wait_subscribed
+from quad_msgs_util import interfaces as io
+from quad_msgs_util.bag.qos import parse_profiles
+from quad_msgs_util.bag.store import read_bag
+
+TOPICS = [('/control', 'geometry_msgs/msg/WrenchStamped'), ('/attitude_setpoint', 'sensor_msgs/msg/JointState'),
+          ('/odom', 'nav_msgs/msg/Odometry')]
+
+
+def _wrench(k: int) -> WrenchStamped:
+    m = WrenchStamped()
+    m.header.stamp.sec, m.header.stamp.nanosec = 100 + k, 1000 * k
+    m.header.frame_id = 'base_link'
+    m.wrench.force.z = 15.0 + 0.01 * k
+    m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z = 0.001 * k, -0.002 * k, math.pi * k
+    return m
+
+
+def _joint(k: int) -> JointState:
+    return JointState(name=['roll', 'pitch', 'yaw', 'thrust'], position=[0.1 * k, -0.1 * k, 0.0, 15.0 + k])
+
+
+def _odom(k: int) -> Odometry:
+    m = Odometry()
+    m.header.frame_id, m.child_frame_id = 'odom', 'base_link'
+    m.pose.pose.position.x = float(k)
+    m.pose.pose.orientation.w = 1.0
+    m.pose.covariance[0] = 0.5 * k
+    m.twist.twist.angular.z = -0.5 * k
+    return m
+
+
+MAKERS = {'/control': _wrench, '/attitude_setpoint': _joint, '/odom': _odom}
+COUNTS = {'/control': 200, '/attitude_setpoint': 50, '/odom': 100}
+
+
+@pytest.fixture(scope='module')
+def recorded(tmp_path_factory):
+    """A bag of known messages: 200 WrenchStamped at 200 Hz, 50 JointState, 100 Odometry."""
+    out = tmp_path_factory.mktemp('rec') / 'known'
+    with ros_domain() as (dom, node):
+        pubs = {t: node.create_publisher(type(MAKERS[t](0)), t, io.COMMAND_QOS if t != '/odom' else io.STATE_QOS)
+                for t, _ in TOPICS}
+        rec = start(dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'topics': [t for t, _ in TOPICS]})
+        wait_subscribed(node, [t for t, _ in TOPICS], 'recorder', rec)
+        sent = {t: [] for t in MAKERS}
+        t0 = time.monotonic()
+        for k in range(200):
+            while time.monotonic() < t0 + k * 0.005:
+                time.sleep(0.0005)
+            for t in MAKERS:
+                if k < COUNTS[t]:
+                    msg = MAKERS[t](k)
+                    pubs[t].publish(msg)
+                    sent[t].append(msg)
+        time.sleep(0.5)
+        log = stop(rec)
+    return out, sent, log, rec.returncode
+
+
+def test_sigint_finishes_the_bag(recorded):
+    out, _, log, code = recorded
+    assert code == 0, log
+    bag = read_bag(out)
+    assert bag.complete and (out / 'metadata.yaml').exists() and (out / 'known_0.mcap').exists()
+
+
+def test_rosbags_reads_every_message_equal_to_what_was_published(recorded):
+    from rosbags.highlevel import AnyReader
+    out, sent, _, _ = recorded
+    for path in (out, out / 'known_0.mcap'):
+        got = {t: [] for t in MAKERS}
+        with AnyReader([path]) as reader:
+            for conn, _, raw in reader.messages():
+                got[conn.topic].append(reader.deserialize(raw, conn.msgtype))
+        for t in MAKERS:
+            assert len(got[t]) == COUNTS[t] == len(sent[t])
+        for a, b in zip(got['/control'], sent['/control']):
+            assert (a.header.stamp.sec, a.header.stamp.nanosec) == (b.header.stamp.sec, b.header.stamp.nanosec)
+            assert a.header.frame_id == b.header.frame_id
+            assert (a.wrench.force.z, a.wrench.torque.x, a.wrench.torque.y, a.wrench.torque.z) == \
+                (b.wrench.force.z, b.wrench.torque.x, b.wrench.torque.y, b.wrench.torque.z)
+        for a, b in zip(got['/attitude_setpoint'], sent['/attitude_setpoint']):
+            assert list(a.name) == list(b.name) and list(a.position) == list(b.position)
+        for a, b in zip(got['/odom'], sent['/odom']):
+            assert a.pose.pose.position.x == b.pose.pose.position.x
+            assert list(a.pose.covariance) == list(b.pose.covariance)
+            assert a.twist.twist.angular.z == b.twist.twist.angular.z
+
+
+def test_mcap_ros2_support_decodes_every_message(recorded):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    out, sent, _, _ = recorded
+    got = {t: [] for t in MAKERS}
+    with open(out / 'known_0.mcap', 'rb') as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        for _, channel, _, msg in reader.iter_decoded_messages():
+            got[channel.topic].append(msg)
+        stats = reader.get_summary().statistics
+    assert stats.message_count == sum(COUNTS.values())
+    assert [m.wrench.torque.z for m in got['/control']] == [m.wrench.torque.z for m in sent['/control']]
+    assert [list(m.position) for m in got['/attitude_setpoint']] == [list(m.position) for m in sent['/attitude_setpoint']]
+    assert [m.pose.covariance[0] for m in got['/odom']] == [m.pose.covariance[0] for m in sent['/odom']]
+
+
+def test_metadata_has_every_version_9_key_and_the_channels_qos(recorded):
+    out, _, _, _ = recorded
+    info = yaml.safe_load((out / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    for key in ('version', 'storage_identifier', 'duration', 'starting_time', 'message_count',
+                'topics_with_message_count', 'compression_format', 'compression_mode',
+                'relative_file_paths', 'files', 'custom_data', 'ros_distro'):
+        assert key in info
+    assert info['version'] == 9 and info['storage_identifier'] == 'mcap'
+    assert info['message_count'] == sum(COUNTS.values())
+    bag = read_bag(out)
+    for entry in info['topics_with_message_count']:
+        meta = entry['topic_metadata']
+        assert set(meta) == {'name', 'type', 'serialization_format', 'offered_qos_profiles', 'type_description_hash'}
+        assert entry['message_count'] == COUNTS[meta['name']]
+        channel = bag.topics[meta['name']]
+        assert meta['offered_qos_profiles'] == parse_profiles(channel.qos_yaml)
+        assert meta['offered_qos_profiles'][0]['reliability'] == 'reliable'
+        assert meta['type_description_hash'] == channel.type_hash and channel.type_hash.startswith('RIHS01_')
+
+
+def test_player_publishes_every_message_in_order_with_the_recorded_timing(recorded):
+    out, sent, _, _ = recorded
+    bag = read_bag(out)
+    rec = [m for m in bag.messages if m.topic == '/control']
+    with ros_domain() as (dom, node):
+        got = []
+        node.create_subscription(WrenchStamped, '/control', lambda m: got.append((time.monotonic(), m)),
+                                 io.MONITOR_QOS)
+        player = start(dom, 'quad_msgs_util', 'player', {'bag': str(out), 'topics': ['/control']})
+        from rclpy.executors import SingleThreadedExecutor
+        ex = SingleThreadedExecutor(context=node.context)
+        ex.add_node(node)
+        deadline = time.monotonic() + 30
+        while player.poll() is None and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.01)
+        for _ in range(20):
+            ex.spin_once(timeout_sec=0.01)
+        out_text = player.stdout.read()
+    assert player.returncode == 0, out_text
+    assert len(got) == len(rec) == COUNTS['/control']
+    assert [m.wrench.torque.z for _, m in got] == [m.wrench.torque.z for m in sent['/control']]
+    # Timing: each arrival's offset from the first matches the recorded offset. 20 ms allows for
+    # the recorder's own receive jitter plus the player's sleep and the subscriber's executor,
+    # on two cores shared with the other processes; the bag spans 1 s.
+    arrival = np.array([t for t, _ in got]) - got[0][0]
+    recorded_offsets = (np.array([m.log_ns for m in rec]) - rec[0].log_ns) / 1e9
+    assert np.max(np.abs(arrival - recorded_offsets)) < 0.02
+
+
+def test_a_1_khz_topic_recorded_for_10_s_loses_nothing(tmp_path):
+    out = tmp_path / 'khz'
+    with ros_domain() as (dom, node):
+        pub = node.create_publisher(WrenchStamped, '/fast', io.COMMAND_QOS)
+        rec = start(dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'topics': ['/fast']})
+        wait_subscribed(node, ['/fast'], 'recorder', rec)
+        t0 = time.monotonic()
+        n = 10000
+        for k in range(n):
+            while time.monotonic() < t0 + k * 0.001:
+                pass
+            pub.publish(_wrench(k))
+        elapsed = time.monotonic() - t0
+        time.sleep(1.0)
+        log = stop(rec)
+    assert rec.returncode == 0, log
+    bag = read_bag(out)
+    values = [m for m in bag.of('/fast')]
+    assert len(values) == n, (len(values), log)
+    assert elapsed < 10.5  # it really was 1 kHz
+
+
+def test_sigkill_then_repair_gives_a_finished_copy_with_every_complete_chunk(tmp_path):
+    out = tmp_path / 'killed'
+    with ros_domain() as (dom, node):
+        pub = node.create_publisher(WrenchStamped, '/control', io.COMMAND_QOS)
+        rec = start(dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'topics': ['/control'],
+                                                         'flush_period_s': 0.2})
+        wait_subscribed(node, ['/control'], 'recorder', rec)
+        for k in range(300):
+            pub.publish(_wrench(k))
+            time.sleep(0.005)
+        time.sleep(0.6)  # at least two flushes after the last message
+        stop(rec, signal.SIGKILL)
+    assert not (out / 'metadata.yaml').exists()
+    mcap = out / 'killed_0.mcap'
+    digest = hashlib.sha256(mcap.read_bytes()).hexdigest()
+    broken = read_bag(mcap)
+    assert not broken.complete
+    assert len(broken.messages) == 300  # every message was in a flushed chunk
+    from conftest import run_quad
+    info = run_quad('bag', 'info', str(out / 'killed_0.mcap'))
+    assert info.returncode == 1 and 'unfinished' in info.stderr and '/control' in info.stdout
+    fixed = run_quad('bag', 'repair', str(out), '--json')
+    assert fixed.returncode == 0, fixed.stderr
+    import json
+    target = json.loads(fixed.stdout)['repaired']
+    repaired = read_bag(target, allow_incomplete=False)
+    assert len(repaired.messages) == 300
+    from rosbags.highlevel import AnyReader
+    from pathlib import Path
+    with AnyReader([Path(target)]) as reader:
+        assert sum(1 for _ in reader.messages()) == 300
+    assert hashlib.sha256(mcap.read_bytes()).hexdigest() == digest  # the original is untouched
