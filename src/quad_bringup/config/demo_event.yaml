@@ -42,6 +42,6 @@
     trigger: relative
     relative.min_inter_event_s: 0.02
     relative.max_silence_s: 0.3
-    relative.delta: 0.1
-    relative.margin_thrust: 0.5
+    relative.delta: 0.0
+    relative.margin_thrust: 0.25
     relative.margin_torque: 0.02

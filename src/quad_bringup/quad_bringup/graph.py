@@ -23,6 +23,7 @@ from typing import Any, Iterator
 import yaml
 
 from quad_msgs_util import interfaces as io
+from quad_msgs_util.node_support import make_executor
 
 from .core.scenarios import Scenario
 from .node_params import as_params_file, node_parameters
@@ -152,7 +153,6 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
     record: a bag folder to create; the recorder runs as its own process, started before
     anything moves and stopped last, so the bag holds the whole flight."""
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
     from .monitor import Monitor, flight_report
@@ -189,7 +189,7 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
         context = rclpy.Context()
         rclpy.init(context=context, domain_id=dom, signal_handler_options=SignalHandlerOptions.NO)
         monitor = Monitor(namespace, context=context, use_sim_time=rtf is not None)
-        executor = SingleThreadedExecutor(context=context)
+        executor = make_executor('events', context=context)
         executor.add_node(monitor)
         spinning = threading.Event()
         spinning.set()
@@ -231,9 +231,14 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
                     popen = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT,
                                              stdin=subprocess.DEVNULL, start_new_session=True)
                 procs.append(Proc(name, popen, log_path))
-            wait_for(lambda: monitor.count(io.CONTROL) > 0, 'no control message')
+            # The flight window opens once the monitor receives every topic: the position loop
+            # starts last, and a new participant can take a second or two to be discovered.
+            wait_for(lambda: all(monitor.count(t) > 0 for t in (io.CONTROL, io.ODOM, io.REFERENCE,
+                                                                io.ATTITUDE_SETPOINT)), 'not every topic heard')
             timings['connected_s'] = time.monotonic() - t_launch
-            t_start = monitor.snapshot()[io.CONTROL][0][0]
+            snap = monitor.snapshot()
+            t_start = max(snap[t][0][0] for t in (io.CONTROL, io.ODOM, io.REFERENCE, io.ATTITUDE_SETPOINT))
+            timings['flight_started_before_window_s'] = t_start - snap[io.CONTROL][0][0]
             cpu0 = {p.name: cpu_seconds(p.popen.pid) for p in procs}
             cpu0['monitor'] = time.process_time()
             wall0 = time.monotonic()

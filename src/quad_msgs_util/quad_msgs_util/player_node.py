@@ -122,7 +122,7 @@ class PlayerNode(QuadNode):
 
 
 def main(args: list[str] | None = None) -> None:
-    raise SystemExit(run_node(PlayerNode, args, loop=lambda node, ex: node.play(ex)))
+    raise SystemExit(run_node(PlayerNode, args, loop=lambda node, ex: node.play(ex), executor_kind='single'))
 
 
 if __name__ == '__main__':

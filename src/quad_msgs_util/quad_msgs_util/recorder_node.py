@@ -117,7 +117,7 @@ class RecorderNode(QuadNode):
 
 
 def main(args: list[str] | None = None) -> None:
-    raise SystemExit(run_node(RecorderNode, args))
+    raise SystemExit(run_node(RecorderNode, args, executor_kind='single'))
 
 
 if __name__ == '__main__':

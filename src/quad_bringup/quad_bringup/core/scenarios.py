@@ -62,9 +62,11 @@ def _add(s: Scenario) -> None:
 
 
 _CIRCLE = {'start': (0.0, 0.0, 1.0), 'radius': 1.0, 'period': 20.0, 'ramp_s': 4.0}
-# Relative threshold on the command, measured on the circle (README "Choosing the trigger"):
-# 0.5 N of thrust is 3 % of hover, 0.02 N m about 3 % of the largest torque the circle needs.
-_DEMO_TRIGGER = {'delta': 0.1, 'margin_thrust': 0.5, 'margin_torque': 0.02,
+# Threshold on the command, measured on the circle over the graph (README, "Why the demo flies
+# the PD cascade"): 0.25 N of thrust is 1.6 % of hover, 0.02 N m about 3 % of the largest torque
+# the circle needs. delta = 0: a relative term acts on |thrust| ~ 16 N, so even delta = 0.1 left
+# a 2 N dead band on thrust and cost 10-22 % of tracking RMS over the graph.
+_DEMO_TRIGGER = {'delta': 0.0, 'margin_thrust': 0.25, 'margin_torque': 0.02,
                  'min_inter_event_s': 0.02, 'max_silence_s': 0.3}
 
 _add(Scenario(

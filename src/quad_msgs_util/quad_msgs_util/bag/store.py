@@ -7,6 +7,7 @@ complete record before the damage is returned and ``complete`` is False.
 from __future__ import annotations
 
 import os
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator
@@ -45,8 +46,10 @@ class BagMessage:
 class BagWriter:
     """Append serialized messages to a new bag folder; close() writes summary and metadata.yaml.
 
-    flush() ends the current chunk and pushes it to disk, so a crash loses at most what came
-    after the last flush."""
+    flush() ends the current chunk and hands it to the kernel (a killed process loses nothing
+    flushed); a background thread then fsyncs it (a power cut loses nothing synced). The fsync
+    is off the caller's thread because it can take tens of milliseconds, during which a recorder
+    that is not taking messages makes reliable publishers block."""
 
     def __init__(self, folder: str | os.PathLike, chunk_size: int = 1024 * 1024) -> None:
         from mcap.writer import CompressionType, Writer
@@ -65,6 +68,20 @@ class BagWriter:
         self.first_ns: int | None = None
         self.last_ns: int | None = None
         self.closed = False
+        self._sync_wanted = threading.Event()
+        self._syncer = threading.Thread(target=self._sync_loop, daemon=True)
+        self._syncer.start()
+
+    def _sync_loop(self) -> None:
+        while True:
+            self._sync_wanted.wait()
+            self._sync_wanted.clear()
+            if self.closed:
+                return
+            try:
+                os.fsync(self._fh.fileno())
+            except (OSError, ValueError):
+                return
 
     def add_topic(self, name: str, type_name: str, qos_profiles: list[dict]) -> None:
         if name in self._channels:
@@ -92,13 +109,17 @@ class BagWriter:
 
     def flush(self) -> None:
         self._writer.flush()
-        os.fsync(self._fh.fileno())
+        self._sync_wanted.set()
 
     def close(self) -> None:
         if self.closed:
             return
         self.closed = True
+        self._sync_wanted.set()
+        self._syncer.join(timeout=5.0)
         self._writer.finish()
+        self._fh.flush()
+        os.fsync(self._fh.fileno())
         self._fh.close()
         write_metadata(self.folder, self.file_name, list(self.topics.values()),
                        self.first_ns or 0, self.last_ns or 0)

@@ -1,6 +1,7 @@
 """What controllers see of the vehicle: one measured (or true) state, batched."""
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,7 +14,8 @@ class Measurement:
     """A vehicle state as the controllers use it; every array has a leading batch axis B.
 
     position, velocity: world ENU (m, m/s); quat: body->world (x, y, z, w); omega: body FLU rates
-    (rad/s). Derived: rotmat, euler (roll, pitch, yaw) and euler_rates (ZYX angle rates).
+    (rad/s). Derived on first use (a node receives more odometry than it uses): rotmat, euler
+    (roll, pitch, yaw) and euler_rates (ZYX angle rates).
     """
 
     t: float
@@ -22,10 +24,17 @@ class Measurement:
     quat: np.ndarray
     omega: np.ndarray
 
-    def __post_init__(self) -> None:
-        self.rotmat = quat_to_rotmat(self.quat)
-        self.euler = rotmat_to_euler(self.rotmat)
-        self.euler_rates = body_rates_to_euler_rates(self.euler, self.omega)
+    @functools.cached_property
+    def rotmat(self) -> np.ndarray:
+        return quat_to_rotmat(self.quat)
+
+    @functools.cached_property
+    def euler(self) -> np.ndarray:
+        return rotmat_to_euler(self.rotmat)
+
+    @functools.cached_property
+    def euler_rates(self) -> np.ndarray:
+        return body_rates_to_euler_rates(self.euler, self.omega)
 
     @property
     def batch(self) -> int:

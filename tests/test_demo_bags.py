@@ -1,0 +1,30 @@
+"""make demo's comparison comes from two bags that rosbags reads completely (ISSUE 3)."""
+import json
+from pathlib import Path
+
+from rosbags.highlevel import AnyReader
+
+from conftest import run_quad
+
+
+def test_demo_records_both_flights_and_builds_its_table_from_the_bags(tmp_path):
+    out = run_quad('demo', '--duration', '6', '--out', str(tmp_path / 'demo'), '--json', timeout=300)
+    assert out.returncode == 0, out.stderr[-3000:]
+    result = json.loads(out.stdout)
+    for mode in ('periodic', 'event'):
+        bag = Path(result['bags'][mode])
+        counts = {}
+        with AnyReader([bag]) as reader:
+            for conn, _, raw in reader.messages():
+                reader.deserialize(raw, conn.msgtype)
+                counts[conn.topic] = counts.get(conn.topic, 0) + 1
+            assert sum(counts.values()) == reader.message_count
+        report = result[mode]
+        # The table's numbers are the bag's: control counts equal what the sender sent.
+        assert report['topics']['control']['count'] == counts['/control']
+        assert report['control']['sender_sent'] == counts['/control']
+        assert report['tracking']['rms_m'] < 0.05
+    assert result['reduction_pct'] > 70
+    compare = run_quad('bag', 'compare', result['bags']['periodic'], result['bags']['event'], '--json')
+    assert compare.returncode == 0, compare.stderr
+    assert json.loads(compare.stdout)['reduction_pct'] == result['reduction_pct']
