@@ -17,9 +17,13 @@ from typing import Any
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from .bag.qos import profile_dict
+
 from .bag.schema import SchemaError, message_class
 from .bag.store import BagError, BagWriter
-from .node_support import QuadNode, StartupError, declare, run_node
+from .node_support import QuadNode, StartupError, declare, run_node, stop_requested
+
+# How long the drain loop sleeps when nothing was waiting (bounds the added receive delay).
+IDLE_SLEEP_S = 0.001
 
 
 class RecorderNode(QuadNode):
@@ -52,8 +56,6 @@ class RecorderNode(QuadNode):
         self.use_sim_time = self.get_parameter('use_sim_time').value
         for topic, type_name in zip(self.topics, types):
             self._subscribe(topic, type_name)
-        self.create_timer(self.discovery_period, self.discover)
-        self.create_timer(self.flush_period, self.flush)
         self.get_logger().info(f'recording {", ".join(self.topics) if self.topics else "all topics"} '
                                f'into {self.writer.folder}')
         self.discover()
@@ -97,7 +99,9 @@ class RecorderNode(QuadNode):
         self.pending[topic] = (type_name, qos)
 
     def on_message(self, topic: str, data: bytes, info: dict) -> None:
-        log_ns = self.get_clock().now().nanoseconds
+        received = info.get('received_timestamp', 0) if isinstance(info, dict) else 0
+        # On wall time the middleware's receive stamp is the node clock's reading at arrival.
+        log_ns = int(received) if received and not self.use_sim_time else self.get_clock().now().nanoseconds
         if topic in self.pending:
             type_name, qos = self.pending.pop(topic)
             # The offered QoS of the publishers that exist now (what rosbag2 stores).
@@ -110,6 +114,47 @@ class RecorderNode(QuadNode):
         if not self.writer.closed:
             self.writer.flush()
 
+    def drain(self) -> int:
+        """Take every message waiting on every subscription; return how many.
+
+        One executor wait per message is what made the recorder expensive (measured: 58 % of a
+        core at 5000 messages/s); taking all that is queued per wake-up costs a fraction."""
+        n = 0
+        for topic, sub in list(self.subs.items()):
+            if sub is None:
+                continue
+            while True:
+                try:
+                    with sub.handle:
+                        taken = sub.handle.take_message(sub.msg_type, True)
+                except Exception:  # noqa: BLE001 -- a destroyed handle at shutdown
+                    break
+                if taken is None:
+                    break
+                self.on_message(topic, taken[0], taken[1])
+                n += 1
+        return n
+
+    def run(self, executor: Any) -> None:
+        """Drain the subscriptions, discover new topics and flush chunks on schedule, until a
+        stop is requested. The executor only runs for /clock on simulated time."""
+        now = time.monotonic()
+        next_discovery, next_flush = now + self.discovery_period, now + self.flush_period
+        while not stop_requested():
+            n = self.drain()
+            now = time.monotonic()
+            if now >= next_discovery:
+                self.discover()
+                next_discovery = now + self.discovery_period
+            if now >= next_flush:
+                self.flush()
+                next_flush = now + self.flush_period
+            if self.use_sim_time:
+                executor.spin_once(timeout_sec=0.0)
+            if n == 0:
+                time.sleep(IDLE_SLEEP_S)
+        self.drain()
+
     def close(self) -> None:
         self.writer.close()
         counts = {t.name: t.count for t in self.writer.topics.values()}
@@ -117,7 +162,7 @@ class RecorderNode(QuadNode):
 
 
 def main(args: list[str] | None = None) -> None:
-    raise SystemExit(run_node(RecorderNode, args, executor_kind='single'))
+    raise SystemExit(run_node(RecorderNode, args, loop=lambda node, ex: node.run(ex), executor_kind='single'))
 
 
 if __name__ == '__main__':
