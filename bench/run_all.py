@@ -1,5 +1,5 @@
 """Benchmarks (not tests): headless speed, graph real-time factor and CPU per node, control-loop
-latency next to a bare rclpy ping-pong measured in the same run.
+latency next to a bare rclpy ping-pong measured in the same run, recorder throughput.
 
     make bench          # or: ./quad python bench/run_all.py [--out bench/results.json]
 
@@ -77,6 +77,12 @@ def graph(duration: float) -> dict:
     return out
 
 
+def recorder(seconds: float) -> list:
+    r = subprocess.run([sys.executable, str(HERE / 'recorder_throughput.py'), '--rates', '1000,5000,8000',
+                        '--seconds', str(seconds)], capture_output=True, text=True, check=True)
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
 def table(res: dict) -> str:
     h, g, m = res['headless'], res['graph'], res['machine']
     rows = [f"Machine: {m['cpu']}, {m['cores']} cores, Python {m['python']}, numpy {m['numpy']} "
@@ -101,6 +107,10 @@ def table(res: dict) -> str:
     rows.append(f"| bare rclpy ping-pong, same run: one way (RTT/2) p50 / p99 | "
                 f"{1e3 * pp['one_way_p50_s']:.2f} / {1e3 * pp['one_way_p99_s']:.2f} ms "
                 f"(RTT {1e3 * pp['rtt_p50_s']:.2f} / {1e3 * pp['rtt_p99_s']:.2f} ms) |")
+    for r in res.get('recorder', []):
+        rows.append(f"| recorder, {r['rate_hz']:,.0f} msg/s over 4 topics for {r['seconds']:g} s | "
+                    f"{r['recorded']:,} of {r['sent']:,} recorded (lost {r['lost']}), "
+                    f"{r['recorder_cpu_pct']:.0f} % of one core |")
     return '\n'.join(rows)
 
 
@@ -110,7 +120,7 @@ def main() -> None:
     ap.add_argument('--duration', type=float, default=20.0, help='seconds per graph flight')
     a = ap.parse_args()
     res = {'date': time.strftime('%Y-%m-%d'), 'machine': machine(), 'headless': headless(),
-           'graph': graph(a.duration)}
+           'graph': graph(a.duration), 'recorder': recorder(10.0)}
     Path(a.out).write_text(json.dumps(res, indent=2))
     print(table(res))
 

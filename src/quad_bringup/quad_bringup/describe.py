@@ -12,7 +12,11 @@ NODE_CLASSES = (
     ('plant', 'quad_plant.plant_node', 'PlantNode'),
     ('position_controller', 'quad_position_ctl.position_node', 'PositionNode'),
     ('attitude_controller', 'quad_attitude_ctl.attitude_node', 'AttitudeNode'),
+    ('recorder', 'quad_msgs_util.recorder_node', 'RecorderNode'),
+    ('player', 'quad_msgs_util.player_node', 'PlayerNode'),
 )
+# Shown as defaults in the table instead of what the describe run had to pass to build the node.
+SHOWN = {('recorder', 'output'): '', ('player', 'bag'): ''}
 # Declared per selected controller/trigger/reference (tabulated from the schemas instead).
 SCHEMA_PREFIXES = ('pd.', 'rct002.', 'rct002_nominal.', 'relative.', 'state_error.', 'hover.', 'helix.',
                    'step.', 'paper002.')
@@ -46,6 +50,18 @@ def node_tables() -> str:
 
     from .graph import domain_lease
 
+    import tempfile
+    from pathlib import Path
+
+    from rclpy.parameter import Parameter
+
+    from quad_msgs_util.bag.store import BagWriter
+
+    scratch = Path(tempfile.mkdtemp(prefix='quad-describe-'))
+    tiny = BagWriter(scratch / 'tiny')
+    tiny.close()
+    overrides = {'recorder': [Parameter('output', Parameter.Type.STRING, str(scratch / 'rec'))],
+                 'player': [Parameter('bag', Parameter.Type.STRING, str(scratch / 'tiny'))]}
     out = []
     with domain_lease() as dom:
         ctx = rclpy.Context()
@@ -55,8 +71,9 @@ def node_tables() -> str:
                 cls = getattr(importlib.import_module(module), cls_name)
                 original = rclpy.node.Node.__init__
 
-                def init(self, name, *a, _orig=original, **kw):
+                def init(self, name, *a, _orig=original, _extra=overrides.get(node_name, []), **kw):
                     kw['context'] = ctx
+                    kw['parameter_overrides'] = list(kw.get('parameter_overrides') or []) + _extra
                     _orig(self, name, *a, **kw)
                 rclpy.node.Node.__init__ = init
                 try:
@@ -70,7 +87,7 @@ def node_tables() -> str:
                     if name.startswith(SCHEMA_PREFIXES) or name in ('use_sim_time', 'start_type_description_service'):
                         continue
                     d = node.describe_parameter(name)
-                    value = node.get_parameter(name).value
+                    value = SHOWN.get((node_name, name), node.get_parameter(name).value)
                     rng = ''
                     if d.floating_point_range:
                         r = d.floating_point_range[0]
@@ -82,9 +99,13 @@ def node_tables() -> str:
                         rng = d.additional_constraints.removeprefix('one of: ')
                     out.append(f'| `{name}` | {_fmt_value(value)} | {rng} | {d.description} |')
                 out.append('')
+                if hasattr(node, 'close') and node_name == 'recorder':
+                    node.writer.close()
                 node.destroy_node()
         finally:
             rclpy.try_shutdown(context=ctx)
+            import shutil
+            shutil.rmtree(scratch, ignore_errors=True)
     return '\n'.join(out)
 
 
