@@ -47,7 +47,12 @@ def replay(bag: Bag, controller: str, trigger: str, vehicle: str = 'paper002', r
     inner = make_inner(controller, get_vehicle(vehicle), controller_params, period)
     trig = make_trigger(trigger, trigger_params, period)
     recorded = np.vstack(ctls)
-    samples = np.arange(ctl_t[0], min(ctl_t[-1], odom_t[-1]) + 1e-9, period)
+    # Sample times relative to the first command: epoch seconds in float64 would round the
+    # inter-event times at the 1e-7 s level.
+    t0 = ctl_t[0]
+    n = int(np.floor((min(ctl_t[-1], odom_t[-1]) - t0) / period + 1e-9)) + 1
+    samples = np.arange(n) * period
+    odom_t, sp_t, ctl_t = odom_t - t0, sp_t - t0, ctl_t - t0
     held_replay = np.zeros((len(samples), 4))
     held_recorded = np.zeros((len(samples), 4))
     reasons = np.zeros(len(samples), int)
@@ -60,14 +65,14 @@ def replay(bag: Bag, controller: str, trigger: str, vehicle: str = 'paper002', r
         if k == 0:
             inner.reset(m, sp)
         u = inner.update(m, sp)
-        r = trig.decide(t - samples[0], u, m, sp)
+        r = trig.decide(t, u, m, sp)
         inner.applied(trig.held_u, r != 0)
         reasons[k] = r[0]
         held_replay[k] = trig.held_u[0]
         held_recorded[k] = recorded[c]
-    sends = samples[reasons != 0] - samples[0]
+    sends = samples[reasons != 0]
     diff = held_replay - held_recorded
-    recorded_gaps = metrics.transmission_metrics(ctl_t - ctl_t[0])
+    recorded_gaps = metrics.transmission_metrics(ctl_t)
     return {
         'bag': str(bag.path), 'controller': controller, 'trigger': trigger, 'rate_hz': rate_hz,
         'samples': int(len(samples)),
