@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState

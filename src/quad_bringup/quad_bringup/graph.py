@@ -155,7 +155,9 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
-    from .monitor import Monitor, flight_report
+    from quad_msgs_util.flight_report import flight_report
+
+    from .monitor import Monitor
 
     workdir = Path(workdir or tempfile.mkdtemp(prefix=f'quad-fly-{mode}-'))
     workdir.mkdir(parents=True, exist_ok=True)

@@ -17,8 +17,7 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from quad_msgs_util import interfaces as io
-from quad_msgs_util.flight_report import (TOPICS, TRANSMISSIONS_TOPIC, flight_report,  # noqa: F401
-                                          message_row, transmissions_counters)
+from quad_msgs_util.flight_report import TOPICS, TRANSMISSIONS_TOPIC, message_row, transmissions_counters
 
 
 

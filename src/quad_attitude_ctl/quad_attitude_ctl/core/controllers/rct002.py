@@ -3,8 +3,8 @@
 Per angle i (papers.md 3.3, eq.7-9; internal order roll, pitch, yaw, where the paper orders
 pitch first):
     u_i^N  = -[k_i1 (i - r_i) + k_i2 (i_dot - r_i_dot) - r_i_ddot] / b_i^N
-    u_i^RC = f g (z2 - i) / b_i^N,  z1' = -g z1 - g^2 i + b_i^N u_i,  z2' = -f z2 + (f + g) i + z1
-where u_i is the input the plant really holds (the last *sent* command in event mode).
+    u_i^RC = -F(s) q_i, realised by quad_msgs_util.core.robust_filter (papers.md 3.3), driven by
+the input the plant really holds (the last *sent* command in event mode).
 The torque is tau_i = I_i b_i^N u_i (papers.md 3.7: the normalised input scaled by the nominal
 inertia). r_dot, r_ddot are "estimated by the change rates of r_i" [P]: first-order low-pass
 (time constant ref_filter_s) of the setpoint, differenced, low-passed and differenced again.
@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_msgs_util.core.params import param
+from quad_msgs_util.core.robust_filter import RobustFilter
 from quad_msgs_util.core.state import Measurement
 
 from ..base import INNER_CONTROLLERS, InnerController, YawUnwrapper
@@ -44,9 +45,8 @@ class RobustCompensationAttitude(InnerController):
         k1, k2, f, g, b = self._arrays()
         self.unwrap = YawUnwrapper(meas.euler[:, 2])
         y = self._angles(meas)
-        # Steady state with zero input (papers.md 3.3): z1 = -g y, z2 = y.
-        self.z1 = -g * y
-        self.z2 = y.copy()
+        self.filter = RobustFilter(f, g, b, self.period)
+        self.filter.reset(y, np.zeros_like(y))
         self.y = y
         sp = self._setpoint_angles(setpoint)
         self.ref = sp.copy()
@@ -84,16 +84,13 @@ class RobustCompensationAttitude(InnerController):
         self._track_reference(sp)
         u = -(k1 * (y - sp) + k2 * (meas.euler_rates - self.ref_rate) - self.ref_accel) / b
         if self.p.robust:
-            u = u + f * g * (self.z2 - y) / b
+            u = u + self.filter.output(y)
         tau = self.inertia_diag * b * u
         return np.concatenate([setpoint[:, 3:4], tau], axis=1)
 
     def applied(self, command: np.ndarray, sent: np.ndarray) -> None:
-        k1, k2, f, g, b = self._arrays()
-        bu = command[:, 1:4] / self.inertia_diag  # = b^N u of the held command
-        y, z1 = self.y, self.z1
-        self.z1 = z1 + self.period * (-g * z1 - g * g * y + bu)
-        self.z2 = self.z2 + self.period * (-f * self.z2 + (f + g) * y + z1)
+        # b^N u of the held command (tau = I b^N u).
+        self.filter.step(self.y, command[:, 1:4] / self.inertia_diag)
 
 
 @INNER_CONTROLLERS.register

@@ -3,9 +3,8 @@
 Per channel (papers.md 3.2, eq.4-6), with x and y written as world-frame tilts u (a = b u):
     u^N   = -[k1 (xi - r) + k2 (xi_dot - r_dot) - r_ddot (- g for z)] / b^N
     u^RC  = -F(s) q,   F(s) = f g / ((s + f)(s + g)),  q = xi_ddot / b^N - u
-realised without accelerations (papers.md 3.3):
-    z1' = -g z1 - g^2 y + b^N u,   z2' = -f z2 + (f + g) y + z1,   u^RC = f g (z2 - y) / b^N
-(for z, b^N u is replaced by b_z^N u_z - g). The tilts become roll/pitch through the yaw,
+realised without accelerations by quad_msgs_util.core.robust_filter (papers.md 3.3; for z,
+b^N u is replaced by b_z^N u_z - g). The tilts become roll/pitch through the yaw,
 which for yaw = 0 is the paper's theta_hat = u_x, phi_hat = -u_y (its lateral sign, papers.md 3.1).
 Thrust = m^N u_z (b_z^N = 1: u_z is specific thrust). Table 1 gains are the defaults.
 """
@@ -16,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_msgs_util.core.params import param
+from quad_msgs_util.core.robust_filter import RobustFilter
 from quad_msgs_util.core.state import Measurement
 
 from ..base import OUTER_CONTROLLERS, OuterController
@@ -44,10 +44,9 @@ class RobustCompensationPosition(OuterController):
 
     def reset(self, meas: Measurement, ref: RefSample) -> None:
         k1, k2, f, g, b = self._arrays()
-        y = meas.position.copy()
-        bu = np.zeros_like(y)  # hover: no tilt, and b_z u_z - g = 0
-        self.z1 = (-g * g * y + bu) / g
-        self.z2 = ((f + g) * y + self.z1) / f
+        self.filter = RobustFilter(f, g, b, self.period)
+        # Hover: no tilt, and b_z u_z - g = 0.
+        self.filter.reset(meas.position.copy(), np.zeros_like(meas.position))
         self.velocity = meas.velocity.copy()
 
     def update(self, meas: Measurement, ref: RefSample) -> np.ndarray:
@@ -63,16 +62,14 @@ class RobustCompensationPosition(OuterController):
         drive[2] += veh.gravity
         u = (drive - k1 * (y - ref.position) - k2 * (self.velocity - ref.velocity)) / b
         if p.robust:
-            u = u + f * g * (self.z2 - y) / b
+            u = u + self.filter.output(y)
         # The tilt limit is part of the plant input: the filter sees the limited command.
         tilt = np.tan(p.max_tilt)
         u[:, :2] = np.clip(u[:, :2], -tilt, tilt)
         u[:, 2] = np.maximum(u[:, 2], 0.0)
         bu = b * u
         bu[:, 2] -= veh.gravity
-        z1 = self.z1
-        self.z1 = z1 + self.period * (-g * z1 - g * g * y + bu)
-        self.z2 = self.z2 + self.period * (-f * self.z2 + (f + g) * y + z1)
+        self.filter.step(y, bu)
         psi = meas.euler[:, 2]
         cy, sy = np.cos(psi), np.sin(psi)
         pitch = u[:, 0] * cy + u[:, 1] * sy
