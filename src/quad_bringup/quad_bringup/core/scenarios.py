@@ -114,6 +114,24 @@ _add(Scenario(
 ))
 
 
+# papers.md 2.2 and 2.6: Raffo's vehicle, Table 1 weights, inner loop 1 kHz (its -111 rad/s pole),
+# outer 100 Hz; random forces/moments held at 100 Hz, one fixed draw of the step disturbances
+# (the Monte Carlo of issue 4 draws them per run), the listed sensor noise, nominal parameters.
+_add(Scenario(
+    name='paper001',
+    description=('paper 001 mission substitute: curved climb, semi-rectangle, descent (65 s), cascade '
+                 'NL H-infinity at 100 Hz / 1 kHz, random and step disturbances, sensor noise (papers.md 2.6)'),
+    vehicle='paper001', reference='paper001', outer='hinf001', inner='hinf001', trigger='state_error',
+    duration_s=65.0, transient_s=60.0, outer_rate_hz=100.0, inner_rate_hz=1000.0,
+    initial_position=(0.0, 0.0, 0.5),
+    disturbance={'force_std': 0.1, 'torque_std': 0.005, 'hold_s': 0.01,
+                 'step_force': (0.3, -0.2, 0.4), 'step_force_time': 12.0,
+                 'step_torque': (0.01, -0.01, 0.005), 'step_torque_time': 30.0},
+    noise={'position_std': (0.01, 0.01, 0.01), 'velocity_std': 0.02, 'angle_std': 0.0034906585,
+           'rate_std': 0.01},
+))
+
+
 def get_scenario(name: str) -> Scenario:
     if name not in SCENARIOS:
         raise ParameterError(f"unknown scenario {name!r} (known: {', '.join(SCENARIOS)})")

@@ -1,0 +1,33 @@
+"""Paper 001 headless (papers.md 2.6-2.7; the first step of ISSUE 4): the cascade nonlinear
+H-infinity flies the 65 s mission under random and step disturbances and sensor noise with the
+paper's steady-state spec, position error under 5 cm and attitude error under 2 degrees.
+One deterministic run (the 1000-run Monte Carlo is issue 4's); about 25 s here."""
+import numpy as np
+import pytest
+
+from quad_bringup.core.lockstep import simulate
+from quad_bringup.core.scenarios import get_scenario
+
+
+@pytest.fixture(scope='module')
+def run():
+    return simulate(get_scenario('paper001'), 'periodic')
+
+
+def test_gains_come_from_the_weights_as_papers_md_computes_them():
+    from quad_position_ctl.core.controllers.hinf001 import hinf_gains
+    kd, kp, ki = hinf_gains(1.2, 5.0, 2.0, 1.0, 0.74, np.array([0.01, 0.01, 0.01]))
+    assert kd == pytest.approx(5.914, abs=1e-3) and kp == pytest.approx(7.876, abs=1e-3)
+    assert ki == pytest.approx(2.275, abs=1e-3)
+
+
+def test_mission_meets_the_steady_state_spec(run):
+    s = get_scenario('paper001')
+    steady = run.t >= s.transient_s
+    pos_err = np.abs(run.position[steady, 0] - run.reference[steady])
+    att_err = np.abs(run.euler[steady, 0] - run.setpoint[steady, 0, :3])
+    # Steady state as papers.md 2.7 states it: position error (here its maximum) under 5 cm and
+    # attitude error (its mean; the setpoint itself carries the sensor noise) under 2 degrees.
+    assert np.max(pos_err) < 0.05, np.max(pos_err, axis=0)
+    assert np.degrees(np.max(np.mean(att_err, axis=0))) < 2.0, np.degrees(np.mean(att_err, axis=0))
+    assert run.report()['tracking']['rms_m'] < 0.05
