@@ -9,7 +9,8 @@ Bounds, and why:
 - headless vs graph agree: the graph's RMS is compared with the headless RMS combined with the
   odometry noise the monitor sees, sqrt(rms^2 + sum sigma^2), within 0.012 m or 40 %,
   whichever is larger (latency and scheduling jitter are not in the headless model); the
-  event counts within 40 % of each other (the trigger sees different noise and timing).
+  event-mode control rates within 40 % of each other (the trigger sees different noise and
+  timing).
 """
 import json
 import math
@@ -74,7 +75,7 @@ def test_event_mode_saves_real_traffic(flights):
     assert c['sent'] >= 1 and c['events'] >= 1
     # The sender's own split adds up to what it sent; the monitor saw (almost) all of it.
     assert c['events'] + c['heartbeats'] == c['sender_sent'], why
-    assert c['sent'] >= 0.95 * c['sender_sent'], why
+    assert c['received_total'] >= 0.98 * c['sender_sent'], why
     # Sampling instants in the stamps: the minimum inter-event time holds up to timer jitter.
     assert c['min_inter_event_s'] >= 0.02 - 0.008, why
     assert c['max_inter_event_s'] <= 0.3 + 0.05, why
@@ -87,8 +88,9 @@ def test_headless_and_graph_agree(flights, headless):
         g = flights[mode].report['tracking']['rms_m']
         h = math.sqrt(headless[mode]['tracking']['rms_m'] ** 2 + seen_noise2)
         assert abs(g - h) <= max(0.012, 0.4 * h), (mode, g, h)
-    ge = flights['event'].report['control']['sent']
-    he = headless['event']['control']['sent']
+    # Rates, not counts: the graph's window may open a little after its flight started.
+    ge = flights['event'].report['topics']['control']['rate_hz']
+    he = headless['event']['control']['sent'] / headless['event']['duration_s']
     assert abs(ge - he) <= 0.4 * he, (ge, he)
 
 

@@ -70,6 +70,9 @@ def flight_report(data: dict, transmissions: dict, transient_s: float, mode: str
     control.update({f'arrival_{k}': arrival[k] for k in
                     ('min_inter_event_s', 'mean_inter_event_s', 'max_inter_event_s')})
     control['sender_sent'] = transmissions.get('sent')
+    # Every control message that arrived, in the window or not (the flight can start before the
+    # window opens); equal to sender_sent when nothing was lost.
+    control['received_total'] = int(len(ctl_arr))
     # Achieved real-time factor: simulated seconds the odometry stamps advanced per wall second.
     wall = odom_wall[inside]
     rtf = None
