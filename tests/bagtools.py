@@ -55,3 +55,16 @@ def stop(proc: subprocess.Popen, sig: int = signal.SIGINT) -> str:
 def tree_state(path: Path) -> dict:
     """Every file under path with its size and mtime (to show nothing was overwritten)."""
     return {str(p): (p.stat().st_size, p.stat().st_mtime_ns) for p in sorted(path.rglob('*')) if p.is_file()}
+
+
+def spin_until_exit(node, proc: subprocess.Popen, timeout: float = 30.0) -> str:
+    """Spin node while proc runs (and a little after, for the tail); return proc's output."""
+    from rclpy.executors import SingleThreadedExecutor
+    ex = SingleThreadedExecutor(context=node.context)
+    ex.add_node(node)
+    deadline = time.monotonic() + timeout
+    while proc.poll() is None and time.monotonic() < deadline:
+        ex.spin_once(timeout_sec=0.01)
+    for _ in range(20):
+        ex.spin_once(timeout_sec=0.01)
+    return proc.stdout.read()

@@ -14,7 +14,7 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
-from bagtools import ros_domain, start, stop, wait_subscribed
+from bagtools import ros_domain, spin_until_exit, start, stop, wait_subscribed
 from quad_msgs_util import interfaces as io
 from quad_msgs_util.bag.qos import parse_profiles
 from quad_msgs_util.bag.store import read_bag
@@ -149,15 +149,7 @@ def test_player_publishes_every_message_in_order_with_the_recorded_timing(record
         node.create_subscription(WrenchStamped, '/control', lambda m: got.append((time.monotonic(), m)),
                                  io.MONITOR_QOS)
         player = start(dom, 'quad_msgs_util', 'player', {'bag': str(out), 'topics': ['/control']})
-        from rclpy.executors import SingleThreadedExecutor
-        ex = SingleThreadedExecutor(context=node.context)
-        ex.add_node(node)
-        deadline = time.monotonic() + 30
-        while player.poll() is None and time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=0.01)
-        for _ in range(20):
-            ex.spin_once(timeout_sec=0.01)
-        out_text = player.stdout.read()
+        out_text = spin_until_exit(node, player)
     assert player.returncode == 0, out_text
     assert len(got) == len(rec) == COUNTS['/control']
     assert [m.wrench.torque.z for _, m in got] == [m.wrench.torque.z for m in sent['/control']]

@@ -4,12 +4,9 @@ them like our own."""
 from __future__ import annotations
 
 import json
-import time
 
 import pytest
-from rclpy.executors import SingleThreadedExecutor
-
-from bagtools import ros_domain, start
+from bagtools import ros_domain, spin_until_exit, start
 from conftest import run_quad
 from quad_msgs_util import interfaces as io
 
@@ -50,13 +47,6 @@ def test_player_plays_a_foreign_bag(foreign_bag):
         got = []
         node.create_subscription(WrenchStamped, '/control', lambda m: got.append(m.wrench.force.z), io.MONITOR_QOS)
         player = start(dom, 'quad_msgs_util', 'player', {'bag': str(foreign_bag), 'rate': 4.0})
-        ex = SingleThreadedExecutor(context=node.context)
-        ex.add_node(node)
-        deadline = time.monotonic() + 30
-        while player.poll() is None and time.monotonic() < deadline:
-            ex.spin_once(timeout_sec=0.01)
-        for _ in range(20):
-            ex.spin_once(timeout_sec=0.01)
-        log = player.stdout.read()
+        log = spin_until_exit(node, player)
     assert player.returncode == 0, log
     assert got == [10.0 + k for k in range(100)]

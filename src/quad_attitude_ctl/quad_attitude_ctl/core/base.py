@@ -8,10 +8,9 @@ command, which is what the paper-002 filters and paper-003's impulsive update mu
 """
 from __future__ import annotations
 
-from typing import ClassVar
-
 import numpy as np
 
+from quad_msgs_util.core.controller import SampledController
 from quad_msgs_util.core.params import Registry, build
 from quad_msgs_util.core.rotations import wrap_angle
 from quad_msgs_util.core.state import Measurement
@@ -21,18 +20,9 @@ INNER_CONTROLLERS = Registry('inner controller', plugins='quad_attitude_ctl.core
 COMMAND_FIELDS = ('thrust', 'tau_x', 'tau_y', 'tau_z')
 
 
-class InnerController:
-    name: ClassVar[str] = ''
-    description: ClassVar[str] = ''
-    Params: ClassVar[type]
-
+class InnerController(SampledController):
     def __init__(self, vehicle: Vehicle, params: object, period: float, batch: int = 1) -> None:
-        if not period > 0:
-            raise ValueError(f'controller period must be positive, got {period}')
-        self.vehicle = vehicle
-        self.p = params
-        self.period = period
-        self.batch = batch
+        super().__init__(vehicle, params, period, batch)
         self.inertia_diag = np.array(vehicle.inertia[:3], float)
 
     def reset(self, meas: Measurement, setpoint: np.ndarray) -> None:

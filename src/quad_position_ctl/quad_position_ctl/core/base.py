@@ -7,10 +7,9 @@ is writing that file.
 """
 from __future__ import annotations
 
-from typing import ClassVar
-
 import numpy as np
 
+from quad_msgs_util.core.controller import SampledController
 from quad_msgs_util.core.params import Registry, build
 from quad_msgs_util.core.state import Measurement
 from quad_plant.core.vehicles import Vehicle
@@ -21,23 +20,8 @@ OUTER_CONTROLLERS = Registry('outer controller', plugins='quad_position_ctl.core
 SETPOINT_FIELDS = ('roll', 'pitch', 'yaw', 'thrust')
 
 
-class OuterController:
-    """Position loop. Subclasses set name, description, Params and implement update().
-
-    period: the loop's sample time (s), fixed; vehicle: the *nominal* vehicle the controller
-    believes in; batch: number of vehicles controlled in lockstep (rows of every array)."""
-
-    name: ClassVar[str] = ''
-    description: ClassVar[str] = ''
-    Params: ClassVar[type]
-
-    def __init__(self, vehicle: Vehicle, params: object, period: float, batch: int = 1) -> None:
-        if not period > 0:
-            raise ValueError(f'controller period must be positive, got {period}')
-        self.vehicle = vehicle
-        self.p = params
-        self.period = period
-        self.batch = batch
+class OuterController(SampledController):
+    """Position loop. Subclasses set name, description, Params and implement update()."""
 
     def reset(self, meas: Measurement, ref: RefSample) -> None:
         """Start from the given state (initialise integrators and filters)."""
