@@ -89,7 +89,8 @@ class AttitudeNode(QuadNode):
             self.t_start = now
             self.controller.reset(self.meas, self.setpoint)
         u = self.controller.update(self.meas, self.setpoint)
-        reason = self.trigger.decide(now - self.t_start, u, self.meas, self.setpoint)
+        reason = self.trigger.decide(now - self.t_start, u, self.meas, self.setpoint,
+                                     self.controller.trigger_terms())
         sent = reason != 0
         self.controller.applied(self.trigger.held_u, sent)
         self.counters['samples'] += 1

@@ -143,7 +143,8 @@ def wrench_from_msg(msg: WrenchStamped) -> np.ndarray | None:
 
 
 def reference_to_msg(ref: RefSample, stamp_t: float) -> MultiDOFJointTrajectory:
-    """One trajectory point: position and yaw, velocity, acceleration (world ENU);
+    """One trajectory point: position and attitude (yaw; roll and pitch when the reference
+    prescribes them), velocity, acceleration (world ENU);
     time_from_start carries the reference's own time."""
     msg = MultiDOFJointTrajectory()
     sec_to_stamp(stamp_t, msg.header.stamp)
@@ -152,7 +153,7 @@ def reference_to_msg(ref: RefSample, stamp_t: float) -> MultiDOFJointTrajectory:
     point = MultiDOFJointTrajectoryPoint()
     tf = Transform()
     tf.translation.x, tf.translation.y, tf.translation.z = (float(v) for v in ref.position)
-    q = euler_to_quat(np.array([0.0, 0.0, ref.yaw]))
+    q = euler_to_quat(np.array([ref.roll, ref.pitch, ref.yaw]))
     tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w = (float(v) for v in q)
     vel, acc = Twist(), Twist()
     vel.linear.x, vel.linear.y, vel.linear.z = (float(v) for v in ref.velocity)
@@ -174,6 +175,8 @@ def reference_from_msg(msg: MultiDOFJointTrajectory) -> RefSample | None:
     pos = np.array([tr.translation.x, tr.translation.y, tr.translation.z])
     r = tr.rotation
     yaw = math.atan2(2 * (r.w * r.z + r.x * r.y), 1 - 2 * (r.y * r.y + r.z * r.z))
+    roll = math.atan2(2 * (r.w * r.x + r.y * r.z), 1 - 2 * (r.x * r.x + r.y * r.y))
+    pitch = math.asin(max(-1.0, min(1.0, 2 * (r.w * r.y - r.z * r.x))))
     vel = np.zeros(3)
     acc = np.zeros(3)
     yaw_rate = yaw_acc = 0.0
@@ -185,7 +188,7 @@ def reference_from_msg(msg: MultiDOFJointTrajectory) -> RefSample | None:
         a = pt.accelerations[0]
         acc = np.array([a.linear.x, a.linear.y, a.linear.z])
         yaw_acc = a.angular.z
-    ref = RefSample(stamp_to_sec(msg.header.stamp), pos, vel, acc, yaw, yaw_rate, yaw_acc)
+    ref = RefSample(stamp_to_sec(msg.header.stamp), pos, vel, acc, yaw, yaw_rate, yaw_acc, roll, pitch)
     return ref if ref.is_finite() else None
 
 

@@ -32,6 +32,12 @@ class InnerController(SampledController):
         """One sample: command rows (B, 4). Must not assume the command will be sent."""
         raise NotImplementedError
 
+    def trigger_terms(self) -> dict[str, np.ndarray] | None:
+        """What an adaptive trigger may weigh, from the last ``update`` (B,) each:
+        ``error_sq`` (squared tracking error) and ``weights_sq`` (squared norm of the adaptive
+        parameters). None: the controller has none, and triggers use the setpoint error."""
+        return None
+
     def applied(self, command: np.ndarray, sent: np.ndarray) -> None:
         """After the trigger: command (B, 4) is what the plant now holds; sent (B,) marks rows
         where this sample's command was transmitted."""

@@ -10,7 +10,11 @@ Rules (DESIGN.md; ISSUE 2):
   relative:     |u_i - u_held,i| >= delta |u_i| + m_i for some component i (relative threshold
                 on the control, after Girard-style mixed thresholds).
   state_error:  ||x - x_held||^2 >= sigma0 + sigma1 ||e||^2, x = [eta, omega], e the attitude
-                tracking error (the shape of paper 003's trigger, papers.md 4.4).
+                tracking error now.
+  adaptive:     ||x - x_held||^2 >= sigma0 + sigma1 ||z(t_k)||^2 + sigma2 ||Theta(t_k)||^2, with
+                the controller's tracking errors z and adaptive weights Theta as they were at the
+                last send t_k (paper 003's adaptive trigger, eq. 62-63; substitute form of
+                papers.md 4.4). Controllers without weights give the setpoint error and 0.
 """
 from __future__ import annotations
 
@@ -60,14 +64,21 @@ class Trigger:
         self.held_u = np.zeros((b, 4))
         self.held_x = np.zeros((b, 6))
         self.count = {'trigger': np.zeros(b, int), 'heartbeat': np.zeros(b, int)}
+        self.terms = None
+        self.held_terms = {'error_sq': np.zeros(b), 'weights_sq': np.zeros(b)}
 
     def fires(self, u: np.ndarray, x: np.ndarray, error: np.ndarray) -> np.ndarray:
         raise NotImplementedError
 
-    def decide(self, t: float, u: np.ndarray, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
-        """Reason per row (NONE, EVENT or HEARTBEAT) for sending u at time t; updates what is held."""
+    def decide(self, t: float, u: np.ndarray, meas: Measurement, setpoint: np.ndarray,
+               terms: dict[str, np.ndarray] | None = None) -> np.ndarray:
+        """Reason per row (NONE, EVENT or HEARTBEAT) for sending u at time t; updates what is held.
+
+        terms: the controller's ``trigger_terms()`` for this sample (adaptive rules hold them at
+        every send)."""
         x = np.concatenate([meas.euler, meas.omega], axis=1)
         error = wrap_angle(meas.euler - setpoint[:, 0:3])
+        self.terms = terms or {'error_sq': np.sum(error ** 2, axis=1), 'weights_sq': np.zeros(self.batch)}
         since = t - self.last_send
         # Half a sample of slack: loop times are multiples of the period up to rounding.
         eps = 0.5 * self.period
@@ -82,6 +93,8 @@ class Trigger:
         self.last_send = np.where(sent, t, self.last_send)
         self.held_u = np.where(sent[:, None], u, self.held_u)
         self.held_x = np.where(sent[:, None], x, self.held_x)
+        for key, held in self.held_terms.items():
+            self.held_terms[key] = np.where(sent, self.terms[key], held)
         self.count['trigger'] += reason == EVENT
         self.count['heartbeat'] += reason == HEARTBEAT
         return reason
@@ -140,3 +153,23 @@ class StateErrorThreshold(Trigger):
     def fires(self, u: np.ndarray, x: np.ndarray, error: np.ndarray) -> np.ndarray:
         gap = np.sum((x - self.held_x) ** 2, axis=1)
         return gap >= self.p.sigma0 + self.p.sigma1 * np.sum(error ** 2, axis=1)
+
+
+@TRIGGERS.register
+class AdaptiveStateError(Trigger):
+    name = 'adaptive'
+    description = ('send when ||x - x_held||^2 >= sigma0 + sigma1 ||z_held||^2 + sigma2 ||Theta_held||^2 '
+                   '(paper 003)')
+
+    @dataclass
+    class Params(TriggerParams):
+        sigma0: float = param(5e-5, 'absolute threshold (rad^2, (rad/s)^2)', 0.0, 1e4)
+        sigma1: float = param(0.0, 'weight of the squared tracking errors at the last send', 0.0, 1e4)
+        sigma2: float = param(0.0, 'weight of the squared adaptive weights at the last send', 0.0, 1e4)
+        min_inter_event_s: float = param(0.0, 'shortest time between two sends (s); 0 = one sample', 0.0, 60.0)
+        max_silence_s: float = param(0.5, 'longest time without a send before a heartbeat (s)', 0.0, 3600.0)
+
+    def fires(self, u: np.ndarray, x: np.ndarray, error: np.ndarray) -> np.ndarray:
+        p, held = self.p, self.held_terms
+        gap = np.sum((x - self.held_x) ** 2, axis=1)
+        return gap >= p.sigma0 + p.sigma1 * held['error_sq'] + p.sigma2 * held['weights_sq']

@@ -116,7 +116,7 @@ def simulate(s: Scenario, mode: str = 'periodic', seed: int | None = None,
         if k % n_inner == 0:
             meas = plant.measure()
             u = inner.update(meas, setpoint)
-            reason = trigger.decide(t, u, meas, setpoint)
+            reason = trigger.decide(t, u, meas, setpoint, inner.trigger_terms())
             inner.applied(trigger.held_u, reason != 0)
             plant.command(trigger.held_u)
             truth = plant.true_state()

@@ -132,6 +132,46 @@ _add(Scenario(
 ))
 
 
+# papers.md 1.1 and 1.4: Qball-X4, ground start, eq. 16 references, both RISE loops at 1 kHz
+# (a continuous-time law), d(t) = N(0, 1) on z'' and N(0, 0.5) on the angular accelerations,
+# resampled every 1 ms; paper000_dg adds the input uncertainty Delta g = diag(0.8, 0.5, 0.7, 0.6).
+_PAPER000 = dict(
+    vehicle='paper000', reference='paper000', outer='rise000', inner='rise000', trigger='relative',
+    duration_s=60.0, transient_s=10.0, outer_rate_hz=1000.0, inner_rate_hz=1000.0,
+    odom_rate_hz=1000.0, initial_position=(0.0, 0.0, 0.0),
+    disturbance={'accel_std': (0.0, 0.0, 1.0), 'angular_accel_std': (0.5 ** 0.5,) * 3, 'hold_s': 0.001},
+    trigger_params={'delta': 0.0, 'margin_thrust': 0.5, 'margin_torque': 0.01,
+                    'min_inter_event_s': 0.002, 'max_silence_s': 0.1},
+)
+_add(Scenario(
+    name='paper000',
+    description=('paper 000: fuzzy-tuned RISE on z, roll, pitch, yaw (eq. 16 references from the ground), '
+                 '1 kHz, Gaussian d(t), no input uncertainty (papers.md 1.4)'),
+    **_PAPER000))
+_add(Scenario(
+    name='paper000_dg',
+    description='paper 000 with the input uncertainty Delta g = diag(0.8, 0.5, 0.7, 0.6) (papers.md 1.1)',
+    uncertainty={'thrust_gain': 0.8, 'torque_gain': (0.5, 0.7, 0.6)}, **_PAPER000))
+
+
+# papers.md 4.1 and 4.5: the Zuo/Wang model family, from rest at the origin onto the climbing
+# circle, T = 10 s at Ts = 1 ms (the paper's 10,000 time-triggered updates), both loops at Ts,
+# the sinusoidal disturbances of papers.md 4.1, no sensor noise (the paper states none).
+# Trigger: papers.md 4.4's sigma0 = 5e-5 (tuned there to ~750 events), heartbeat after 0.5 s.
+_add(Scenario(
+    name='paper003',
+    description=('paper 003: adaptive fuzzy DSC position loop, event-triggered adaptive fuzzy attitude loop '
+                 '(impulsive update), 10 s at 1 kHz, sinusoidal disturbances (papers.md 4.5)'),
+    vehicle='paper003', reference='paper003', outer='afdsc003', inner='aetfc003', trigger='adaptive',
+    duration_s=10.0, transient_s=3.0, outer_rate_hz=1000.0, inner_rate_hz=1000.0,
+    odom_rate_hz=1000.0, initial_position=(0.0, 0.0, 0.0),
+    disturbance={'sine_accel': (0.2, 0.2, 0.2), 'sine_angular_accel': (0.05, 0.05, 0.05),
+                 'sine_omega': 1.0},
+    trigger_params={'sigma0': 5e-5, 'sigma1': 0.0, 'sigma2': 0.0, 'min_inter_event_s': 0.0,
+                    'max_silence_s': 0.5},
+))
+
+
 def get_scenario(name: str) -> Scenario:
     if name not in SCENARIOS:
         raise ParameterError(f"unknown scenario {name!r} (known: {', '.join(SCENARIOS)})")

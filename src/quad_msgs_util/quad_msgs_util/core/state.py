@@ -53,7 +53,11 @@ class Measurement:
 
 @dataclass
 class RefSample:
-    """Desired position/velocity/acceleration (world ENU) and yaw with its rates, at time t."""
+    """Desired position/velocity/acceleration (world ENU) and yaw with its rates, at time t.
+
+    roll and pitch are prescribed only by references that fly attitude directly (paper 000
+    tracks z, roll, pitch and yaw; papers.md 1.4); every other reference leaves them 0 and the
+    position controllers compute their own."""
 
     t: float
     position: np.ndarray
@@ -62,8 +66,10 @@ class RefSample:
     yaw: float = 0.0
     yaw_rate: float = 0.0
     yaw_acceleration: float = 0.0
+    roll: float = 0.0
+    pitch: float = 0.0
 
     def is_finite(self) -> bool:
         return bool(np.all(np.isfinite(np.concatenate([
             self.position, self.velocity, self.acceleration,
-            [self.yaw, self.yaw_rate, self.yaw_acceleration]]))))
+            [self.yaw, self.yaw_rate, self.yaw_acceleration, self.roll, self.pitch]]))))

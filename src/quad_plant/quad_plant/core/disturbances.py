@@ -16,6 +16,15 @@ class DisturbanceParams:
 
     force_std: float = param(0.0, 'std of the random force per world axis, held for hold_s (N)', 0.0)
     torque_std: float = param(0.0, 'std of the random torque per body axis, held for hold_s (N m)', 0.0)
+    accel_std: tuple = param((0.0, 0.0, 0.0), 'std of a random acceleration per world axis, held for hold_s (m/s^2)', 0.0)
+    angular_accel_std: tuple = param((0.0, 0.0, 0.0),
+                                     'std of a random angular acceleration per body axis, held for hold_s (rad/s^2)', 0.0)
+    sine_accel: tuple = param((0.0, 0.0, 0.0), 'amplitude of a sinusoidal acceleration per world axis (m/s^2)', 0.0)
+    sine_angular_accel: tuple = param((0.0, 0.0, 0.0),
+                                      'amplitude of a sinusoidal angular acceleration per body axis (rad/s^2)', 0.0)
+    sine_omega: float = param(1.0, 'angular frequency of the sinusoidal disturbances (rad/s)', 0.0, 1e4)
+    sine_phase: tuple = param((0.0, 1.5707963267948966, 0.0),
+                              'phase per axis of the sinusoidal disturbances (rad): sin, cos, sin', -10.0, 10.0)
     hold_s: float = param(0.01, 'zero-order-hold period of the random force and torque (s)', 1e-4)
     step_force: tuple = param((0.0, 0.0, 0.0), 'constant force switched on at step_force_time (N, world)')
     step_force_time: float = param(-1.0, 'onset of step_force (s of simulated time); negative = never')
@@ -41,6 +50,7 @@ class Disturbances:
     the integrator step)."""
 
     def __init__(self, params: DisturbanceParams, batch: int, rng: np.random.Generator,
+                 mass: np.ndarray | None = None, inertia_diag: np.ndarray | None = None,
                  step_force: np.ndarray | None = None, step_force_time: np.ndarray | None = None,
                  step_torque: np.ndarray | None = None, step_torque_time: np.ndarray | None = None
                  ) -> None:
@@ -60,19 +70,34 @@ class Disturbances:
         self.step_torque_time = np.where(self.step_torque_time < 0, np.inf, self.step_torque_time)
         self._random = np.zeros((batch, 6))
         self._next_sample = 0.0
-        self.active = bool(params.force_std or params.torque_std
+        # Accelerations (paper 000's d(t) acts on z'', phi'', ...) become forces and torques of
+        # this vehicle's true mass and inertia.
+        mass = np.ones(batch) if mass is None else np.asarray(mass, float)
+        inertia_diag = np.ones((batch, 3)) if inertia_diag is None else np.asarray(inertia_diag, float)
+        self._random_std = np.concatenate([
+            np.hypot(params.force_std, mass[:, None] * np.asarray(params.accel_std, float)),
+            np.hypot(params.torque_std, inertia_diag * np.asarray(params.angular_accel_std, float))],
+            axis=1)
+        self.random_on = bool(np.any(self._random_std > 0))
+        self._sine = np.concatenate([mass[:, None] * np.asarray(params.sine_accel, float),
+                                     inertia_diag * np.asarray(params.sine_angular_accel, float)], axis=1)
+        self.sine_on = bool(np.any(self._sine))
+        self.active = bool(self.random_on or self.sine_on
                            or np.any(self.step_force * np.isfinite(self.step_force_time))
                            or np.any(self.step_torque * np.isfinite(self.step_torque_time)))
 
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(force (B,3) world N, torque (B,3) body N m) acting at time t."""
-        if self.p.force_std or self.p.torque_std:
+        if self.random_on:
             while t >= self._next_sample - 1e-12:
-                z = self.rng.standard_normal((self.batch, 6))
-                self._random = z * np.array([self.p.force_std] * 3 + [self.p.torque_std] * 3)
+                self._random = self.rng.standard_normal((self.batch, 6)) * self._random_std
                 self._next_sample += self.p.hold_s
-        force = self._random[:, :3] + np.where(t >= self.step_force_time, self.step_force, 0.0)
-        torque = self._random[:, 3:] + np.where(t >= self.step_torque_time, self.step_torque, 0.0)
+        random = self._random
+        if self.sine_on:
+            phase = self.p.sine_omega * t + np.asarray(self.p.sine_phase, float)
+            random = random + self._sine * np.tile(np.sin(phase), 2)
+        force = random[:, :3] + np.where(t >= self.step_force_time, self.step_force, 0.0)
+        torque = random[:, 3:] + np.where(t >= self.step_torque_time, self.step_torque, 0.0)
         return force, torque
 
 

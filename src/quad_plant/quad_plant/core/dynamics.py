@@ -6,7 +6,8 @@ Equations (Newton-Euler, the common form of papers 001 eq.1-2, 002 eq.1, 003 eq.
     m v' = R e3 T - D_lin v + F_ext - m g e3
     q' = 1/2 q (x) [omega, 0]
     I omega' = tau - omega x I omega - D_ang omega + tau_ext
-T and tau are what the rotors deliver after the mixer clips each rotor to [0, rotor_max].
+T and tau are what the rotors deliver after the mixer clips each rotor to [0, rotor_max] (or, for
+a vehicle with actuator 'wrench', the commanded thrust in [0, 4 rotor_max] and torques).
 """
 from __future__ import annotations
 
@@ -55,9 +56,12 @@ class QuadrotorPlant:
         self._drag_ang = self.drag_angular.T.copy()
         self.alloc = np.stack([v.allocation() for v in vehicles])
         self.alloc_inv = np.linalg.inv(self.alloc)
+        self.direct = np.array([v.actuator == 'wrench' for v in vehicles])
         seeds = np.random.SeedSequence(seed).spawn(2)
         self.disturbances = Disturbances(disturbance or DisturbanceParams(), b,
-                                         np.random.default_rng(seeds[0]), **(disturbance_overrides or {}))
+                                         np.random.default_rng(seeds[0]), self.mass,
+                                         np.stack([np.diag(i) for i in self.inertia]),
+                                         **(disturbance_overrides or {}))
         self.noise = MeasurementNoise(noise or NoiseParams(), np.random.default_rng(seeds[1]))
         self.t = 0.0
         self.x = np.zeros((b, STATE_SIZE))
@@ -90,6 +94,10 @@ class QuadrotorPlant:
         f = np.clip(f, 0.0, self.rotor_max[:, None])
         self.rotor_thrusts = f
         w = np.einsum('bij,bj->bi', self.alloc, f)
+        if self.direct.any():
+            direct = u.copy()
+            direct[:, 0] = np.clip(u[:, 0], 0.0, 4 * self.rotor_max)
+            w = np.where(self.direct[:, None], direct, w)
         w[:, 0] *= self.thrust_gain
         w[:, 1:] *= self.torque_gain
         self._wrench = w

@@ -23,6 +23,11 @@ class Vehicle:
     rotor reaction torque per newton of thrust (m); rotor_max: per-rotor thrust limit (N);
     frame: 'x' or '+'; thrust_gain / torque_gain: actuator effectiveness (1 = as commanded),
     the place where paper 002's gain errors delta_i live (papers.md section 3.7).
+    actuator: 'rotors' mixes the command into four rotors clipped to [0, rotor_max] (what a real
+    airframe does); 'wrench' applies thrust in [0, 4 rotor_max] and the torques as commanded,
+    the independent inputs of the model a paper states when its inertia makes rotor limits
+    meaningless (paper 003's I = 1.25 kg m^2 at l = 0.2 m would need rotor differentials of
+    tens of newtons on a 2 kg vehicle).
     """
 
     name: str
@@ -37,6 +42,7 @@ class Vehicle:
     thrust_gain: float = 1.0
     torque_gain: tuple[float, float, float] = (1.0, 1.0, 1.0)
     gravity: float = GRAVITY
+    actuator: str = 'rotors'
 
     def __post_init__(self) -> None:
         if not self.mass > 0:
@@ -45,6 +51,8 @@ class Vehicle:
             raise ParameterError(f'vehicle {self.name}: principal inertias must be positive')
         if self.frame not in ('x', '+'):
             raise ParameterError(f"vehicle {self.name}: frame must be 'x' or '+', got {self.frame!r}")
+        if self.actuator not in ('rotors', 'wrench'):
+            raise ParameterError(f"vehicle {self.name}: actuator must be 'rotors' or 'wrench', got {self.actuator!r}")
         if self.arm <= 0 or self.yaw_coeff <= 0 or self.rotor_max <= 0:
             raise ParameterError(f'vehicle {self.name}: arm, yaw_coeff and rotor_max must be positive')
 
@@ -63,10 +71,18 @@ class Vehicle:
         for key, k in factors.items():
             if key not in SCALABLE:
                 raise ParameterError(f"cannot scale {key!r} (scalable: {', '.join(SCALABLE)})")
-            if not k > 0:
-                raise ParameterError(f'scale factor for {key} must be positive, got {k}')
             value = getattr(self, key)
-            changes[key] = tuple(v * k for v in value) if isinstance(value, tuple) else value * k
+            # A tuple parameter takes one factor for all its entries or one per entry.
+            ks = tuple(k) if isinstance(k, (tuple, list, np.ndarray)) else None
+            if ks is not None and (not isinstance(value, tuple) or len(ks) not in (len(value), 3)):
+                raise ParameterError(f'{key} takes one scale factor, got {len(ks)}')
+            if not all(f > 0 for f in (ks or (k,))):
+                raise ParameterError(f'scale factor for {key} must be positive, got {k}')
+            if isinstance(value, tuple):
+                ks = ks or (k,) * len(value)
+                changes[key] = tuple(v * f for v, f in zip(value, ks)) + value[len(ks):]
+            else:
+                changes[key] = value * k
         return dataclasses.replace(self, **changes) if changes else self
 
     def allocation(self) -> np.ndarray:
@@ -99,7 +115,7 @@ PAPER002 = Vehicle('paper002', mass=1.6, inertia=(0.03, 0.03, 0.05, 0.0),
 # papers.md section 4.1: Zuo/Wang model family (k1..k3 translational, k4..k6 rotational x l).
 PAPER003 = Vehicle('paper003', mass=2.0, inertia=(1.25, 1.25, 2.5, 0.0),
                    drag_linear=(0.01, 0.01, 0.01), drag_angular=(0.012 * 0.2, 0.012 * 0.2, 0.012),
-                   arm=0.2, yaw_coeff=0.05, rotor_max=15.0, frame='x', gravity=9.8)
+                   arm=0.2, yaw_coeff=0.05, rotor_max=15.0, frame='x', gravity=9.8, actuator='wrench')
 
 VEHICLES = {v.name: v for v in (PAPER000, PAPER001, PAPER002, PAPER003)}
 

@@ -172,3 +172,56 @@ class Paper001(Reference):
             s, ds, dds = _quintic((t - 50.0) / 10.0)
             pos[2], vel[2], acc[2] = top - p.climb * s, -p.climb * ds / 10.0, -p.climb * dds / 100.0
         return RefSample(t, pos, vel, acc, 0.0)
+
+
+@REFERENCES.register
+class Paper000(Reference):
+    name = 'paper000'
+    description = ('paper 000 eq. 16: z = 0.1 t + 6, roll/pitch/yaw = 20 deg sin(t/10 + 0, pi/3, pi/6); '
+                   'x, y are not controlled (reported as 0)')
+
+    @dataclass
+    class Params:
+        height: float = param(6.0, 'height at t = 0 (m)')
+        climb_rate: float = param(0.1, 'vertical speed (m/s)')
+        amplitude: float = param(float(np.radians(20.0)), 'angle amplitude (rad)', 0.0, 1.5)
+        omega: float = param(0.1, 'angular frequency of the angle references (rad/s)', 0.0, 100.0)
+
+    PHASES = (0.0, np.pi / 3, np.pi / 6)
+
+    def angles(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(roll, pitch, yaw) and their first two derivatives."""
+        a, w = self.p.amplitude, self.p.omega
+        phase = w * t + np.array(self.PHASES)
+        return a * np.sin(phase), a * w * np.cos(phase), -a * w * w * np.sin(phase)
+
+    def sample(self, t: float) -> RefSample:
+        ang, rate, acc = self.angles(t)
+        pos = np.array([0.0, 0.0, self.p.height + self.p.climb_rate * t])
+        vel = np.array([0.0, 0.0, self.p.climb_rate])
+        return RefSample(t, pos, vel, np.zeros(3), float(ang[2]), float(rate[2]), float(acc[2]),
+                         float(ang[0]), float(ang[1]))
+
+
+@REFERENCES.register
+class Paper003(Reference):
+    name = 'paper003'
+    description = ('paper 003 substitute (papers.md 4.5): xi_d = (sin 0.5t, cos 0.5t, 1 + 0.2t), '
+                   'yaw 0.2 sin 0.5t')
+
+    @dataclass
+    class Params:
+        radius: float = param(1.0, 'horizontal radius (m)', 0.0)
+        omega: float = param(0.5, 'angular frequency (rad/s)', 0.0, 100.0)
+        height: float = param(1.0, 'height at t = 0 (m)')
+        climb_rate: float = param(0.2, 'vertical speed (m/s)')
+        yaw_amplitude: float = param(0.2, 'yaw amplitude (rad)', 0.0, 3.0)
+
+    def sample(self, t: float) -> RefSample:
+        r, w = self.p.radius, self.p.omega
+        s, c = np.sin(w * t), np.cos(w * t)
+        pos = np.array([r * s, r * c, self.p.height + self.p.climb_rate * t])
+        vel = np.array([r * w * c, -r * w * s, self.p.climb_rate])
+        acc = np.array([-r * w * w * s, -r * w * w * c, 0.0])
+        a = self.p.yaw_amplitude
+        return RefSample(t, pos, vel, acc, a * s, a * w * c, -a * w * w * s)

@@ -1,0 +1,74 @@
+"""Paper 000 attitude channels: fuzzy-tuned RISE on roll, pitch and yaw (papers.md 1.2-1.3,
+paper eq. 6-7, 14).
+
+phi'' = f_phi + (l / J_x) u2 + d (likewise theta, psi with l / J_y, l / J_z as printed): each
+mu_i = (l / J_i) u_i follows the RISE law of quad_msgs_util.core.rise with mu(0) = 0; the force
+differences u_i = J_i mu_i / l are limited to +-max_force_difference with anti-windup, and the
+body torque is l u_i. The setpoint rates come from a filtered finite difference of the setpoint
+(time constant rate_filter_s; papers.md 4.4 uses the same for 003). The thrust passes through.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from quad_msgs_util.core.params import param
+from quad_msgs_util.core.rise import TUNER_READINGS, RiseChannels
+from quad_msgs_util.core.rotations import wrap_angle
+from quad_msgs_util.core.state import Measurement
+
+from ..base import INNER_CONTROLLERS, InnerController, YawUnwrapper
+
+
+@INNER_CONTROLLERS.register
+class RiseAttitude(InnerController):
+    name = 'rise000'
+    description = 'paper 000 fuzzy-tuned RISE on roll, pitch and yaw'
+
+    @dataclass
+    class Params:
+        alpha1: float = param(3.0, 'error gain alpha1 of e2 = e1_dot + alpha1 e1, every angle (1/s)', 1e-3, 1e3)
+        alpha2: float = param(5.0, 'error gain alpha2 of r = e2_dot + alpha2 e2, every angle (1/s)', 1e-3, 1e3)
+        k_levels: tuple = param((10.0, 20.0, 40.0), 'fuzzy singletons small/medium/big of k (1/s)', 0.0, 1e4)
+        beta_levels: tuple = param((0.5, 1.0, 2.0), 'fuzzy singletons small/medium/big of beta (rad/s^3)', 0.0, 1e4)
+        error_scale: float = param(0.35, 'angle error normalising the tuner input (rad)', 1e-6, 10.0)
+        rate_scale: float = param(1.0, 'rate error normalising the tuner input (rad/s)', 1e-6, 1e3)
+        tuner_reading: str = param('literal', 'rule table as printed, or on |e| and |e_dot|',
+                                   choices=TUNER_READINGS)
+        max_force_difference: float = param(38.0, 'limit of each force difference u2, u3, u4 (N)', 1e-3, 1e5)
+        rate_filter_s: float = param(0.02, 'time constant of the setpoint-rate filter (s)', 1e-4, 10.0)
+
+    def reset(self, meas: Measurement, setpoint: np.ndarray) -> None:
+        p = self.p
+        three = np.ones(3)
+        self.rise = RiseChannels(p.alpha1 * three, p.alpha2 * three, p.error_scale * three,
+                                 p.rate_scale * three, np.tile(p.k_levels, (3, 1)),
+                                 np.tile(p.beta_levels, (3, 1)), self.period, p.tuner_reading)
+        self.unwrap = YawUnwrapper(meas.euler[:, 2])
+        self.last_setpoint = self._continuous(setpoint)
+        self.setpoint_rate = np.zeros((self.batch, 3))
+        self.rise.reset(*self._errors(meas, self.last_setpoint), np.zeros((self.batch, 3)))
+
+    def _continuous(self, setpoint: np.ndarray) -> np.ndarray:
+        sp = setpoint[:, 0:3].copy()
+        sp[:, 2] = self.unwrap.value + wrap_angle(sp[:, 2] - self.unwrap.value)
+        return sp
+
+    def _errors(self, meas: Measurement, sp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        eta = meas.euler.copy()
+        eta[:, 2] = self.unwrap(meas.euler[:, 2])
+        return eta - sp, meas.euler_rates - self.setpoint_rate
+
+    def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
+        p = self.p
+        sp = self._continuous(setpoint)
+        raw_rate = (sp - self.last_setpoint) / self.period
+        self.setpoint_rate += (raw_rate - self.setpoint_rate) * min(1.0, self.period / p.rate_filter_s)
+        self.last_setpoint = sp
+        mu = self.rise.update(*self._errors(meas, sp))
+        force_difference = self.inertia_diag * mu / self.vehicle.arm
+        limit = p.max_force_difference
+        self.rise.saturated(force_difference > limit, force_difference < -limit)
+        torque = self.vehicle.arm * np.clip(force_difference, -limit, limit)
+        return np.concatenate([setpoint[:, 3:4], torque], axis=1)
