@@ -89,6 +89,56 @@ def cmd_fly(args: argparse.Namespace) -> int:
     return 0 if all(c == 0 for c in flight.exit_codes.values()) else 1
 
 
+def _short_scenario(name: str) -> str:
+    """'001' names the scenario 'paper001'."""
+    return f'paper{name}' if name.isdigit() else name
+
+
+def cmd_montecarlo(args: argparse.Namespace) -> int:
+    from . import mc_runner
+    from .core.montecarlo import parse_controllers
+    s = get_scenario(args.scenario)
+    if args.runs < 1:
+        raise ParameterError(f'--runs must be at least 1, got {args.runs}')
+    if args.duration is not None and not args.duration > 0:
+        raise ParameterError(f'--duration must be positive, got {args.duration}')
+    controllers = parse_controllers(args.controllers, s)
+    result = mc_runner.run(s, controllers, args.runs, args.seed, args.mode, args.duration,
+                           args.workers, progress=None if not args.json else False)
+    if args.plot:
+        mc_runner.box_plots(result, args.plot)
+    result.pop('_per_run')
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(mc_runner.table(result))
+        if args.plot:
+            print(f'box plots: {args.plot}')
+    return 0
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    import time as _time
+    from . import reproduce
+    papers = args.papers or list(reproduce.PAPERS)
+    for paper in papers:
+        if paper not in reproduce.PAPERS:
+            raise ParameterError(f"unknown paper {paper!r} (known: {', '.join(reproduce.PAPERS)})")
+    if args.runs < 1:
+        raise ParameterError(f'--runs must be at least 1, got {args.runs}')
+    out = args.out or f"out/reproduce_{_time.strftime('%Y%m%d_%H%M%S')}"
+    if not args.json:
+        print(f"reproducing paper(s) {', '.join(papers)}; figures in {out} ...", file=sys.stderr)
+    result = reproduce.reproduce(papers, out, runs=args.runs, workers=args.workers,
+                                 progress=sys.stderr.isatty() and not args.json)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(reproduce.table(result))
+        print(f"figures: {', '.join(result['figures'])}")
+    return 0 if result['all_met'] else 1
+
+
 def demo_table(periodic: dict[str, Any], event: dict[str, Any]) -> str:
     rows = []
     red = reduction_pct(periodic['control']['sent'], event['control']['sent'])
@@ -324,6 +374,34 @@ def build_parser() -> argparse.ArgumentParser:
     p = add('sim', 'headless lockstep simulation (no ROS)', cmd_sim,
             'Fly a scenario headless in lockstep (deterministic for a seed) and print its metrics.')
     common(p)
+    p = add('montecarlo', 'many headless runs over parameter, disturbance and noise draws', cmd_montecarlo,
+            'Fly RUNS draws of the scenario (mass, inertias and drag uniform within +-50 %% of nominal, '
+            'random step disturbances and onsets, fresh noise; papers.md 2.6) in one vectorised loop per '
+            'chunk of 500 runs, chunks spread over worker processes, every controller on the same draws. '
+            'Prints ISE per state, IADU per input and the share of runs within the steady-state spec.')
+    p.add_argument('--scenario', default='paper001', type=_short_scenario, choices=list(SCENARIOS),
+                   metavar='NAME', help='scenario (default paper001; 001 is short for paper001)')
+    p.add_argument('--runs', type=int, default=1000, help='number of draws (default 1000)')
+    p.add_argument('--controllers', default='', metavar='A,B,...',
+                   help='cascades to compare on the same draws: a name flies it in both loops, '
+                   'OUTER/INNER mixes (default: the scenario\'s; e.g. hinf001,rct002,pd)')
+    p.add_argument('--seed', type=int, default=1, help='seed of the draws (default 1)')
+    p.add_argument('--mode', default='periodic', choices=MODES, help='attitude-loop transmissions (default periodic)')
+    p.add_argument('--duration', type=float, default=None, metavar='S', help="seconds per run (default: the scenario's)")
+    p.add_argument('--workers', type=int, default=None, help='worker processes (default: one per core)')
+    p.add_argument('--plot', metavar='FILE.png', help='write box plots of ISE, IADU and steady-state errors')
+    p.add_argument('--json', action='store_true', help='print one JSON object')
+    p = sub.add_parser('reproduce', help="each paper's headline result next to ours, with figures",
+                       description="Run each paper's scenario headless and print one table: the paper's "
+                       'reported figure, ours, and whether we meet it; write PNG figures like the paper\'s. '
+                       'Exit status 1 when a target is missed. 001 runs the 1000-run Monte Carlo of three '
+                       'cascades (a few minutes).')
+    p.add_argument('papers', nargs='*', metavar='PAPER', help='000 001 002 003 (default: all)')
+    p.add_argument('--runs', type=int, default=1000, help='Monte Carlo runs for 001 (default 1000)')
+    p.add_argument('--workers', type=int, default=None, help='Monte Carlo worker processes (default: one per core)')
+    p.add_argument('--out', metavar='DIR', help='folder for the figures (default out/reproduce_<time>)')
+    p.add_argument('--json', action='store_true', help='print {"rows": [...], ...}')
+    p.set_defaults(func=cmd_reproduce)
     p = add('fly', 'fly a scenario over real ROS 2 topics', cmd_fly,
             'Start plant, position_controller and attitude_controller as separate processes on a fresh '
             'ROS_DOMAIN_ID (localhost only), fly, stop them with SIGINT, and report what crossed the topics.')

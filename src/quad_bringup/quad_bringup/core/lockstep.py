@@ -7,7 +7,7 @@ seed. Used by ``./quad sim``, the tests, and (batched) by the Monte Carlo of lat
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -17,7 +17,8 @@ from quad_msgs_util.core import metrics
 from quad_msgs_util.core.params import ParameterError, build
 from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
 from quad_plant.core.dynamics import QuadrotorPlant
-from quad_plant.core.vehicles import get_vehicle
+from quad_msgs_util.core.state import Measurement, RefSample
+from quad_plant.core.vehicles import Vehicle, get_vehicle
 from quad_position_ctl.core.base import make_outer
 from quad_position_ctl.core.references import make_reference
 
@@ -64,20 +65,77 @@ def _steps(period: float, dt: float, what: str) -> int:
     return n
 
 
-def build_plant(s: Scenario, batch: int = 1, seed: int | None = None) -> QuadrotorPlant:
-    vehicle = get_vehicle(s.vehicle).scaled(**s.uncertainty)
-    return QuadrotorPlant(vehicle, batch=batch, dt=s.physics_dt,
+def build_plant(s: Scenario, batch: int = 1, seed: int | None = None,
+                vehicles: Sequence[Vehicle] | None = None,
+                disturbance_overrides: dict | None = None) -> QuadrotorPlant:
+    """The plant of scenario s: its vehicle with the scenario's uncertainty, or one vehicle per
+    row (a Monte Carlo's draws), with per-row step disturbances when given."""
+    if vehicles is None:
+        vehicles = get_vehicle(s.vehicle).scaled(**s.uncertainty)
+    return QuadrotorPlant(vehicles, batch=batch, dt=s.physics_dt,
                           disturbance=build(DisturbanceParams, s.disturbance, 'disturbance.'),
                           noise=build(NoiseParams, s.noise, 'noise.'),
-                          seed=s.seed if seed is None else seed)
+                          seed=s.seed if seed is None else seed,
+                          disturbance_overrides=disturbance_overrides)
+
+
+class Sink:
+    """Receives every inner-loop sample of a lockstep run (the plant's truth, not its noise)."""
+
+    def start(self, rows: int, batch: int) -> None:
+        """Before the first sample: at most rows samples of batch vehicles will come."""
+
+    def sample(self, t: float, truth: Measurement, ref: RefSample, setpoint: np.ndarray,
+               command: np.ndarray, reason: np.ndarray) -> None:
+        raise NotImplementedError
+
+
+class FullLog(Sink):
+    """Keeps every sample: the SimResult of a single run (memory grows with rows x batch)."""
+
+    def start(self, rows: int, batch: int) -> None:
+        self.n = 0
+        self.t = np.zeros(rows)
+        self.position = np.zeros((rows, batch, 3))
+        self.reference = np.zeros((rows, 3))
+        self.euler = np.zeros((rows, batch, 3))
+        self.setpoint = np.zeros((rows, batch, 4))
+        self.command = np.zeros((rows, batch, 4))
+        self.reason = np.zeros((rows, batch), np.int8)
+
+    def sample(self, t: float, truth: Measurement, ref: RefSample, setpoint: np.ndarray,
+               command: np.ndarray, reason: np.ndarray) -> None:
+        k = self.n
+        self.t[k] = t
+        self.position[k] = truth.position
+        self.reference[k] = ref.position
+        self.euler[k] = truth.euler
+        self.setpoint[k] = setpoint
+        self.command[k] = command
+        self.reason[k] = reason
+        self.n += 1
+
+    def result(self, s: Scenario, mode: str) -> SimResult:
+        n = self.n
+        return SimResult(s, mode, self.t[:n], self.position[:n], self.reference[:n], self.euler[:n],
+                         self.setpoint[:n], self.command[:n], self.reason[:n])
 
 
 def simulate(s: Scenario, mode: str = 'periodic', seed: int | None = None,
-             duration_s: float | None = None, batch: int = 1) -> SimResult:
-    """Fly scenario s headless; mode 'periodic' sends every inner sample, 'event' uses its trigger."""
+             duration_s: float | None = None, batch: int = 1,
+             vehicles: Sequence[Vehicle] | None = None, disturbance_overrides: dict | None = None,
+             sink: Sink | None = None, progress: Callable[[float], None] | None = None) -> Any:
+    """Fly scenario s headless; mode 'periodic' sends every inner sample, 'event' uses its trigger.
+
+    Returns the SimResult of every sample, or, with a sink, the sink after the run (a Monte
+    Carlo streams its metrics instead of keeping 1000 runs of logs). vehicles: one true vehicle
+    per row (the controllers still get the scenario's nominal one). progress(t) is called about
+    once per simulated second."""
     trigger_name, trigger_values = s.trigger_for(mode)
     nominal = get_vehicle(s.vehicle)
-    plant = build_plant(s, batch, seed)
+    if vehicles is not None:
+        batch = len(vehicles)
+    plant = build_plant(s, batch, seed, vehicles, disturbance_overrides)
     reference = make_reference(s.reference, s.reference_params)
     outer_period, inner_period = 1.0 / s.outer_rate_hz, 1.0 / s.inner_rate_hz
     outer = make_outer(s.outer, nominal, s.outer_params, outer_period, batch)
@@ -87,23 +145,17 @@ def simulate(s: Scenario, mode: str = 'periodic', seed: int | None = None,
     n_inner = _steps(inner_period, s.physics_dt, 'inner loop')
     duration = s.duration_s if duration_s is None else duration_s
     n_total = int(round(duration / s.physics_dt))
+    n_progress = max(1, int(round(1.0 / s.physics_dt)))
 
     plant.reset(np.array(s.initial_position, float), s.initial_yaw)
-    ref0 = reference.sample(0.0)
+    ref = reference.sample(0.0)
     meas = plant.measure()
-    outer.reset(meas, ref0)
-    setpoint = outer.update(meas, ref0)
+    outer.reset(meas, ref)
+    setpoint = outer.update(meas, ref)
     inner.reset(meas, setpoint)
 
-    rows = n_total // n_inner + 1
-    log_t = np.zeros(rows)
-    log_pos = np.zeros((rows, batch, 3))
-    log_ref = np.zeros((rows, 3))
-    log_euler = np.zeros((rows, batch, 3))
-    log_sp = np.zeros((rows, batch, 4))
-    log_cmd = np.zeros((rows, batch, 4))
-    log_reason = np.zeros((rows, batch), np.int8)
-    row = 0
+    log = FullLog() if sink is None else sink
+    log.start(n_total // n_inner + 1, batch)
     first_outer = True
     k = 0
     while k <= n_total:
@@ -119,20 +171,14 @@ def simulate(s: Scenario, mode: str = 'periodic', seed: int | None = None,
             reason = trigger.decide(t, u, meas, setpoint, inner.trigger_terms())
             inner.applied(trigger.held_u, reason != 0)
             plant.command(trigger.held_u)
-            truth = plant.true_state()
-            log_t[row] = t
-            log_pos[row] = truth.position
-            log_ref[row] = reference.sample(t).position
-            log_euler[row] = truth.euler
-            log_sp[row] = setpoint
-            log_cmd[row] = plant.applied_wrench
-            log_reason[row] = reason
-            row += 1
+            sample_ref = ref if k % n_outer == 0 else reference.sample(t)
+            log.sample(t, plant.true_state(), sample_ref, setpoint, plant.applied_wrench, reason)
+        if progress is not None and k % n_progress == 0:
+            progress(t)
         # Integrate in one call up to the next loop instant (the plant is held in between).
         n = min(n_outer - k % n_outer, n_inner - k % n_inner, n_total - k)
         if n <= 0:
             break
         plant.step(n)
         k += n
-    return SimResult(s, mode, log_t[:row], log_pos[:row], log_ref[:row], log_euler[:row],
-                     log_sp[:row], log_cmd[:row], log_reason[:row])
+    return log.result(s, mode) if sink is None else log

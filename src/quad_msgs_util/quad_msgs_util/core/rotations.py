@@ -56,8 +56,14 @@ def euler_to_rotmat(euler: np.ndarray) -> np.ndarray:
 
 
 def quat_to_euler(q: np.ndarray) -> np.ndarray:
-    """ZYX Euler angles (roll, pitch, yaw) of quaternions (..., 4) in (x, y, z, w) order."""
-    return rotmat_to_euler(quat_to_rotmat(q))
+    """ZYX Euler angles (roll, pitch, yaw) of unit quaternions (..., 4) in (x, y, z, w) order:
+    the entries of quat_to_rotmat that rotmat_to_euler reads, without forming the matrix."""
+    x, y, z, w = np.moveaxis(np.asarray(q, dtype=float), -1, 0)
+    yy = y * y
+    roll = np.arctan2(2 * (y * z + w * x), 1 - 2 * (x * x + yy))
+    pitch = -np.arcsin(np.clip(2 * (x * z - w * y), -1.0, 1.0))
+    yaw = np.arctan2(2 * (x * y + w * z), 1 - 2 * (yy + z * z))
+    return np.stack([roll, pitch, yaw], axis=-1)
 
 
 def body_rates_to_euler_rates(euler: np.ndarray, omega: np.ndarray) -> np.ndarray:

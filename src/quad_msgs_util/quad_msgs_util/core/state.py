@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .rotations import body_rates_to_euler_rates, quat_to_rotmat, rotmat_to_euler
+from .rotations import body_rates_to_euler_rates, quat_to_euler, quat_to_rotmat
 
 
 @dataclass
@@ -30,7 +30,7 @@ class Measurement:
 
     @functools.cached_property
     def euler(self) -> np.ndarray:
-        return rotmat_to_euler(self.rotmat)
+        return quat_to_euler(self.quat)
 
     @functools.cached_property
     def euler_rates(self) -> np.ndarray:

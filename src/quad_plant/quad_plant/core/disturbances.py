@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_msgs_util.core.params import param
-from quad_msgs_util.core.rotations import euler_to_quat, quat_multiply
+from quad_msgs_util.core.rotations import quat_multiply
 from quad_msgs_util.core.state import Measurement
 
 
@@ -70,6 +70,7 @@ class Disturbances:
         self.step_torque_time = np.where(self.step_torque_time < 0, np.inf, self.step_torque_time)
         self._random = np.zeros((batch, 6))
         self._next_sample = 0.0
+        self._steps_until = -np.inf
         # Accelerations (paper 000's d(t) acts on z'', phi'', ...) become forces and torques of
         # this vehicle's true mass and inertia.
         mass = np.ones(batch) if mass is None else np.asarray(mass, float)
@@ -92,29 +93,56 @@ class Disturbances:
             while t >= self._next_sample - 1e-12:
                 self._random = self.rng.standard_normal((self.batch, 6)) * self._random_std
                 self._next_sample += self.p.hold_s
+                self._steps_until = -np.inf
+        if not self.sine_on and t < self._steps_until:
+            return self._cached
         random = self._random
         if self.sine_on:
             phase = self.p.sine_omega * t + np.asarray(self.p.sine_phase, float)
             random = random + self._sine * np.tile(np.sin(phase), 2)
         force = random[:, :3] + np.where(t >= self.step_force_time, self.step_force, 0.0)
         torque = random[:, 3:] + np.where(t >= self.step_torque_time, self.step_torque, 0.0)
+        # Piecewise constant until the next resample or step onset: reuse it until then.
+        onsets = np.concatenate([self.step_force_time.ravel(), self.step_torque_time.ravel()])
+        later = onsets[onsets > t]
+        self._steps_until = min(later.min() if len(later) else np.inf,
+                                self._next_sample - 1e-12 if self.random_on else np.inf)
+        self._cached = (force, torque)
         return force, torque
 
 
 class MeasurementNoise:
     """Adds seeded Gaussian noise to a true state."""
 
+    BLOCK = 256
+
     def __init__(self, params: NoiseParams, rng: np.random.Generator) -> None:
         self.p = params
         self.rng = rng
+        self._block = np.empty((0, 0, 12))
+        self._next = 0
+
+    def _normals(self, batch: int) -> np.ndarray:
+        """The next (batch, 12) standard normals. Drawn BLOCK samples at a time, which yields the
+        same numbers as one draw per call (the generator fills arrays in order) at half the cost."""
+        if self._next >= len(self._block) or self._block.shape[1] != batch:
+            self._block = self.rng.standard_normal((self.BLOCK, batch, 12))
+            self._next = 0
+        z = self._block[self._next]
+        self._next += 1
+        return z
 
     def apply(self, m: Measurement) -> Measurement:
         p = self.p
         if not (any(p.position_std) or p.velocity_std or p.angle_std or p.rate_std):
             return m
         b = m.batch
-        z = self.rng.standard_normal((b, 12))
-        dq = euler_to_quat(z[:, 6:9] * p.angle_std)
+        z = self._normals(b)
+        # The rotation by the noise vector a: [sin(|a|/2) a/|a|, cos(|a|/2)], to second order in
+        # |a| (< 1e-3 rad here, so exact to 1e-10) without trigonometry.
+        half = z[:, 6:9] * (0.5 * p.angle_std)
+        half_sq = np.sum(half * half, axis=1, keepdims=True)
+        dq = np.concatenate([half, 1.0 - 0.5 * half_sq], axis=1)
         return Measurement(m.t, m.position + np.asarray(p.position_std) * z[:, 0:3],
                            m.velocity + p.velocity_std * z[:, 3:6],
                            quat_multiply(m.quat, dq), m.omega + p.rate_std * z[:, 9:12])

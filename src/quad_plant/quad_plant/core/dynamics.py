@@ -57,6 +57,7 @@ class QuadrotorPlant:
         self.alloc = np.stack([v.allocation() for v in vehicles])
         self.alloc_inv = np.linalg.inv(self.alloc)
         self.direct = np.array([v.actuator == 'wrench' for v in vehicles])
+        self.yaw_last = np.array([v.mixer == 'yaw_last' for v in vehicles])
         seeds = np.random.SeedSequence(seed).spawn(2)
         self.disturbances = Disturbances(disturbance or DisturbanceParams(), b,
                                          np.random.default_rng(seeds[0]), self.mass,
@@ -87,11 +88,28 @@ class QuadrotorPlant:
     def command(self, u: np.ndarray) -> np.ndarray:
         """Hold u = [thrust N, tau_x, tau_y, tau_z N m] (B, 4) until the next command.
 
-        The mixer turns u into rotor thrusts, clips each to [0, rotor_max], and the plant applies
-        the wrench those rotors really produce; returns that wrench."""
+        The mixer turns u into rotor thrusts clipped to [0, rotor_max]; for a vehicle with mixer
+        'yaw_last' (PX4's mixer desaturates yaw first) thrust, roll and pitch are mixed, the yaw
+        part is scaled down until every rotor fits, and what still does not fit is clipped.
+        Without the priority a yaw demand at low collective thrust turns into extra lift when
+        rotors clip at zero (seen in the paper 001 Monte Carlo: light vehicles could not
+        descend). The plant applies the wrench the rotors really produce; returns that wrench."""
         u = np.asarray(u, float).reshape(self.batch, 4)
-        f = np.einsum('bij,bj->bi', self.alloc_inv, u)
-        f = np.clip(f, 0.0, self.rotor_max[:, None])
+        if not self.yaw_last.any():
+            return self._apply(u, np.clip(np.einsum('bij,bj->bi', self.alloc_inv, u), 0.0,
+                                          self.rotor_max[:, None]))
+        no_yaw = u.copy()
+        no_yaw[:, 3] = 0.0
+        f = np.einsum('bij,bj->bi', self.alloc_inv, no_yaw)
+        f_yaw = self.alloc_inv[:, :, 3] * u[:, 3:4]
+        top = self.rotor_max[:, None]
+        # Largest share of the yaw part that keeps each rotor in [0, top] (from the side it moves to).
+        room = np.where(f_yaw > 0, top - f, f) / np.maximum(np.abs(f_yaw), 1e-12)
+        scale = np.clip(np.min(room, axis=1), 0.0, 1.0)
+        f = np.clip(f + np.where(self.yaw_last, scale, 1.0)[:, None] * f_yaw, 0.0, top)
+        return self._apply(u, f)
+
+    def _apply(self, u: np.ndarray, f: np.ndarray) -> np.ndarray:
         self.rotor_thrusts = f
         w = np.einsum('bij,bj->bi', self.alloc, f)
         if self.direct.any():
@@ -145,18 +163,25 @@ class QuadrotorPlant:
 
     def step(self, n: int = 1) -> None:
         """Advance n fixed RK4 steps of dt with the held wrench; disturbances held per step."""
-        h = self.dt
-        one = self.batch == 1
-        k = self._k_one if one else self._k_batch
-        x = tuple(self.x[0].tolist()) if one else tuple(self.x[:, i].copy() for i in range(STATE_SIZE))
-        w = tuple(self._wrench[0].tolist()) if one else tuple(self._wrench[:, i] for i in range(4))
-        deriv = self.derivative
+        if self.batch == 1:
+            self._step_one(n)
+        else:
+            self._step_batch(n)
+
+    def _external(self) -> np.ndarray | None:
+        if not self.disturbances.active:
+            return None
+        f_ext, tau_ext = self.disturbances.sample(self.t)
+        return np.concatenate([f_ext, tau_ext], axis=1)
+
+    def _step_one(self, n: int) -> None:
+        """One vehicle: state columns as Python floats (numpy's per-call overhead would dominate)."""
+        h, k, deriv = self.dt, self._k_one, self.derivative
+        x = tuple(self.x[0].tolist())
+        w = tuple(self._wrench[0].tolist())
         for _ in range(n):
-            ext = None
-            if self.disturbances.active:
-                f_ext, tau_ext = self.disturbances.sample(self.t)
-                e = np.concatenate([f_ext, tau_ext], axis=1)
-                ext = tuple(e[0].tolist()) if one else tuple(e[:, i] for i in range(6))
+            e = self._external()
+            ext = None if e is None else tuple(e[0].tolist())
             k1 = deriv(x, w, ext, k)
             k2 = deriv(tuple(xi + 0.5 * h * di for xi, di in zip(x, k1)), w, ext, k)
             k3 = deriv(tuple(xi + 0.5 * h * di for xi, di in zip(x, k2)), w, ext, k)
@@ -166,10 +191,25 @@ class QuadrotorPlant:
             x[6], x[7], x[8], x[9] = x[6] / norm, x[7] / norm, x[8] / norm, x[9] / norm
             x = tuple(x)
             self.t += h
-        if one:
-            self.x[0] = x
-        else:
-            self.x = np.stack(x, axis=1)
+        self.x[0] = x
+
+    def _step_batch(self, n: int) -> None:
+        """A batch: the same derivative on (B,) columns, the RK4 stages on one (13, B) array
+        (a 500-run Monte Carlo spends most of its time here)."""
+        h, k, deriv = self.dt, self._k_batch, self.derivative
+        x = self.x.T.copy()
+        w = tuple(self._wrench.T)
+        for _ in range(n):
+            e = self._external()
+            ext = None if e is None else tuple(e.T)
+            k1 = np.array(deriv(tuple(x), w, ext, k))
+            k2 = np.array(deriv(tuple(x + (0.5 * h) * k1), w, ext, k))
+            k3 = np.array(deriv(tuple(x + (0.5 * h) * k2), w, ext, k))
+            k4 = np.array(deriv(tuple(x + h * k3), w, ext, k))
+            x = x + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+            x[6:10] /= np.sqrt(np.sum(x[6:10] * x[6:10], axis=0))
+            self.t += h
+        self.x = x.T.copy()
 
     def true_state(self) -> Measurement:
         return Measurement.from_state_vector(self.t, self.x)

@@ -27,7 +27,9 @@ class Vehicle:
     airframe does); 'wrench' applies thrust in [0, 4 rotor_max] and the torques as commanded,
     the independent inputs of the model a paper states when its inertia makes rotor limits
     meaningless (paper 003's I = 1.25 kg m^2 at l = 0.2 m would need rotor differentials of
-    tens of newtons on a 2 kg vehicle).
+    tens of newtons on a 2 kg vehicle). mixer: 'clip' clips each rotor of the full mix;
+    'yaw_last' mixes thrust, roll and pitch first and scales the yaw part down until the rotors
+    fit (PX4's mixer desaturates yaw first), so a yaw demand at low thrust does not become lift.
     """
 
     name: str
@@ -43,6 +45,7 @@ class Vehicle:
     torque_gain: tuple[float, float, float] = (1.0, 1.0, 1.0)
     gravity: float = GRAVITY
     actuator: str = 'rotors'
+    mixer: str = 'clip'
 
     def __post_init__(self) -> None:
         if not self.mass > 0:
@@ -53,6 +56,8 @@ class Vehicle:
             raise ParameterError(f"vehicle {self.name}: frame must be 'x' or '+', got {self.frame!r}")
         if self.actuator not in ('rotors', 'wrench'):
             raise ParameterError(f"vehicle {self.name}: actuator must be 'rotors' or 'wrench', got {self.actuator!r}")
+        if self.mixer not in ('clip', 'yaw_last'):
+            raise ParameterError(f"vehicle {self.name}: mixer must be 'clip' or 'yaw_last', got {self.mixer!r}")
         if self.arm <= 0 or self.yaw_coeff <= 0 or self.rotor_max <= 0:
             raise ParameterError(f'vehicle {self.name}: arm, yaw_coeff and rotor_max must be positive')
 
@@ -104,10 +109,12 @@ SCALABLE = ('mass', 'inertia', 'drag_linear', 'drag_angular', 'thrust_gain', 'to
 # papers.md section 1.1: Quanser Qball-X4 (total thrust 125 N over four rotors).
 PAPER000 = Vehicle('paper000', mass=1.4, inertia=(0.03, 0.03, 0.04, 0.0), arm=0.2,
                    yaw_coeff=0.04, rotor_max=31.25, frame='+')
-# papers.md section 2.2, Table 1 of paper 001 (Raffo's vehicle); I_xy as read from the table.
+# papers.md section 2.2, Table 1 of paper 001 (Raffo's vehicle); I_xy as read from the table. Its
+# yaw authority is small (0.09 N m): with a plain clipping mixer, yaw demands of the light Monte
+# Carlo draws turned into lift; a yaw-last mixer, as PX4 flies, keeps the lift.
 PAPER001 = Vehicle('paper001', mass=0.74, inertia=(4e-3, 4e-3, 8e-3, 4e-4),
                    drag_linear=(0.01, 0.01, 0.01), drag_angular=(0.01, 0.01, 0.01),
-                   arm=0.21, yaw_coeff=0.0108, rotor_max=4.0, frame='+')
+                   arm=0.21, yaw_coeff=0.0108, rotor_max=4.0, frame='+', mixer='yaw_last')
 # papers.md section 3.7: TAQS-like substitute; drag a_1 = 0.1 1/s -> 0.1 m, angular 0.5 1/s -> 0.5 I.
 PAPER002 = Vehicle('paper002', mass=1.6, inertia=(0.03, 0.03, 0.05, 0.0),
                    drag_linear=(0.16, 0.16, 0.16), drag_angular=(0.015, 0.015, 0.025),

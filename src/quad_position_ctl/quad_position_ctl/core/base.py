@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from quad_msgs_util.core.controller import SampledController
-from quad_msgs_util.core.params import Registry, build
+from quad_msgs_util.core.params import Registry, build, param
 from quad_msgs_util.core.state import Measurement
 from quad_plant.core.vehicles import Vehicle
 
@@ -31,14 +31,21 @@ class OuterController(SampledController):
         raise NotImplementedError
 
 
+MIN_THRUST_RATIO = param(0.3, 'collective thrust floor as a fraction of nominal hover: the rotors keep '
+                         'authority for attitude while the position loop asks to fall (PX4 MPC_THR_MIN)', 0.0, 1.0)
+
+
 def attitude_from_force(force: np.ndarray, yaw: np.ndarray | float,
-                        max_tilt: float) -> np.ndarray:
+                        max_tilt: float, min_thrust: float = 1e-3) -> np.ndarray:
     """Roll, pitch and thrust that point the body z axis along the desired force (paper 001 eq.6).
 
     u_t = |f|, phi_d = asin((f_x s_psi - f_y c_psi)/u_t), theta_d = atan((f_x c_psi + f_y s_psi)/f_z),
-    with the tilt limited to max_tilt and f_z kept positive (the vehicle cannot push down)."""
+    with the tilt limited to max_tilt and f_z kept at or above min_thrust (N): the vehicle cannot
+    push down, and with every rotor at zero it cannot hold its attitude either (seen in the
+    paper 001 Monte Carlo: a 40 % lighter vehicle climbing on the nominal feed-forward, the
+    loop cutting thrust to zero, and the vehicle tumbling)."""
     f = np.array(force, float)
-    f[:, 2] = np.maximum(f[:, 2], 1e-3)
+    f[:, 2] = np.maximum(f[:, 2], max(min_thrust, 1e-3))
     horizontal = np.linalg.norm(f[:, :2], axis=1)
     limit = f[:, 2] * np.tan(max_tilt)
     scale = np.where(horizontal > limit, limit / np.maximum(horizontal, 1e-12), 1.0)

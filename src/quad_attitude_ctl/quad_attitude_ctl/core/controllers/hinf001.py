@@ -97,16 +97,59 @@ class HInfinityAttitude(InnerController):
         e = eta - self.ref
         e_dot = eta_dot - self.ref_rate
         self.integral += e * dt
-        w = rate_matrix(eta)
-        inertia = np.diag(self.inertia_diag)
-        j = np.einsum('bki,kl,blj->bij', w, inertia, w)
-        c = coriolis(eta, eta_dot, self.inertia_diag)
         a = np.sqrt(p.w2 ** 2 + 2 * p.w1 * p.w3) / p.w1
         b = p.w3 / p.w1
-        m = c + np.eye(3) / p.r ** 2            # C + I/r^2
-        # J (K_D e_dot + K_P e + K_I int e) with K = scalar I + J^-1 m (...):
-        feedback = np.einsum('bij,bj->bi', j, a * e_dot + b * e) \
-            + np.einsum('bij,bj->bi', m, e_dot + a * e + b * self.integral)
-        tau = np.einsum('bij,bj->bi', j, self.ref_accel) + np.einsum('bij,bj->bi', c, eta_dot) - feedback
-        tau_body = np.linalg.solve(np.transpose(w, (0, 2, 1)), tau[:, :, None])[:, :, 0]
-        return np.concatenate([setpoint[:, 3:4], tau_body], axis=1)
+        # J eta_ddot_d + C eta_dot - J (K_D e_dot + K_P e + K_I int e), with every K = scalar I
+        # + J^-1 (C + I/r^2)(...), gathered so that J^-1 never has to be formed:
+        #   tau = J (eta_ddot_d - a e_dot - b e) + C (eta_dot - v) - v / r^2,  v = e_dot + a e + b int e
+        v = e_dot + a * e + b * self.integral
+        tau = euler_inertia_times(eta, self.inertia_diag, self.ref_accel - a * e_dot - b * e) \
+            + coriolis_times(eta, eta_dot, self.inertia_diag, eta_dot - v) - v / p.r ** 2
+        return np.concatenate([setpoint[:, 3:4], euler_torque_to_body(eta, tau)], axis=1)
+
+
+def euler_inertia_times(eta: np.ndarray, inertia: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """J(eta) v = W^T I W v without forming J (W has five non-zero entries); (B, 3)."""
+    sp, cp = np.sin(eta[:, 0]), np.cos(eta[:, 0])
+    st, ct = np.sin(eta[:, 1]), np.cos(eta[:, 1])
+    v0, v1, v2 = v[:, 0], v[:, 1], v[:, 2]
+    y0 = inertia[0] * (v0 - st * v2)
+    y1 = inertia[1] * (cp * v1 + sp * ct * v2)
+    y2 = inertia[2] * (cp * ct * v2 - sp * v1)
+    return np.stack([y0, cp * y1 - sp * y2, -st * y0 + ct * (sp * y1 + cp * y2)], axis=1)
+
+
+def coriolis_times(eta: np.ndarray, eta_dot: np.ndarray, inertia: np.ndarray,
+                   v: np.ndarray) -> np.ndarray:
+    """C(eta, eta_dot) v, row by row from the entries of ``coriolis`` with their common factors
+    taken once (the Monte Carlo calls this 65,000 times on 500 rows); (B, 3)."""
+    ixx, iyy, izz = inertia
+    phi, theta = eta[:, 0], eta[:, 1]
+    dphi, dth, dpsi = eta_dot[:, 0], eta_dot[:, 1], eta_dot[:, 2]
+    sp, cp, st, ct = np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta)
+    d = iyy - izz
+    spcp, sp2, cp2 = sp * cp, sp * sp, cp * cp
+    dpsi_ct = dpsi * ct
+    mix = d * (dth * spcp + dpsi_ct * (sp2 - cp2))          # (Iyy - Izz)(...) of c01 and -c10
+    inertia_s = iyy * sp2 + izz * cp2 - ixx                 # common bracket of c12 and c21
+    c01 = mix - ixx * dpsi_ct
+    c02 = -d * dpsi_ct * spcp * ct
+    c10 = -mix + ixx * dpsi_ct
+    c11 = -d * dphi * spcp
+    c12 = dpsi * st * ct * inertia_s
+    c20 = d * dpsi_ct * ct * spcp - ixx * dth * ct
+    c21 = -d * (dth * spcp * st + dphi * ct * (sp2 - cp2)) - dpsi * st * ct * inertia_s
+    c22 = d * dphi * spcp * ct * ct - dth * ct * st * inertia_s
+    v0, v1, v2 = v[:, 0], v[:, 1], v[:, 2]
+    return np.stack([c01 * v1 + c02 * v2, c10 * v0 + c11 * v1 + c12 * v2,
+                     c20 * v0 + c21 * v1 + c22 * v2], axis=1)
+
+
+def euler_torque_to_body(eta: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """tau_B = W^-T tau (papers.md 5), with W^-1 written out for ZYX angles (|theta| < pi/2):
+    W^-1 = [[1, s_phi t_theta, c_phi t_theta], [0, c_phi, -s_phi], [0, s_phi / c_theta, c_phi / c_theta]]."""
+    sp, cp = np.sin(eta[:, 0]), np.cos(eta[:, 0])
+    ct = np.cos(eta[:, 1])
+    tt = np.tan(eta[:, 1])
+    t1, t2, t3 = tau[:, 0], tau[:, 1], tau[:, 2]
+    return np.stack([t1, sp * tt * t1 + cp * t2 + sp / ct * t3, cp * tt * t1 - sp * t2 + cp / ct * t3], axis=1)

@@ -22,7 +22,7 @@ from quad_msgs_util.core.fuzzy import fuzzy_basis
 from quad_msgs_util.core.params import param
 from quad_msgs_util.core.state import Measurement
 
-from ..base import OUTER_CONTROLLERS, OuterController, attitude_from_force
+from ..base import MIN_THRUST_RATIO, OUTER_CONTROLLERS, OuterController, attitude_from_force
 from ..references import RefSample
 
 
@@ -39,6 +39,7 @@ class AdaptiveFuzzyPosition(OuterController):
         gamma: float = param(5.0, 'adaptation gain Gamma', 0.0, 1e4)
         sigma: float = param(0.1, 'sigma-modification of the adaptive law', 0.0, 1e3)
         max_tilt: float = param(0.6, 'largest roll/pitch setpoint (rad)', 0.01, 1.5)
+        min_thrust_ratio: float = MIN_THRUST_RATIO
 
     def reset(self, meas: Measurement, ref: RefSample) -> None:
         self.weights = np.zeros((self.batch, 3, 5))
@@ -60,4 +61,4 @@ class AdaptiveFuzzyPosition(OuterController):
         self.alpha_bar = self.alpha_bar + self.period * alpha_bar_rate
         force = v.mass * u
         force[:, 2] += v.mass * v.gravity
-        return attitude_from_force(force, ref.yaw, p.max_tilt)
+        return attitude_from_force(force, ref.yaw, p.max_tilt, p.min_thrust_ratio * v.hover_thrust)

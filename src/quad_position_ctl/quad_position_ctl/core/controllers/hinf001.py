@@ -17,7 +17,7 @@ import numpy as np
 from quad_msgs_util.core.params import param
 from quad_msgs_util.core.state import Measurement
 
-from ..base import OUTER_CONTROLLERS, OuterController, attitude_from_force
+from ..base import MIN_THRUST_RATIO, OUTER_CONTROLLERS, OuterController, attitude_from_force
 from ..references import RefSample
 
 
@@ -41,6 +41,7 @@ class HInfinityPosition(OuterController):
         w2: float = param(5.0, 'weight omega_2 on the position error', 0.0, 1e6)
         w3: float = param(2.0, 'weight omega_3 on the integral error', 0.0, 1e6)
         max_tilt: float = param(0.6, 'largest roll/pitch setpoint (rad)', 0.01, 1.5)
+        min_thrust_ratio: float = MIN_THRUST_RATIO
 
     def reset(self, meas: Measurement, ref: RefSample) -> None:
         p, v = self.p, self.vehicle
@@ -56,4 +57,7 @@ class HInfinityPosition(OuterController):
         force = v.mass * (ref.acceleration - (self.kd * e_dot + self.kp * e + self.ki * self.integral)) \
             + self.drag * meas.velocity
         force[:, 2] += v.mass * v.gravity
-        return attitude_from_force(force, ref.yaw, self.p.max_tilt)
+        floor = self.p.min_thrust_ratio * v.hover_thrust
+        # Conditional integration: at the thrust floor the height integral would only wind up.
+        self.integral[:, 2] -= np.where(force[:, 2] < floor, e[:, 2] * self.period, 0.0)
+        return attitude_from_force(force, ref.yaw, self.p.max_tilt, floor)

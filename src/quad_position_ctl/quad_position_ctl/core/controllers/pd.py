@@ -12,7 +12,7 @@ import numpy as np
 from quad_msgs_util.core.params import param
 from quad_msgs_util.core.state import Measurement
 
-from ..base import OUTER_CONTROLLERS, OuterController, attitude_from_force
+from ..base import MIN_THRUST_RATIO, OUTER_CONTROLLERS, OuterController, attitude_from_force
 from ..references import RefSample
 
 
@@ -29,6 +29,7 @@ class PDPosition(OuterController):
         kd_z: float = param(4.0, 'vertical velocity gain (1/s)', 0.0, 1e4)
         ki: float = param(0.0, 'integral gain on the position error, every axis (1/s^3)', 0.0, 1e4)
         max_tilt: float = param(0.6, 'largest roll/pitch setpoint (rad)', 0.01, 1.5)
+        min_thrust_ratio: float = MIN_THRUST_RATIO
 
     def reset(self, meas: Measurement, ref: RefSample) -> None:
         self.integral = np.zeros((self.batch, 3))
@@ -41,4 +42,5 @@ class PDPosition(OuterController):
         self.integral += e * self.period
         acc = ref.acceleration - kp * e - kd * (meas.velocity - ref.velocity) - p.ki * self.integral
         acc[:, 2] += self.vehicle.gravity
-        return attitude_from_force(self.vehicle.mass * acc, ref.yaw, p.max_tilt)
+        return attitude_from_force(self.vehicle.mass * acc, ref.yaw, p.max_tilt,
+                                   p.min_thrust_ratio * self.vehicle.hover_thrust)

@@ -18,7 +18,7 @@ from quad_msgs_util.core.params import param
 from quad_msgs_util.core.robust_filter import RobustFilter
 from quad_msgs_util.core.state import Measurement
 
-from ..base import OUTER_CONTROLLERS, OuterController
+from ..base import MIN_THRUST_RATIO, OUTER_CONTROLLERS, OuterController
 from ..references import RefSample
 
 
@@ -37,6 +37,7 @@ class RobustCompensationPosition(OuterController):
         robust: bool = param(True, 'add the robust compensator (false: nominal PD only, the paper comparison)')
         velocity_lpf_hz: float = param(12.0, 'low-pass corner on measured velocity for the PD (Hz); 0 = off', 0.0, 1e4)
         max_tilt: float = param(0.6, 'largest roll/pitch setpoint (rad)', 0.01, 1.5)
+        min_thrust_ratio: float = MIN_THRUST_RATIO
 
     def _arrays(self) -> tuple[np.ndarray, ...]:
         p = self.p
@@ -66,7 +67,7 @@ class RobustCompensationPosition(OuterController):
         # The tilt limit is part of the plant input: the filter sees the limited command.
         tilt = np.tan(p.max_tilt)
         u[:, :2] = np.clip(u[:, :2], -tilt, tilt)
-        u[:, 2] = np.maximum(u[:, 2], 0.0)
+        u[:, 2] = np.maximum(u[:, 2], p.min_thrust_ratio * veh.gravity / b[2])
         bu = b * u
         bu[:, 2] -= veh.gravity
         self.filter.step(y, bu)

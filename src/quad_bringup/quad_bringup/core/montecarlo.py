@@ -1,0 +1,216 @@
+"""Monte Carlo over parameter, disturbance and noise draws (papers.md 2.6, paper 001 section 6).
+
+Every run draws mass, the three principal inertias, the three linear and three angular drag
+coefficients uniformly within +-spread of nominal, a step on each force and torque component
+(random magnitude and sign, random onset), and fresh random forces, moments and sensor noise
+(the plant's seeded generators, one stream per row). The controllers always get the nominal
+vehicle. All runs of a chunk fly in one vectorised lockstep loop over the batch axis: the same
+``simulate``, plant and controller code as a single run, with a streaming sink instead of full
+logs. Chunks have a fixed size, so the result for a seed does not depend on how many worker
+processes share the chunks; every controller in a comparison flies the same draws.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from quad_msgs_util.core.params import ParameterError
+from quad_msgs_util.core.rotations import wrap_angle
+from quad_msgs_util.core.state import Measurement, RefSample
+from quad_plant.core.vehicles import get_vehicle
+
+from .lockstep import Sink, simulate
+from .scenarios import Scenario
+
+CHUNK_RUNS = 500
+STATES = ('x', 'y', 'z', 'roll', 'pitch', 'yaw')
+INPUTS = ('thrust', 'tau_x', 'tau_y', 'tau_z')
+PERCENTILES = (5, 25, 50, 75, 95)
+
+
+@dataclass(frozen=True)
+class DrawSpec:
+    """What a run draws (papers.md 2.6; magnitudes [S] there)."""
+
+    spread: float = 0.5                     # parameters uniform in nominal x [1 - spread, 1 + spread]
+    step_force: tuple = (0.1, 0.5)          # N, magnitude range per world axis, random sign
+    step_torque: tuple = (0.005, 0.02)      # N m, per body axis, random sign
+    step_onset: tuple = (5.0, 50.0)         # s, per component
+    position_spec_m: float = 0.05           # steady state: max |e| per axis below this
+    attitude_spec_deg: float = 2.0          # steady state: mean |e| per angle below this
+
+
+@dataclass
+class Draws:
+    mass: np.ndarray          # (N,) factors
+    inertia: np.ndarray       # (N, 3)
+    drag_linear: np.ndarray   # (N, 3)
+    drag_angular: np.ndarray  # (N, 3)
+    step_force: np.ndarray    # (N, 3) N
+    step_force_time: np.ndarray
+    step_torque: np.ndarray   # (N, 3) N m
+    step_torque_time: np.ndarray
+
+    def rows(self, lo: int, hi: int) -> 'Draws':
+        return Draws(**{f.name: getattr(self, f.name)[lo:hi] for f in dataclasses.fields(self)})
+
+    def __len__(self) -> int:
+        return len(self.mass)
+
+
+def draw(runs: int, seed: int, spec: DrawSpec = DrawSpec()) -> Draws:
+    """The per-run draws for runs runs, reproducible from seed."""
+    if runs < 1:
+        raise ParameterError(f'runs must be at least 1, got {runs}')
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 0]))
+    lo, hi = 1.0 - spec.spread, 1.0 + spec.spread
+
+    def factors(*shape: int) -> np.ndarray:
+        return rng.uniform(lo, hi, (runs, *shape))
+
+    def steps(bounds: tuple) -> np.ndarray:
+        return rng.uniform(*bounds, (runs, 3)) * rng.choice([-1.0, 1.0], (runs, 3))
+
+    return Draws(mass=factors(), inertia=factors(3), drag_linear=factors(3), drag_angular=factors(3),
+                 step_force=steps(spec.step_force), step_force_time=rng.uniform(*spec.step_onset, (runs, 3)),
+                 step_torque=steps(spec.step_torque), step_torque_time=rng.uniform(*spec.step_onset, (runs, 3)))
+
+
+class MetricsSink(Sink):
+    """Streams per-run metrics: ISE per state, IADU per input, and the steady-state errors.
+
+    ISE_i = sum e_i^2 dt over every inner sample (e = truth - reference for x, y, z; truth -
+    setpoint for the angles, as attitude_metrics); IADU_j = sum |u_k - u_{k-1}| of the applied
+    command (papers.md 2.6). Steady state (t >= transient_s): the largest per-axis position error
+    and the mean absolute error per angle. IADU takes every sample; the errors are sampled every
+    ``error_period`` (10 ms: the true state is smooth at that scale, and evaluating it at 1 kHz
+    cost a tenth of a 1000-run Monte Carlo)."""
+
+    def __init__(self, transient_s: float, sample_dt: float, error_period: float = 0.01) -> None:
+        self.transient_s = transient_s
+        self.stride = max(1, int(round(error_period / sample_dt)))
+        self.dt = sample_dt * self.stride
+
+    def start(self, rows: int, batch: int) -> None:
+        self.ise = np.zeros((batch, 6))
+        self.iadu = np.zeros((batch, 4))
+        self.last_command: np.ndarray | None = None
+        self.steady_position = np.zeros(batch)
+        self.steady_attitude_sum = np.zeros((batch, 3))
+        self.steady_samples = 0
+        self.count = 0
+
+    def sample(self, t: float, truth: Measurement, ref: RefSample, setpoint: np.ndarray,
+               command: np.ndarray, reason: np.ndarray) -> None:
+        if self.last_command is not None:
+            self.iadu += np.abs(command - self.last_command)
+        self.last_command = command.copy()
+        self.count += 1
+        if (self.count - 1) % self.stride:
+            return
+        e_pos = truth.position - ref.position
+        e_att = wrap_angle(truth.euler - setpoint[:, 0:3])
+        self.ise[:, 0:3] += e_pos * e_pos * self.dt
+        self.ise[:, 3:6] += e_att * e_att * self.dt
+        if t >= self.transient_s - 1e-9:
+            self.steady_position = np.maximum(self.steady_position, np.max(np.abs(e_pos), axis=1))
+            self.steady_attitude_sum += np.abs(e_att)
+            self.steady_samples += 1
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Per-run arrays; the steady-state ones are NaN when the run ended before transient_s."""
+        if self.steady_samples == 0:
+            nan = np.full(len(self.ise), np.nan)
+            return {'ise': self.ise, 'iadu': self.iadu, 'steady_position_m': nan,
+                    'steady_attitude_deg': np.full((len(self.ise), 3), np.nan)}
+        return {'ise': self.ise, 'iadu': self.iadu, 'steady_position_m': self.steady_position,
+                'steady_attitude_deg': np.degrees(self.steady_attitude_sum / self.steady_samples)}
+
+
+def parse_controllers(spec: str, scenario: Scenario) -> list[tuple[str, str, str]]:
+    """'hinf001,rct002,pd' or 'outer/inner' items -> [(label, outer, inner)]; '' = the scenario's."""
+    from quad_attitude_ctl.core.base import inner_registry
+    from quad_position_ctl.core.base import outer_registry
+    outers, inners = outer_registry(), inner_registry()
+    items = [c.strip() for c in spec.split(',') if c.strip()] if spec else []
+    if not items:
+        return [(scenario.outer if scenario.outer == scenario.inner else f'{scenario.outer}/{scenario.inner}',
+                 scenario.outer, scenario.inner)]
+    out = []
+    for item in items:
+        outer, _, inner = item.partition('/')
+        inner = inner or outer
+        for name, known, what in ((outer, outers, 'outer'), (inner, inners, 'inner')):
+            if name not in known:
+                raise ParameterError(f"unknown {what} controller {name!r} in --controllers "
+                                     f"(known: {', '.join(sorted(known))})")
+        out.append((item, outer, inner))
+    if len({label for label, _, _ in out}) != len(out):
+        raise ParameterError(f'--controllers names a controller twice: {spec}')
+    return out
+
+
+def chunk_seed(seed: int, chunk: int) -> int:
+    return int(np.random.SeedSequence([seed, 1, chunk]).generate_state(1)[0])
+
+
+def run_chunk(s: Scenario, outer: str, inner: str, draws: Draws, seed: int, chunk: int,
+              mode: str = 'periodic', duration_s: float | None = None,
+              progress: Callable[[float], None] | None = None) -> dict[str, np.ndarray]:
+    """Fly one chunk of draws (rows share one batch) with the given cascade; per-run arrays."""
+    nominal = get_vehicle(s.vehicle)
+    vehicles = [nominal.scaled(mass=float(draws.mass[i]), inertia=tuple(draws.inertia[i]),
+                               drag_linear=tuple(draws.drag_linear[i]),
+                               drag_angular=tuple(draws.drag_angular[i])) for i in range(len(draws))]
+    overrides = {'step_force': draws.step_force, 'step_force_time': draws.step_force_time,
+                 'step_torque': draws.step_torque, 'step_torque_time': draws.step_torque_time}
+    sink = MetricsSink(s.transient_s, 1.0 / s.inner_rate_hz)
+    simulate(s.with_changes(outer=outer, inner=inner), mode, seed=chunk_seed(seed, chunk),
+             duration_s=duration_s, vehicles=vehicles, disturbance_overrides=overrides, sink=sink,
+             progress=progress)
+    return sink.arrays()
+
+
+def chunks(runs: int) -> list[tuple[int, int]]:
+    return [(lo, min(lo + CHUNK_RUNS, runs)) for lo in range(0, runs, CHUNK_RUNS)]
+
+
+def _stats(values: np.ndarray) -> dict[str, float | None]:
+    if not np.all(np.isfinite(values)):
+        return {'mean': None, 'std': None, **{f'p{q}': None for q in PERCENTILES}}
+    out = {'mean': float(np.mean(values)), 'std': float(np.std(values))}
+    for q, v in zip(PERCENTILES, np.percentile(values, PERCENTILES)):
+        out[f'p{q}'] = float(v)
+    return out
+
+
+def summarise(arrays: dict[str, np.ndarray], spec: DrawSpec = DrawSpec()) -> dict[str, Any]:
+    """Statistics over runs, and the share of runs within the steady-state spec."""
+    evaluated = bool(np.all(np.isfinite(arrays['steady_position_m'])))
+    within = (arrays['steady_position_m'] < spec.position_spec_m) & \
+        np.all(arrays['steady_attitude_deg'] < spec.attitude_spec_deg, axis=1)
+    return {
+        # None when the runs ended before the steady-state window (a shortened --duration).
+        'share_within_spec': float(np.mean(within)) if evaluated else None,
+        'runs_within_spec': int(np.sum(within)) if evaluated else None,
+        'ise': {name: _stats(arrays['ise'][:, j]) for j, name in enumerate(STATES)},
+        'iadu': {name: _stats(arrays['iadu'][:, j]) for j, name in enumerate(INPUTS)},
+        'steady_state': {
+            'position_max_m': _stats(arrays['steady_position_m']),
+            'attitude_mean_deg': {name: _stats(arrays['steady_attitude_deg'][:, j])
+                                  for j, name in enumerate(STATES[3:])},
+        },
+    }
+
+
+def merge(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+
+
+def scenario_name(name: str) -> str:
+    """'001' is short for 'paper001'."""
+    return f'paper{name}' if name.isdigit() else name
+

@@ -1,0 +1,75 @@
+"""Paper 003 (papers.md 4; ISSUE 4): with the event-triggered adaptive fuzzy attitude loop the
+attitude controller updates at most 778 times per 10,000 samples (the paper's count), position
+errors stay under 0.03 m after the transient, and the minimum inter-event time is at least one
+sample. Full 10 s scenario (10,000 samples at 1 kHz), about 4 s per run here."""
+import numpy as np
+import pytest
+
+from quad_attitude_ctl.core.base import make_inner
+from quad_attitude_ctl.core.triggers import make_trigger
+from quad_bringup.core.lockstep import simulate
+from quad_bringup.core.scenarios import get_scenario
+from quad_plant.core.vehicles import PAPER003
+from test_contract import perturbed_measurement
+
+
+@pytest.fixture(scope='module')
+def runs():
+    s = get_scenario('paper003')
+    return s, simulate(s, 'periodic'), simulate(s, 'event')
+
+
+def test_event_triggered_loop_updates_at_most_778_times_per_10000(runs):
+    s, periodic, event = runs
+    assert periodic.report()['control']['sent'] == 10001
+    sent = event.report()['control']['sent']
+    assert sent <= 778 * (len(event.t) - 1) / 10000, sent
+
+
+def test_position_error_after_the_transient_is_under_3_cm_in_both_modes(runs):
+    s, periodic, event = runs
+    for r in (periodic, event):
+        late = r.t >= s.transient_s
+        assert np.max(np.abs(r.position[late, 0] - r.reference[late])) < 0.03
+
+
+def test_no_zeno_the_shortest_gap_is_a_sample(runs):
+    s, _, event = runs
+    c = event.report()['control']
+    assert c['min_inter_event_s'] >= 1.0 / s.inner_rate_hz - 1e-9
+    assert c['max_inter_event_s'] <= get_scenario('paper003').trigger_params['max_silence_s'] + 1e-9
+
+
+def test_weights_and_command_change_only_at_events():
+    batch, period = 2, 0.001
+    ctl = make_inner('aetfc003', PAPER003, period=period, batch=batch)
+    meas = perturbed_measurement(batch)
+    sp = np.tile([0.05, -0.05, 0.1, 19.6], (batch, 1))
+    ctl.reset(meas, sp)
+    ctl.update(meas, sp)
+    ctl.applied(np.zeros((batch, 4)), np.array([True, False]))
+    first = ctl.weights.copy()
+    assert np.any(first[0] != 0) and np.all(first[1] == 0)      # row 0 jumped, row 1 held
+    for _ in range(5):                                         # no events: nothing moves
+        ctl.update(perturbed_measurement(batch, seed=1), sp)
+        ctl.applied(np.zeros((batch, 4)), np.array([False, False]))
+    assert np.array_equal(ctl.weights, first)
+    # The jump integrates over the whole time since the last event (impulsive update).
+    ctl.update(meas, sp)
+    jump_after_6 = ctl.candidate[1] - first[1]
+    fresh = make_inner('aetfc003', PAPER003, period=period, batch=batch)
+    fresh.reset(meas, sp)
+    fresh.update(meas, sp)
+    assert np.linalg.norm(jump_after_6) > 3 * np.linalg.norm(fresh.candidate[1])
+
+
+def test_adaptive_trigger_holds_the_terms_of_the_last_send():
+    trig = make_trigger('adaptive', {'sigma0': 1e-3, 'sigma1': 1.0, 'sigma2': 0.0, 'max_silence_s': 0.0}, 0.001, 1)
+    meas = perturbed_measurement(1)
+    sp = np.zeros((1, 4))
+    u = np.zeros((1, 4))
+    assert trig.decide(0.0, u, meas, sp, {'error_sq': np.array([4.0]), 'weights_sq': np.zeros(1)})[0] != 0
+    # A state gap of 0.5^2 is below sigma0 + sigma1 * 4 (the error held at the send), whatever now.
+    moved = perturbed_measurement(1)
+    moved.omega = moved.omega + np.array([[0.5, 0.0, 0.0]])
+    assert trig.decide(0.001, u, moved, sp, {'error_sq': np.zeros(1), 'weights_sq': np.zeros(1)})[0] == 0
