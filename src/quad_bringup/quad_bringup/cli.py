@@ -43,6 +43,7 @@ def _fmt(v: Any, nd: int = 3) -> str:
 def _print_single(r: dict[str, Any]) -> None:
     tr, c = r['tracking'], r['control']
     print(f"scenario {r.get('scenario')}  mode {r['mode']}  duration {r['duration_s']:.1f} s"
+          + (f"  clock {r['clock']}" if r.get('clock') else '')
           + (f"  rtf {r['rtf']:.3f}" if r.get('rtf') else ''))
     if 'topics' in r:
         for topic, t in r['topics'].items():
@@ -78,9 +79,11 @@ def cmd_fly(args: argparse.Namespace) -> int:
     from .graph import fly
     s = _scenario(args)
     duration = args.duration if args.duration is not None else s.duration_s
+    rtf = args.rtf if args.rtf is not None else s.graph_rtf
     if not args.json:
-        print(f'flying {s.name} in {args.mode} mode for {duration:g} s over ROS 2 ...', file=sys.stderr)
-    flight = fly(s, args.mode, duration, workdir=args.workdir, rtf=args.rtf, namespace=args.namespace,
+        clock = f'simulated time at {rtf:g} x real time' if rtf else 'wall time'
+        print(f'flying {s.name} in {args.mode} mode for {duration:g} s over ROS 2 on {clock} ...', file=sys.stderr)
+    flight = fly(s, args.mode, duration, workdir=args.workdir, rtf=rtf, namespace=args.namespace,
                  record=args.record)
     if args.json:
         print(json.dumps(flight.report))
@@ -408,7 +411,8 @@ def build_parser() -> argparse.ArgumentParser:
     common(p)
     p.add_argument('--workdir', help='keep parameter file, node logs and stats here (default: a temp dir)')
     p.add_argument('--rtf', type=float, metavar='F',
-                   help='run on simulated time (use_sim_time), the plant publishing /clock at F x real time')
+                   help='run on simulated time (use_sim_time), the plant publishing /clock at F x real time '
+                   "(default: the scenario's; the 1 kHz paper scenarios fly at 0.25)")
     p.add_argument('--namespace', default='', metavar='NS', help='push the whole vehicle into namespace NS')
     p.add_argument('--record', metavar='DIR', help='record the flight into the bag folder DIR (must not exist)')
     p = add('demo', 'fly periodic then event mode, record both, compare the bags', cmd_demo,

@@ -288,6 +288,7 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
         transmissions = {**transmissions, **stats['attitude_controller']}
     report = flight_report(data, transmissions, s.transient_s, mode, t_start, t_end)
     report['scenario'] = s.name
+    report['clock'] = 'simulated' if rtf is not None else 'wall'
     report['exit_codes'] = codes
     plant_stats = stats.get('plant') or {}
     report['latency_s'] = {'p50': plant_stats.get('latency_p50_s'), 'p99': plant_stats.get('latency_p99_s')}

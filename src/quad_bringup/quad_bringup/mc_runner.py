@@ -141,10 +141,15 @@ def box_plots(result: dict[str, Any], path: str) -> None:
     for ax, (key, j, title) in zip(axes.flat, panels):
         data = [per_run[n][key][:, j] if j is not None else
                 (per_run[n][key] if per_run[n][key].ndim == 1 else per_run[n][key].max(axis=1)) for n in names]
+        ax.set_title(title, fontsize=9)
+        if not all(np.all(np.isfinite(x)) for x in data):
+            ax.text(0.5, 0.5, 'runs ended before\nthe steady state', ha='center', va='center',
+                    transform=ax.transAxes, fontsize=8)
+            continue
         ax.boxplot(data, showfliers=True, flierprops={'markersize': 2})
         ax.set_xticks(range(1, len(names) + 1), names, rotation=20, fontsize=8)
-        ax.set_title(title, fontsize=9)
-        ax.set_yscale('log')
+        if all(np.all(x > 0) for x in data):
+            ax.set_yscale('log')
     fig.suptitle(f"{result['scenario']}: {result['runs']} Monte Carlo runs, seed {result['seed']}")
     fig.tight_layout()
     fig.savefig(path, dpi=90)

@@ -85,13 +85,13 @@ class MetricsSink(Sink):
     ISE_i = sum e_i^2 dt over every inner sample (e = truth - reference for x, y, z; truth -
     setpoint for the angles, as attitude_metrics); IADU_j = sum |u_k - u_{k-1}| of the applied
     command (papers.md 2.6). Steady state (t >= transient_s): the largest per-axis position error
-    and the mean absolute error per angle. IADU takes every sample; the errors are sampled every
-    ``error_period`` (10 ms: the true state is smooth at that scale, and evaluating it at 1 kHz
-    cost a tenth of a 1000-run Monte Carlo)."""
+    and the mean absolute error per angle. IADU takes every sample; the errors every
+    ``error_period`` (default: every sample; the attitude error against a setpoint that carries
+    sensor noise is not smooth, and sampling it at 100 Hz moved its ISE by up to 10 %)."""
 
-    def __init__(self, transient_s: float, sample_dt: float, error_period: float = 0.01) -> None:
+    def __init__(self, transient_s: float, sample_dt: float, error_period: float | None = None) -> None:
         self.transient_s = transient_s
-        self.stride = max(1, int(round(error_period / sample_dt)))
+        self.stride = max(1, int(round((error_period or sample_dt) / sample_dt)))
         self.dt = sample_dt * self.stride
 
     def start(self, rows: int, batch: int) -> None:

@@ -39,6 +39,9 @@ class Scenario:
     inner_params: dict = field(default_factory=dict)
     trigger_params: dict = field(default_factory=dict)
     seed: int = 1
+    # Over the ROS graph: None flies on wall time; a factor below 1 flies on simulated time at
+    # that real-time factor (1 kHz loops in Python nodes do not keep up with the wall clock).
+    graph_rtf: float | None = None
 
     def with_changes(self, **changes: Any) -> 'Scenario':
         return dataclasses.replace(self, **changes)
@@ -123,7 +126,7 @@ _add(Scenario(
                  'NL H-infinity at 100 Hz / 1 kHz, random and step disturbances, sensor noise (papers.md 2.6)'),
     vehicle='paper001', reference='paper001', outer='hinf001', inner='hinf001', trigger='state_error',
     duration_s=65.0, transient_s=60.0, outer_rate_hz=100.0, inner_rate_hz=1000.0,
-    initial_position=(0.0, 0.0, 0.5),
+    odom_rate_hz=1000.0, initial_position=(0.0, 0.0, 0.5), graph_rtf=0.25,
     disturbance={'force_std': 0.1, 'torque_std': 0.005, 'hold_s': 0.01,
                  'step_force': (0.3, -0.2, 0.4), 'step_force_time': 12.0,
                  'step_torque': (0.01, -0.01, 0.005), 'step_torque_time': 30.0},
@@ -138,7 +141,7 @@ _add(Scenario(
 _PAPER000 = dict(
     vehicle='paper000', reference='paper000', outer='rise000', inner='rise000', trigger='relative',
     duration_s=60.0, transient_s=10.0, outer_rate_hz=1000.0, inner_rate_hz=1000.0,
-    odom_rate_hz=1000.0, initial_position=(0.0, 0.0, 0.0),
+    odom_rate_hz=1000.0, initial_position=(0.0, 0.0, 0.0), graph_rtf=0.25,
     disturbance={'accel_std': (0.0, 0.0, 1.0), 'angular_accel_std': (0.5 ** 0.5,) * 3, 'hold_s': 0.001},
     trigger_params={'delta': 0.0, 'margin_thrust': 0.5, 'margin_torque': 0.01,
                     'min_inter_event_s': 0.002, 'max_silence_s': 0.1},
@@ -164,7 +167,7 @@ _add(Scenario(
                  '(impulsive update), 10 s at 1 kHz, sinusoidal disturbances (papers.md 4.5)'),
     vehicle='paper003', reference='paper003', outer='afdsc003', inner='aetfc003', trigger='adaptive',
     duration_s=10.0, transient_s=3.0, outer_rate_hz=1000.0, inner_rate_hz=1000.0,
-    odom_rate_hz=1000.0, initial_position=(0.0, 0.0, 0.0),
+    odom_rate_hz=1000.0, initial_position=(0.0, 0.0, 0.0), graph_rtf=0.25,
     disturbance={'sine_accel': (0.2, 0.2, 0.2), 'sine_angular_accel': (0.05, 0.05, 0.05),
                  'sine_omega': 1.0},
     trigger_params={'sigma0': 5e-5, 'sigma1': 0.0, 'sigma2': 0.0, 'min_inter_event_s': 0.0,

@@ -1,0 +1,25 @@
+"""``./quad reproduce`` (ISSUE 4): one row per target with the paper's figure, ours and whether
+we meet it, and the figures. Papers 002 and 003 here (about 30 s); 000's targets are
+tests/test_paper000.py, 001's tests/test_montecarlo.py (the full runs take minutes)."""
+import json
+
+from conftest import run_quad
+
+
+def test_reproduce_002_and_003_meets_every_target_and_writes_figures(tmp_path):
+    out = run_quad('reproduce', '002', '003', '--json', '--out', str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    rows = result['rows']
+    assert {r['paper'] for r in rows} == {'002', '003'}
+    assert all(set(r) >= {'paper', 'metric', 'paper_value', 'ours', 'met'} for r in rows)
+    assert all(r['met'] for r in rows), [r for r in rows if not r['met']]
+    updates = next(r for r in rows if 'per 10,000' in r['metric'])
+    assert updates['paper_value'] == 778 and updates['ours'] <= 778
+    for f in result['figures']:
+        assert (tmp_path / f.split('/')[-1]).stat().st_size > 20000
+
+
+def test_unknown_paper_is_one_line_and_exit_2():
+    out = run_quad('reproduce', '004')
+    assert out.returncode == 2 and 'unknown paper' in out.stderr
