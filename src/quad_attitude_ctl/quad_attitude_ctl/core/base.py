@@ -53,6 +53,38 @@ class YawUnwrapper:
         self.value = self.value + wrap_angle(yaw - self.value)
         return self.value
 
+    def angles(self, euler: np.ndarray) -> np.ndarray:
+        """Measured (roll, pitch, yaw) rows with the yaw made continuous (advances the unwrapper)."""
+        eta = euler.copy()
+        eta[:, 2] = self(euler[:, 2])
+        return eta
+
+    def setpoint(self, setpoint: np.ndarray) -> np.ndarray:
+        """The setpoint's (roll, pitch, yaw) with the yaw on the branch nearest the unwrapped
+        measured yaw."""
+        sp = setpoint[:, 0:3].copy()
+        sp[:, 2] = self.value + wrap_angle(sp[:, 2] - self.value)
+        return sp
+
+
+class SetpointDerivatives:
+    """Rate and acceleration of a setpoint from finite differences, each through a first-order
+    filter of time constant tau (papers.md 4.4: "filtered finite differences"; paper 000's
+    and 003's attitude loops get no setpoint rates over the topic)."""
+
+    def __init__(self, setpoint: np.ndarray, period: float, tau: float) -> None:
+        self.last = setpoint
+        self.rate = np.zeros_like(setpoint)
+        self.accel = np.zeros_like(setpoint)
+        self.period = period
+        self.blend = min(1.0, period / tau)
+
+    def update(self, setpoint: np.ndarray) -> None:
+        dt, a = self.period, self.blend
+        rate = self.rate + a * ((setpoint - self.last) / dt - self.rate)
+        self.accel = self.accel + a * ((rate - self.rate) / dt - self.accel)
+        self.rate, self.last = rate, setpoint
+
 
 def make_inner(name: str, vehicle: Vehicle, values: dict | None = None, period: float = 0.01,
                batch: int = 1) -> InnerController:

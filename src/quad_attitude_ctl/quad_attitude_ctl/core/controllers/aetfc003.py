@@ -27,10 +27,9 @@ import numpy as np
 
 from quad_msgs_util.core.fuzzy import fuzzy_basis
 from quad_msgs_util.core.params import param
-from quad_msgs_util.core.rotations import wrap_angle
 from quad_msgs_util.core.state import Measurement
 
-from ..base import INNER_CONTROLLERS, InnerController, YawUnwrapper
+from ..base import INNER_CONTROLLERS, InnerController, SetpointDerivatives, YawUnwrapper
 
 
 @INNER_CONTROLLERS.register
@@ -51,30 +50,21 @@ class EventTriggeredAdaptiveFuzzyAttitude(InnerController):
         self.weights = np.zeros((b, 3, 5))
         self.candidate = self.weights
         self.unwrap = YawUnwrapper(meas.euler[:, 2])
-        self.last_setpoint = self._continuous(setpoint)
-        self.sp_rate = np.zeros((b, 3))
-        self.sp_accel = np.zeros((b, 3))
+        self.derivatives = SetpointDerivatives(self.unwrap.setpoint(setpoint), self.period,
+                                               self.p.rate_filter_s)
         self.since_event = np.zeros(b)
         self.error_sq = np.zeros(b)
 
-    def _continuous(self, setpoint: np.ndarray) -> np.ndarray:
-        sp = setpoint[:, 0:3].copy()
-        sp[:, 2] = self.unwrap.value + wrap_angle(sp[:, 2] - self.unwrap.value)
-        return sp
-
     def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
         p, dt = self.p, self.period
-        sp = self._continuous(setpoint)
-        blend = min(1.0, dt / p.rate_filter_s)
-        rate = self.sp_rate + blend * ((sp - self.last_setpoint) / dt - self.sp_rate)
-        self.sp_accel += blend * ((rate - self.sp_rate) / dt - self.sp_accel)
-        self.sp_rate, self.last_setpoint = rate, sp
-        eta = meas.euler.copy()
-        eta[:, 2] = self.unwrap(meas.euler[:, 2])
+        sp = self.unwrap.setpoint(setpoint)
+        d = self.derivatives
+        d.update(sp)
+        eta = self.unwrap.angles(meas.euler)
         eta_dot = meas.euler_rates
         z3 = eta - sp
-        alpha3 = -p.k3 * z3 + self.sp_rate
-        alpha3_dot = -p.k3 * (eta_dot - self.sp_rate) + self.sp_accel
+        alpha3 = -p.k3 * z3 + d.rate
+        alpha3_dot = -p.k3 * (eta_dot - d.rate) + d.accel
         z4 = eta_dot - alpha3
         basis = fuzzy_basis(np.stack([eta, eta_dot], axis=-1))          # (B, 3 angles, 5 rules)
         self.since_event = self.since_event + dt

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_msgs_util.core.params import param
-from quad_msgs_util.core.rotations import wrap_angle
 from quad_msgs_util.core.state import Measurement
 
 from ..base import INNER_CONTROLLERS, InnerController, YawUnwrapper
@@ -74,25 +73,19 @@ class HInfinityAttitude(InnerController):
 
     def reset(self, meas: Measurement, setpoint: np.ndarray) -> None:
         self.unwrap = YawUnwrapper(meas.euler[:, 2])
-        self.ref = self._setpoint(setpoint)
+        self.ref = self.unwrap.setpoint(setpoint)
         self.ref_rate = np.zeros_like(self.ref)
         self.ref_accel = np.zeros_like(self.ref)
         self.integral = np.zeros((self.batch, 3))
-
-    def _setpoint(self, setpoint: np.ndarray) -> np.ndarray:
-        sp = setpoint[:, 0:3].copy()
-        sp[:, 2] = self.unwrap.value + wrap_angle(sp[:, 2] - self.unwrap.value)
-        return sp
 
     def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
         p, dt = self.p, self.period
         # Second-order command filter (zeta = 1) gives eta_d, eta_dot_d, eta_ddot_d.
         wn = p.filter_wn
-        self.ref_accel = wn * wn * (self._setpoint(setpoint) - self.ref) - 2 * wn * self.ref_rate
+        self.ref_accel = wn * wn * (self.unwrap.setpoint(setpoint) - self.ref) - 2 * wn * self.ref_rate
         self.ref_rate = self.ref_rate + dt * self.ref_accel
         self.ref = self.ref + dt * self.ref_rate
-        eta = meas.euler.copy()
-        eta[:, 2] = self.unwrap(meas.euler[:, 2])
+        eta = self.unwrap.angles(meas.euler)
         eta_dot = meas.euler_rates
         e = eta - self.ref
         e_dot = eta_dot - self.ref_rate

@@ -44,26 +44,15 @@ class RobustCompensationAttitude(InnerController):
     def reset(self, meas: Measurement, setpoint: np.ndarray) -> None:
         k1, k2, f, g, b = self._arrays()
         self.unwrap = YawUnwrapper(meas.euler[:, 2])
-        y = self._angles(meas)
+        y = self.unwrap.angles(meas.euler)
         self.filter = RobustFilter(f, g, b, self.period)
         self.filter.reset(y, np.zeros_like(y))
         self.y = y
-        sp = self._setpoint_angles(setpoint)
+        sp = self.unwrap.setpoint(setpoint)
         self.ref = sp.copy()
         self.ref_rate = np.zeros_like(sp)
         self.ref_rate_filtered = np.zeros_like(sp)
         self.ref_accel = np.zeros_like(sp)
-
-    def _angles(self, meas: Measurement) -> np.ndarray:
-        y = meas.euler.copy()
-        y[:, 2] = self.unwrap(meas.euler[:, 2])
-        return y
-
-    def _setpoint_angles(self, setpoint: np.ndarray) -> np.ndarray:
-        sp = setpoint[:, 0:3].copy()
-        # Yaw setpoint on the branch nearest the unwrapped measured yaw.
-        sp[:, 2] = self.unwrap.value + np.angle(np.exp(1j * (sp[:, 2] - self.unwrap.value)))
-        return sp
 
     def _track_reference(self, sp: np.ndarray) -> None:
         dt, tau = self.period, self.p.ref_filter_s
@@ -78,9 +67,9 @@ class RobustCompensationAttitude(InnerController):
 
     def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
         k1, k2, f, g, b = self._arrays()
-        y = self._angles(meas)
+        y = self.unwrap.angles(meas.euler)
         self.y = y
-        sp = self._setpoint_angles(setpoint)
+        sp = self.unwrap.setpoint(setpoint)
         self._track_reference(sp)
         u = -(k1 * (y - sp) + k2 * (meas.euler_rates - self.ref_rate) - self.ref_accel) / b
         if self.p.robust:

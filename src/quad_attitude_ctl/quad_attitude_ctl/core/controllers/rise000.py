@@ -15,10 +15,9 @@ import numpy as np
 
 from quad_msgs_util.core.params import param
 from quad_msgs_util.core.rise import TUNER_READINGS, RiseChannels
-from quad_msgs_util.core.rotations import wrap_angle
 from quad_msgs_util.core.state import Measurement
 
-from ..base import INNER_CONTROLLERS, InnerController, YawUnwrapper
+from ..base import INNER_CONTROLLERS, InnerController, SetpointDerivatives, YawUnwrapper
 
 
 @INNER_CONTROLLERS.register
@@ -46,26 +45,17 @@ class RiseAttitude(InnerController):
                                  p.rate_scale * three, np.tile(p.k_levels, (3, 1)),
                                  np.tile(p.beta_levels, (3, 1)), self.period, p.tuner_reading)
         self.unwrap = YawUnwrapper(meas.euler[:, 2])
-        self.last_setpoint = self._continuous(setpoint)
-        self.setpoint_rate = np.zeros((self.batch, 3))
-        self.rise.reset(*self._errors(meas, self.last_setpoint), np.zeros((self.batch, 3)))
-
-    def _continuous(self, setpoint: np.ndarray) -> np.ndarray:
-        sp = setpoint[:, 0:3].copy()
-        sp[:, 2] = self.unwrap.value + wrap_angle(sp[:, 2] - self.unwrap.value)
-        return sp
+        sp = self.unwrap.setpoint(setpoint)
+        self.derivatives = SetpointDerivatives(sp, self.period, p.rate_filter_s)
+        self.rise.reset(*self._errors(meas, sp), np.zeros((self.batch, 3)))
 
     def _errors(self, meas: Measurement, sp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        eta = meas.euler.copy()
-        eta[:, 2] = self.unwrap(meas.euler[:, 2])
-        return eta - sp, meas.euler_rates - self.setpoint_rate
+        return self.unwrap.angles(meas.euler) - sp, meas.euler_rates - self.derivatives.rate
 
     def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
         p = self.p
-        sp = self._continuous(setpoint)
-        raw_rate = (sp - self.last_setpoint) / self.period
-        self.setpoint_rate += (raw_rate - self.setpoint_rate) * min(1.0, self.period / p.rate_filter_s)
-        self.last_setpoint = sp
+        sp = self.unwrap.setpoint(setpoint)
+        self.derivatives.update(sp)
         mu = self.rise.update(*self._errors(meas, sp))
         force_difference = self.inertia_diag * mu / self.vehicle.arm
         limit = p.max_force_difference
