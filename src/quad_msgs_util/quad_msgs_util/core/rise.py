@@ -23,7 +23,11 @@ deceleration of the 6 m climb is limited by gravity (thrust >= 0), and the overs
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+
+from .params import param
 
 # Rows: error N, Z, P; columns: error rate N, Z, P. 0 = small, 1 = medium, 2 = big.
 RULES_K = np.array([[0, 0, 1], [0, 1, 2], [1, 2, 2]])
@@ -55,6 +59,20 @@ def fuzzy_gains(e: np.ndarray, e_dot: np.ndarray, k_levels: np.ndarray, beta_lev
     return k, beta
 
 
+@dataclass
+class RiseParams:
+    """The parameters every RISE channel set shares (the height and attitude nodes add their
+    limits, and their own units in the scales)."""
+
+    alpha1: float = param(3.0, 'error gain alpha1 of e2 = e1_dot + alpha1 e1, every channel (1/s)', 1e-3, 1e3)
+    alpha2: float = param(5.0, 'error gain alpha2 of r = e2_dot + alpha2 e2, every channel (1/s)', 1e-3, 1e3)
+    k_levels: tuple = param((10.0, 20.0, 40.0), 'fuzzy singletons small/medium/big of k (1/s)', 0.0, 1e4)
+    beta_levels: tuple = param((0.5, 1.0, 2.0), 'fuzzy singletons small/medium/big of beta (unit of e/s^3)', 0.0, 1e4)
+    error_scale: float = param(1.0, 'error normalising the tuner input (unit of e)', 1e-6, 1e3)
+    rate_scale: float = param(1.0, 'error rate normalising the tuner input (unit of e/s)', 1e-6, 1e3)
+    tuner_reading: str = param('literal', 'rule table as printed, or on |e| and |e_dot|', choices=TUNER_READINGS)
+
+
 class RiseChannels:
     """n RISE channels for a batch of B rows; every operation is per channel (diagonal).
 
@@ -71,6 +89,13 @@ class RiseChannels:
         self.period = period
         self.reading = reading
 
+    @classmethod
+    def from_params(cls, p: RiseParams, channels: int, period: float) -> 'RiseChannels':
+        """channels channels with the same parameters."""
+        return cls(np.full(channels, p.alpha1), np.full(channels, p.alpha2), np.full(channels, p.error_scale),
+                   np.full(channels, p.rate_scale), np.tile(p.k_levels, (channels, 1)),
+                   np.tile(p.beta_levels, (channels, 1)), period, p.tuner_reading)
+
     def gains(self, e1: np.ndarray, e1_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return fuzzy_gains(e1 / self.scale_e, e1_dot / self.scale_rate, self.k_levels,
                            self.beta_levels, self.reading)
@@ -81,7 +106,6 @@ class RiseChannels:
         self.e2_0 = e1_dot + self.a1 * e1
         self.offset = np.asarray(mu0, float) + (self.k + 1.0) * self.e2_0
         self.nu = np.zeros_like(self.offset)
-        self.mu = np.array(mu0, float)
 
     def update(self, e1: np.ndarray, e1_dot: np.ndarray) -> np.ndarray:
         """mu (B, n) at this sample; call ``saturated`` afterwards to advance nu."""
@@ -90,8 +114,7 @@ class RiseChannels:
         self.e2 = e1_dot + self.a1 * e1
         k_rate = (self.k - k_prev) / self.period
         self.nu_rate = k_rate * self.e2 - (self.k + 1.0) * self.a2 * self.e2 - self.beta * np.sign(self.e2)
-        self.mu = self.offset - (self.k + 1.0) * self.e2 + self.nu
-        return self.mu
+        return self.offset - (self.k + 1.0) * self.e2 + self.nu
 
     def saturated(self, high: np.ndarray, low: np.ndarray) -> None:
         """Advance nu one period, frozen where the channel is at its high (low) limit and nu'

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_msgs_util.core.params import param
-from quad_msgs_util.core.rise import TUNER_READINGS, RiseChannels
+from quad_msgs_util.core.rise import RiseChannels, RiseParams
 from quad_msgs_util.core.state import Measurement
 
 from ..base import INNER_CONTROLLERS, InnerController, SetpointDerivatives, YawUnwrapper
@@ -26,24 +26,16 @@ class RiseAttitude(InnerController):
     description = 'paper 000 fuzzy-tuned RISE on roll, pitch and yaw'
 
     @dataclass
-    class Params:
-        alpha1: float = param(3.0, 'error gain alpha1 of e2 = e1_dot + alpha1 e1, every angle (1/s)', 1e-3, 1e3)
-        alpha2: float = param(5.0, 'error gain alpha2 of r = e2_dot + alpha2 e2, every angle (1/s)', 1e-3, 1e3)
-        k_levels: tuple = param((10.0, 20.0, 40.0), 'fuzzy singletons small/medium/big of k (1/s)', 0.0, 1e4)
+    class Params(RiseParams):
         beta_levels: tuple = param((0.5, 1.0, 2.0), 'fuzzy singletons small/medium/big of beta (rad/s^3)', 0.0, 1e4)
         error_scale: float = param(0.35, 'angle error normalising the tuner input (rad)', 1e-6, 10.0)
         rate_scale: float = param(1.0, 'rate error normalising the tuner input (rad/s)', 1e-6, 1e3)
-        tuner_reading: str = param('literal', 'rule table as printed, or on |e| and |e_dot|',
-                                   choices=TUNER_READINGS)
         max_force_difference: float = param(38.0, 'limit of each force difference u2, u3, u4 (N)', 1e-3, 1e5)
         rate_filter_s: float = param(0.02, 'time constant of the setpoint-rate filter (s)', 1e-4, 10.0)
 
     def reset(self, meas: Measurement, setpoint: np.ndarray) -> None:
         p = self.p
-        three = np.ones(3)
-        self.rise = RiseChannels(p.alpha1 * three, p.alpha2 * three, p.error_scale * three,
-                                 p.rate_scale * three, np.tile(p.k_levels, (3, 1)),
-                                 np.tile(p.beta_levels, (3, 1)), self.period, p.tuner_reading)
+        self.rise = RiseChannels.from_params(p, 3, self.period)
         self.unwrap = YawUnwrapper(meas.euler[:, 2])
         sp = self.unwrap.setpoint(setpoint)
         self.derivatives = SetpointDerivatives(sp, self.period, p.rate_filter_s)

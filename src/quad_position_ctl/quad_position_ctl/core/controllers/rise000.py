@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_msgs_util.core.params import param
-from quad_msgs_util.core.rise import TUNER_READINGS, RiseChannels
+from quad_msgs_util.core.rise import RiseChannels, RiseParams
 from quad_msgs_util.core.state import Measurement
 
 from ..base import OUTER_CONTROLLERS, OuterController
@@ -26,21 +26,14 @@ class RiseHeight(OuterController):
     description = 'paper 000 fuzzy-tuned RISE on height; roll, pitch, yaw from the reference'
 
     @dataclass
-    class Params:
-        alpha1: float = param(3.0, 'error gain alpha1 of e2 = e1_dot + alpha1 e1 (1/s)', 1e-3, 1e3)
-        alpha2: float = param(5.0, 'error gain alpha2 of r = e2_dot + alpha2 e2 (1/s)', 1e-3, 1e3)
-        k_levels: tuple = param((10.0, 20.0, 40.0), 'fuzzy singletons small/medium/big of k (1/s)', 0.0, 1e4)
+    class Params(RiseParams):
         beta_levels: tuple = param((0.5, 1.0, 2.0), 'fuzzy singletons small/medium/big of beta (m/s^3)', 0.0, 1e4)
         error_scale: float = param(1.0, 'error normalising the tuner input (m)', 1e-6, 1e3)
         rate_scale: float = param(1.0, 'error rate normalising the tuner input (m/s)', 1e-6, 1e3)
-        tuner_reading: str = param('literal', 'rule table as printed, or on |e| and |e_dot|',
-                                   choices=TUNER_READINGS)
         max_thrust: float = param(125.0, 'collective thrust limit (N)', 1e-3, 1e5)
 
     def reset(self, meas: Measurement, ref: RefSample) -> None:
-        p = self.p
-        self.rise = RiseChannels([p.alpha1], [p.alpha2], [p.error_scale], [p.rate_scale],
-                                 [p.k_levels], [p.beta_levels], self.period, p.tuner_reading)
+        self.rise = RiseChannels.from_params(self.p, 1, self.period)
         e1, e1_dot = self._errors(meas, ref)
         self.rise.reset(e1, e1_dot, np.full((self.batch, 1), self.vehicle.gravity))
 
