@@ -64,8 +64,6 @@ class Trigger:
         self.held_u = np.zeros((b, 4))
         self.held_x = np.zeros((b, 6))
         self.count = {'trigger': np.zeros(b, int), 'heartbeat': np.zeros(b, int)}
-        self.terms = None
-        self.held_terms = {'error_sq': np.zeros(b), 'weights_sq': np.zeros(b)}
 
     def fires(self, u: np.ndarray, x: np.ndarray, error: np.ndarray) -> np.ndarray:
         raise NotImplementedError
@@ -74,11 +72,9 @@ class Trigger:
                terms: dict[str, np.ndarray] | None = None) -> np.ndarray:
         """Reason per row (NONE, EVENT or HEARTBEAT) for sending u at time t; updates what is held.
 
-        terms: the controller's ``trigger_terms()`` for this sample (adaptive rules hold them at
-        every send)."""
+        terms: the controller's ``trigger_terms()`` for this sample (used by ``adaptive``)."""
         x = np.concatenate([meas.euler, meas.omega], axis=1)
         error = wrap_angle(meas.euler - setpoint[:, 0:3])
-        self.terms = terms or {'error_sq': np.sum(error ** 2, axis=1), 'weights_sq': np.zeros(self.batch)}
         since = t - self.last_send
         # Half a sample of slack: loop times are multiples of the period up to rounding.
         eps = 0.5 * self.period
@@ -93,8 +89,6 @@ class Trigger:
         self.last_send = np.where(sent, t, self.last_send)
         self.held_u = np.where(sent[:, None], u, self.held_u)
         self.held_x = np.where(sent[:, None], x, self.held_x)
-        for key, held in self.held_terms.items():
-            self.held_terms[key] = np.where(sent, self.terms[key], held)
         self.count['trigger'] += reason == EVENT
         self.count['heartbeat'] += reason == HEARTBEAT
         return reason
@@ -177,6 +171,23 @@ class AdaptiveStateError(Trigger):
         sigma2: float = param(0.0, 'weight of the squared adaptive weights at the last send', 0.0, 1e4)
         min_inter_event_s: float = param(0.0, 'shortest time between two sends (s); 0 = one sample', 0.0, 60.0)
         max_silence_s: float = param(0.5, 'longest time without a send before a heartbeat (s)', 0.0, 3600.0)
+
+    def reset(self) -> None:
+        super().reset()
+        self.held_terms = {'error_sq': np.zeros(self.batch), 'weights_sq': np.zeros(self.batch)}
+
+    def decide(self, t: float, u: np.ndarray, meas: Measurement, setpoint: np.ndarray,
+               terms: dict[str, np.ndarray] | None = None) -> np.ndarray:
+        """As every trigger; then, on the rows that sent, hold this sample's terms (the rule
+        compares against the terms of the last send)."""
+        if terms is None:
+            error = wrap_angle(meas.euler - setpoint[:, 0:3])
+            terms = {'error_sq': np.sum(error ** 2, axis=1), 'weights_sq': np.zeros(self.batch)}
+        reason = super().decide(t, u, meas, setpoint, terms)
+        sent = reason != NONE
+        for key, held in self.held_terms.items():
+            self.held_terms[key] = np.where(sent, terms[key], held)
+        return reason
 
     def fires(self, u: np.ndarray, x: np.ndarray, error: np.ndarray) -> np.ndarray:
         p, held = self.p, self.held_terms
