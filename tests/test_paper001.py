@@ -33,9 +33,45 @@ def test_mission_meets_the_steady_state_spec(run):
     assert run.report()['tracking']['rms_m'] < 0.05
 
 
+# The matrices as papers.md 2.1 prints them: the oracle for the matrix-free forms of the controller.
+def rate_matrix(eta: np.ndarray) -> np.ndarray:
+    """W(eta) with omega = W eta_dot for ZYX angles (B, 3, 3)."""
+    phi, theta = eta[:, 0], eta[:, 1]
+    sp, cp, st, ct = np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta)
+    w = np.zeros((len(phi), 3, 3))
+    w[:, 0, 0] = 1.0
+    w[:, 0, 2] = -st
+    w[:, 1, 1] = cp
+    w[:, 1, 2] = sp * ct
+    w[:, 2, 1] = -sp
+    w[:, 2, 2] = cp * ct
+    return w
+
+
+def coriolis(eta: np.ndarray, eta_dot: np.ndarray, inertia: np.ndarray) -> np.ndarray:
+    """Raffo's C(eta, eta_dot) (papers.md 2.1), (B, 3, 3)."""
+    ixx, iyy, izz = inertia
+    phi, theta = eta[:, 0], eta[:, 1]
+    dphi, dth, dpsi = eta_dot[:, 0], eta_dot[:, 1], eta_dot[:, 2]
+    sp, cp, st, ct = np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta)
+    c = np.zeros((len(phi), 3, 3))
+    c[:, 0, 1] = (iyy - izz) * (dth * cp * sp + dpsi * sp ** 2 * ct) + (izz - iyy) * dpsi * cp ** 2 * ct \
+        - ixx * dpsi * ct
+    c[:, 0, 2] = (izz - iyy) * dpsi * cp * sp * ct ** 2
+    c[:, 1, 0] = (izz - iyy) * (dth * cp * sp + dpsi * sp ** 2 * ct) + (iyy - izz) * dpsi * cp ** 2 * ct \
+        + ixx * dpsi * ct
+    c[:, 1, 1] = (izz - iyy) * dphi * cp * sp
+    c[:, 1, 2] = -ixx * dpsi * st * ct + iyy * dpsi * sp ** 2 * st * ct + izz * dpsi * cp ** 2 * st * ct
+    c[:, 2, 0] = (iyy - izz) * dpsi * ct ** 2 * sp * cp - ixx * dth * ct
+    c[:, 2, 1] = (izz - iyy) * (dth * cp * sp * st + dphi * sp ** 2 * ct) + (iyy - izz) * dphi * cp ** 2 * ct \
+        + ixx * dpsi * st * ct - iyy * dpsi * sp ** 2 * st * ct - izz * dpsi * cp ** 2 * st * ct
+    c[:, 2, 2] = (iyy - izz) * dphi * cp * sp * ct ** 2 - iyy * dth * sp ** 2 * ct * st \
+        - izz * dth * cp ** 2 * ct * st + ixx * dth * ct * st
+    return c
+
+
 def test_inner_law_without_matrices_equals_the_matrix_forms():
-    from quad_attitude_ctl.core.controllers.hinf001 import (coriolis, coriolis_times, euler_inertia_times,
-                                                            euler_torque_to_body, rate_matrix)
+    from quad_attitude_ctl.core.controllers.hinf001 import coriolis_times, euler_inertia_times, euler_torque_to_body
     rng = np.random.default_rng(4)
     eta, eta_dot, v = rng.uniform(-0.6, 0.6, (50, 3)), rng.normal(0, 2, (50, 3)), rng.normal(0, 1, (50, 3))
     inertia = np.array([4e-3, 5e-3, 8e-3])

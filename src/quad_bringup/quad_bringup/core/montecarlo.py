@@ -85,14 +85,13 @@ class MetricsSink(Sink):
     ISE_i = sum e_i^2 dt over every inner sample (e = truth - reference for x, y, z; truth -
     setpoint for the angles, as attitude_metrics); IADU_j = sum |u_k - u_{k-1}| of the applied
     command (papers.md 2.6). Steady state (t >= transient_s): the largest per-axis position error
-    and the mean absolute error per angle. IADU takes every sample; the errors every
-    ``error_period`` (default: every sample; the attitude error against a setpoint that carries
-    sensor noise is not smooth, and sampling it at 100 Hz moved its ISE by up to 10 %)."""
+    and the mean absolute error per angle. Every sample counts: the attitude error against a
+    setpoint that carries sensor noise is not smooth (sampled at 100 Hz its ISE moved by up to
+    10 %)."""
 
-    def __init__(self, transient_s: float, sample_dt: float, error_period: float | None = None) -> None:
+    def __init__(self, transient_s: float, sample_dt: float) -> None:
         self.transient_s = transient_s
-        self.stride = max(1, int(round((error_period or sample_dt) / sample_dt)))
-        self.dt = sample_dt * self.stride
+        self.dt = sample_dt
 
     def start(self, rows: int, batch: int) -> None:
         self.ise = np.zeros((batch, 6))
@@ -101,16 +100,12 @@ class MetricsSink(Sink):
         self.steady_position = np.zeros(batch)
         self.steady_attitude_sum = np.zeros((batch, 3))
         self.steady_samples = 0
-        self.count = 0
 
     def sample(self, t: float, truth: Measurement, ref: RefSample, setpoint: np.ndarray,
                command: np.ndarray, reason: np.ndarray) -> None:
         if self.last_command is not None:
             self.iadu += np.abs(command - self.last_command)
         self.last_command = command.copy()
-        self.count += 1
-        if (self.count - 1) % self.stride:
-            return
         e_pos = truth.position - ref.position
         e_att = wrap_angle(truth.euler - setpoint[:, 0:3])
         self.ise[:, 0:3] += e_pos * e_pos * self.dt
@@ -208,9 +203,4 @@ def summarise(arrays: dict[str, np.ndarray], spec: DrawSpec = DrawSpec()) -> dic
 
 def merge(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
-
-
-def scenario_name(name: str) -> str:
-    """'001' is short for 'paper001'."""
-    return f'paper{name}' if name.isdigit() else name
 

@@ -4,7 +4,9 @@ action, in Euler coordinates (papers.md 2.1 and 2.4, eq. 37-53):
 tau = J(eta) eta_ddot_d + C(eta, eta_dot) eta_dot - J(eta) (K_D e_dot + K_P e + K_I int e)
 K_D = a I + J^-1 (C + I/r^2),  K_P = (w3/w1) I + a J^-1 (C + I/r^2),  K_I = (w3/w1) J^-1 (C + I/r^2)
 a = sqrt(w2^2 + 2 w1 w3)/w1; e = eta - eta_d. J = W^T I W with W the ZYX rate matrix (the entries
-of papers.md 2.1), C as Raffo's matrix. The Euler-coordinate torque goes to the body as
+of papers.md 2.1), C as Raffo's matrix; both applied to vectors without forming them
+(tests/test_paper001.py checks them against the matrices as printed). The Euler-coordinate
+torque goes to the body as
 tau_B = W^-T tau. eta_dot_d and eta_ddot_d come from a second-order command filter on the
 setpoint (omega_n = 50 rad/s, zeta = 1; papers.md 2.4). Gains come from Table 1's weights at
 every sample (they depend on eta and eta_dot), never typed in. Needs a fast loop: the -111 rad/s
@@ -20,42 +22,6 @@ from quad_msgs_util.core.params import param
 from quad_msgs_util.core.state import Measurement
 
 from ..base import INNER_CONTROLLERS, InnerController, YawUnwrapper
-
-
-def rate_matrix(eta: np.ndarray) -> np.ndarray:
-    """W(eta) with omega = W eta_dot for ZYX angles (B, 3, 3)."""
-    phi, theta = eta[:, 0], eta[:, 1]
-    sp, cp, st, ct = np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta)
-    w = np.zeros((len(phi), 3, 3))
-    w[:, 0, 0] = 1.0
-    w[:, 0, 2] = -st
-    w[:, 1, 1] = cp
-    w[:, 1, 2] = sp * ct
-    w[:, 2, 1] = -sp
-    w[:, 2, 2] = cp * ct
-    return w
-
-
-def coriolis(eta: np.ndarray, eta_dot: np.ndarray, inertia: np.ndarray) -> np.ndarray:
-    """Raffo's C(eta, eta_dot) (papers.md 2.1), (B, 3, 3)."""
-    ixx, iyy, izz = inertia
-    phi, theta = eta[:, 0], eta[:, 1]
-    dphi, dth, dpsi = eta_dot[:, 0], eta_dot[:, 1], eta_dot[:, 2]
-    sp, cp, st, ct = np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta)
-    c = np.zeros((len(phi), 3, 3))
-    c[:, 0, 1] = (iyy - izz) * (dth * cp * sp + dpsi * sp ** 2 * ct) + (izz - iyy) * dpsi * cp ** 2 * ct \
-        - ixx * dpsi * ct
-    c[:, 0, 2] = (izz - iyy) * dpsi * cp * sp * ct ** 2
-    c[:, 1, 0] = (izz - iyy) * (dth * cp * sp + dpsi * sp ** 2 * ct) + (iyy - izz) * dpsi * cp ** 2 * ct \
-        + ixx * dpsi * ct
-    c[:, 1, 1] = (izz - iyy) * dphi * cp * sp
-    c[:, 1, 2] = -ixx * dpsi * st * ct + iyy * dpsi * sp ** 2 * st * ct + izz * dpsi * cp ** 2 * st * ct
-    c[:, 2, 0] = (iyy - izz) * dpsi * ct ** 2 * sp * cp - ixx * dth * ct
-    c[:, 2, 1] = (izz - iyy) * (dth * cp * sp * st + dphi * sp ** 2 * ct) + (iyy - izz) * dphi * cp ** 2 * ct \
-        + ixx * dpsi * st * ct - iyy * dpsi * sp ** 2 * st * ct - izz * dpsi * cp ** 2 * st * ct
-    c[:, 2, 2] = (iyy - izz) * dphi * cp * sp * ct ** 2 - iyy * dth * sp ** 2 * ct * st \
-        - izz * dth * cp ** 2 * ct * st + ixx * dth * ct * st
-    return c
 
 
 @INNER_CONTROLLERS.register
@@ -114,8 +80,8 @@ def euler_inertia_times(eta: np.ndarray, inertia: np.ndarray, v: np.ndarray) -> 
 
 def coriolis_times(eta: np.ndarray, eta_dot: np.ndarray, inertia: np.ndarray,
                    v: np.ndarray) -> np.ndarray:
-    """C(eta, eta_dot) v, row by row from the entries of ``coriolis`` with their common factors
-    taken once (the Monte Carlo calls this 65,000 times on 500 rows); (B, 3)."""
+    """C(eta, eta_dot) v, row by row from the entries of Raffo's C (papers.md 2.1) with their
+    common factors taken once (the Monte Carlo calls this 65,000 times on 500 rows); (B, 3)."""
     ixx, iyy, izz = inertia
     phi, theta = eta[:, 0], eta[:, 1]
     dphi, dth, dpsi = eta_dot[:, 0], eta_dot[:, 1], eta_dot[:, 2]
