@@ -15,7 +15,8 @@ MODES = ('periodic', 'event')
 
 
 def _scenario_help() -> str:
-    return 'scenarios:\n' + '\n'.join(f'  {n:<12} {s.description}' for n, s in SCENARIOS.items())
+    width = max(len(n) for n in SCENARIOS) + 1
+    return 'scenarios:\n' + '\n'.join(f'  {n:<{width}} {s.description}' for n, s in SCENARIOS.items())
 
 
 def _scenario(args: argparse.Namespace) -> Scenario:

@@ -2,7 +2,8 @@
 
 One loop over physics steps; the outer loop runs every outer period, the inner loop and its
 trigger every inner period, and the plant holds the last *sent* command. Deterministic for a
-seed. Used by ``./quad sim``, the tests, and (batched) by the Monte Carlo of later issues.
+seed. Used by ``./quad sim``, ``./quad reproduce``, the tests, and (batched, with a streaming
+Sink) by the Monte Carlo (core/montecarlo.py).
 """
 from __future__ import annotations
 
@@ -16,8 +17,8 @@ from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, make_trigger
 from quad_msgs_util.core import metrics
 from quad_msgs_util.core.params import ParameterError, build
 from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
-from quad_plant.core.dynamics import QuadrotorPlant
 from quad_msgs_util.core.state import Measurement, RefSample
+from quad_plant.core.dynamics import QuadrotorPlant
 from quad_plant.core.vehicles import Vehicle, get_vehicle
 from quad_position_ctl.core.base import make_outer
 from quad_position_ctl.core.references import make_reference

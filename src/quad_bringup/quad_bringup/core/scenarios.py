@@ -82,15 +82,9 @@ _add(Scenario(
     reference_params=_CIRCLE, trigger_params=_DEMO_TRIGGER,
 ))
 
-_add(Scenario(
-    name='rct002_circle',
-    description='paper-002 RCT cascade (both loops) on the demo circle, same noise and wind',
-    vehicle='paper002', reference='helix', outer='rct002', inner='rct002', trigger='relative',
-    duration_s=20.0, transient_s=5.0, outer_rate_hz=50.0, inner_rate_hz=100.0,
-    initial_position=(0.0, 0.0, 1.0), noise=_LIGHT_NOISE,
-    disturbance={'force_std': 0.05, 'hold_s': 0.05},
-    reference_params=_CIRCLE, trigger_params=_DEMO_TRIGGER,
-))
+_add(SCENARIOS['demo'].with_changes(
+    name='rct002_circle', outer='rct002', inner='rct002',
+    description='paper-002 RCT cascade (both loops) on the demo circle, same noise and wind'))
 
 _add(Scenario(
     name='hover',
