@@ -379,7 +379,7 @@ def build_parser() -> argparse.ArgumentParser:
             'Fly a scenario headless in lockstep (deterministic for a seed) and print its metrics.')
     common(p)
     p = add('montecarlo', 'many headless runs over parameter, disturbance and noise draws', cmd_montecarlo,
-            'Fly RUNS draws of the scenario (mass, inertias and drag uniform within +-50 %% of nominal, '
+            'Fly RUNS draws of the scenario (mass, inertias and drag uniform within +-50 % of nominal, '
             'random step disturbances and onsets, fresh noise; papers.md 2.6) in one vectorised loop per '
             'chunk of 500 runs, chunks spread over worker processes, every controller on the same draws. '
             'Prints ISE per state, IADU per input and the share of runs within the steady-state spec.')

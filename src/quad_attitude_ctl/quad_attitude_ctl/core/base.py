@@ -67,6 +67,28 @@ class YawUnwrapper:
         return sp
 
 
+class AngleFilter:
+    """Complementary filter of measured Euler angles with the measured angle rates: the rates
+    (gyro) carry the fast part, the angles correct drift with time constant tau. Without it, a
+    high-gain inner loop turns white angle noise straight into torque noise (paper 001's K_P is
+    about 6000 s^-2). The estimate follows the true angle without lag when the rates are exact;
+    only the angle noise above 1/tau is cut. tau = 0 passes the angles through."""
+
+    def __init__(self, eta: np.ndarray, period: float, tau: float) -> None:
+        self.value = np.array(eta, float)
+        self.period = period
+        self.blend = 1.0 if tau <= 0 else period / (tau + period)
+
+    def __call__(self, eta: np.ndarray, eta_dot: np.ndarray) -> np.ndarray:
+        """The filtered (B, 3) angles; eta with a continuous yaw (YawUnwrapper.angles)."""
+        if self.blend < 1.0:
+            predicted = self.value + self.period * eta_dot
+            self.value = predicted + self.blend * (eta - predicted)
+        else:
+            self.value = eta
+        return self.value
+
+
 class SetpointDerivatives:
     """Rate and acceleration of a setpoint from finite differences, each through a first-order
     filter of time constant tau (papers.md 4.4: "filtered finite differences"; paper 000's

@@ -161,13 +161,15 @@ def simulate(s: Scenario, mode: str = 'periodic', seed: int | None = None,
     k = 0
     while k <= n_total:
         t = k * s.physics_dt
+        # One odometry sample per instant, shared by both loops as over the graph (both nodes
+        # hear the same message).
+        meas = plant.measure() if k % n_outer == 0 or k % n_inner == 0 else None
         if k % n_outer == 0:
             ref = reference.sample(t)
             if not first_outer:
-                setpoint = outer.update(plant.measure(), ref)
+                setpoint = outer.update(meas, ref)
             first_outer = False
         if k % n_inner == 0:
-            meas = plant.measure()
             u = inner.update(meas, setpoint)
             reason = trigger.decide(t, u, meas, setpoint, inner.trigger_terms())
             inner.applied(trigger.held_u, reason != 0)

@@ -47,8 +47,10 @@ class Measurement:
 
     @classmethod
     def from_state_vector(cls, t: float, x: np.ndarray) -> 'Measurement':
-        """From the plant's state rows [p(3), v(3), q(4), omega(3)]."""
-        return cls(t, x[:, 0:3].copy(), x[:, 3:6].copy(), x[:, 6:10].copy(), x[:, 10:13].copy())
+        """From the plant's state rows [p(3), v(3), q(4), omega(3)] (copied once; the fields are
+        views of that copy)."""
+        x = x.copy()
+        return cls(t, x[:, 0:3], x[:, 3:6], x[:, 6:10], x[:, 10:13])
 
 
 @dataclass

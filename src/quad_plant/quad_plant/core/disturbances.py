@@ -6,7 +6,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_msgs_util.core.params import param
-from quad_msgs_util.core.rotations import quat_multiply
 from quad_msgs_util.core.state import Measurement
 
 
@@ -108,23 +107,34 @@ class Disturbances:
         self._steps_until = min(later.min() if len(later) else np.inf,
                                 self._next_sample - 1e-12 if self.random_on else np.inf)
         self._cached = (force, torque)
-        return force, torque
+        return self._cached
 
 
 class MeasurementNoise:
     """Adds seeded Gaussian noise to a true state."""
 
-    BLOCK = 256
+    # Samples per draw: 16 x 500 rows x 12 normals stays in the L2 cache (measured 65 us per
+    # sample of 500 rows, against 82 us with blocks of 256).
+    BLOCK = 16
 
     def __init__(self, params: NoiseParams, rng: np.random.Generator) -> None:
         self.p = params
         self.rng = rng
         self._block = np.empty((0, 0, 12))
         self._next = 0
+        self.enabled = bool(any(params.position_std) or params.velocity_std or params.angle_std
+                            or params.rate_std)
+        # Per state entry: the noise std and which of the 12 normals it takes (the quaternion's
+        # 4 entries get 0 here and are rotated separately).
+        position_std = np.broadcast_to(np.asarray(params.position_std, float), (3,))
+        self._scale13 = np.array([*position_std, *(params.velocity_std,) * 3, 0.0, 0.0, 0.0, 0.0,
+                                  *(params.rate_std,) * 3], float)
+        self._index13 = np.array([0, 1, 2, 3, 4, 5, 0, 0, 0, 0, 9, 10, 11])
 
     def _normals(self, batch: int) -> np.ndarray:
         """The next (batch, 12) standard normals. Drawn BLOCK samples at a time, which yields the
-        same numbers as one draw per call (the generator fills arrays in order) at half the cost."""
+        same numbers as one draw per call (the generator fills arrays in order) at a fraction of
+        the per-call overhead."""
         if self._next >= len(self._block) or self._block.shape[1] != batch:
             self._block = self.rng.standard_normal((self.BLOCK, batch, 12))
             self._next = 0
@@ -132,17 +142,26 @@ class MeasurementNoise:
         self._next += 1
         return z
 
-    def apply(self, m: Measurement) -> Measurement:
+    def apply(self, t: float, x: np.ndarray) -> Measurement:
+        """The measurement of true state rows x = [p, v, q, omega] (B, 13) at time t."""
         p = self.p
-        if not (any(p.position_std) or p.velocity_std or p.angle_std or p.rate_std):
-            return m
-        b = m.batch
-        z = self._normals(b)
-        # The rotation by the noise vector a: [sin(|a|/2) a/|a|, cos(|a|/2)], to second order in
-        # |a| (< 1e-3 rad here, so exact to 1e-10) without trigonometry.
-        half = z[:, 6:9] * (0.5 * p.angle_std)
-        half_sq = np.sum(half * half, axis=1, keepdims=True)
-        dq = np.concatenate([half, 1.0 - 0.5 * half_sq], axis=1)
-        return Measurement(m.t, m.position + np.asarray(p.position_std) * z[:, 0:3],
-                           m.velocity + p.velocity_std * z[:, 3:6],
-                           quat_multiply(m.quat, dq), m.omega + p.rate_std * z[:, 9:12])
+        if not self.enabled:
+            return Measurement.from_state_vector(t, x)
+        z = self._normals(x.shape[0])
+        noisy = x + self._scale13 * z[:, self._index13]
+        # The quaternion is rotated by the noise vector a instead: q (x) [sin(|a|/2) a/|a|,
+        # cos(|a|/2)], to second order in |a| (< 1e-3 rad here, so exact to 1e-10) without
+        # trigonometry: with h = a/2 and c = 1 - |h|^2/2, the product is
+        # [c q_v + q_w h + q_v x h, c q_w - q_v . h].
+        h = z[:, 6:9] * (0.5 * p.angle_std)
+        qv, qw = x[:, 6:9], x[:, 9:10]
+        c = 1.0 - 0.5 * np.einsum('ij,ij->i', h, h)[:, None]
+        noisy[:, 6:9] = c * qv + qw * h + (qv[:, _NEXT] * h[:, _LAST] - qv[:, _LAST] * h[:, _NEXT])
+        noisy[:, 9] = c[:, 0] * qw[:, 0] - np.einsum('ij,ij->i', qv, h)
+        # Fresh array: the fields may be views of it.
+        return Measurement(t, noisy[:, 0:3], noisy[:, 3:6], noisy[:, 6:10], noisy[:, 10:13])
+
+
+# Cyclic index shifts of a 3-vector: (a x b) = a[_NEXT] b[_LAST] - a[_LAST] b[_NEXT].
+_NEXT = [1, 2, 0]
+_LAST = [2, 0, 1]

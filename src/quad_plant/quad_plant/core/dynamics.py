@@ -56,8 +56,14 @@ class QuadrotorPlant:
         self._drag_ang = self.drag_angular.T.copy()
         self.alloc = np.stack([v.allocation() for v in vehicles])
         self.alloc_inv = np.linalg.inv(self.alloc)
+        # A Monte Carlo batch scales masses and inertias, not the frame: one matrix then serves
+        # every row (a plain matrix product instead of a batched einsum per command).
+        self._shared_alloc = bool(np.all(self.alloc == self.alloc[0]))
         self.direct = np.array([v.actuator == 'wrench' for v in vehicles])
+        self.any_direct = bool(self.direct.any())
         self.yaw_last = np.array([v.mixer == 'yaw_last' for v in vehicles])
+        self.any_yaw_last, self.all_yaw_last = bool(self.yaw_last.any()), bool(self.yaw_last.all())
+        self._rotor_top = self.rotor_max[:, None]
         seeds = np.random.SeedSequence(seed).spawn(2)
         self.disturbances = Disturbances(disturbance or DisturbanceParams(), b,
                                          np.random.default_rng(seeds[0]), self.mass,
@@ -65,12 +71,22 @@ class QuadrotorPlant:
                                          **(disturbance_overrides or {}))
         self.noise = MeasurementNoise(noise or NoiseParams(), np.random.default_rng(seeds[1]))
         self.t = 0.0
-        self.x = np.zeros((b, STATE_SIZE))
-        self.x[:, 9] = 1.0
+        # Stored as (13, B) columns, the layout the batch integrator works in; x is its (B, 13) view.
+        self._xt = np.zeros((STATE_SIZE, b))
+        self._xt[9] = 1.0
         self.rotor_thrusts = np.zeros((b, 4))
         self._wrench = np.zeros((b, 4))
         self._k_one = self._columns(True) if b == 1 else None
         self._k_batch = self._columns(False)
+
+    @property
+    def x(self) -> np.ndarray:
+        """State rows [p, v, q, omega] (B, 13); a view, so writing into it sets the state."""
+        return self._xt.T
+
+    @x.setter
+    def x(self, value: np.ndarray) -> None:
+        self._xt = np.array(np.broadcast_to(value, (self.batch, STATE_SIZE)).T, float, order='C')
 
     def reset(self, position: np.ndarray, yaw: float | np.ndarray = 0.0,
               velocity: np.ndarray | None = None, t: float = 0.0) -> None:
@@ -95,24 +111,30 @@ class QuadrotorPlant:
         rotors clip at zero (seen in the paper 001 Monte Carlo: light vehicles could not
         descend). The plant applies the wrench the rotors really produce; returns that wrench."""
         u = np.asarray(u, float).reshape(self.batch, 4)
-        if not self.yaw_last.any():
-            return self._apply(u, np.clip(np.einsum('bij,bj->bi', self.alloc_inv, u), 0.0,
-                                          self.rotor_max[:, None]))
-        no_yaw = u.copy()
-        no_yaw[:, 3] = 0.0
-        f = np.einsum('bij,bj->bi', self.alloc_inv, no_yaw)
-        f_yaw = self.alloc_inv[:, :, 3] * u[:, 3:4]
-        top = self.rotor_max[:, None]
+        top = self._rotor_top
+        if not self.any_yaw_last:
+            return self._apply(u, np.minimum(np.maximum(self._to_rotors(u), 0.0), top))
+        f_yaw = (self.alloc_inv[0, :, 3] if self._shared_alloc else self.alloc_inv[:, :, 3]) * u[:, 3:4]
+        f = self._to_rotors(u) - f_yaw
         # Largest share of the yaw part that keeps each rotor in [0, top] (from the side it moves to).
         room = np.where(f_yaw > 0, top - f, f) / np.maximum(np.abs(f_yaw), 1e-12)
-        scale = np.clip(np.min(room, axis=1), 0.0, 1.0)
-        f = np.clip(f + np.where(self.yaw_last, scale, 1.0)[:, None] * f_yaw, 0.0, top)
-        return self._apply(u, f)
+        # The smallest of four columns pairwise: a reduction along a short last axis costs 5x.
+        least = np.minimum(np.minimum(room[:, 0], room[:, 1]), np.minimum(room[:, 2], room[:, 3]))
+        scale = np.minimum(np.maximum(least, 0.0), 1.0)[:, None]
+        if not self.all_yaw_last:
+            scale = np.where(self.yaw_last[:, None], scale, 1.0)
+        return self._apply(u, np.minimum(np.maximum(f + scale * f_yaw, 0.0), top))
+
+    def _to_rotors(self, u: np.ndarray) -> np.ndarray:
+        """Unclipped rotor thrusts (B, 4) of wrenches u (B, 4)."""
+        if self._shared_alloc:
+            return u @ self.alloc_inv[0].T
+        return np.einsum('bij,bj->bi', self.alloc_inv, u)
 
     def _apply(self, u: np.ndarray, f: np.ndarray) -> np.ndarray:
         self.rotor_thrusts = f
-        w = np.einsum('bij,bj->bi', self.alloc, f)
-        if self.direct.any():
+        w = f @ self.alloc[0].T if self._shared_alloc else np.einsum('bij,bj->bi', self.alloc, f)
+        if self.any_direct:
             direct = u.copy()
             direct[:, 0] = np.clip(u[:, 0], 0.0, 4 * self.rotor_max)
             w = np.where(self.direct[:, None], direct, w)
@@ -126,40 +148,53 @@ class QuadrotorPlant:
         return self._wrench
 
     def _columns(self, batch_one: bool) -> tuple:
-        """Per-vehicle constants as columns: Python floats for B = 1, (B,) arrays otherwise."""
+        """Per-vehicle constants of the derivative as columns: Python floats for B = 1, (B,)
+        arrays otherwise. Drag per unit mass, and the inverse of I = [[a, -c, 0], [-c, b, 0],
+        [0, 0, d]] (principal axes plus paper 001's x-y product) as its four entries."""
         a, b, c, d = self._inertia_terms
-        cols = (self.mass, self.gravity, a, b, c, d, a * b - c * c,
-                *self._drag_lin, *self._drag_ang)
+        det = a * b - c * c
+        dl = self._drag_lin / self.mass
+        cols = (a, b, c, d, b / det, c / det, a / det, 1.0 / d, *dl, *self._drag_ang)
         return tuple(float(v[0]) for v in cols) if batch_one else cols
 
+    def _inputs(self, wrench: tuple, ext: tuple | None, batch_one: bool) -> tuple:
+        """What the derivative needs of the held wrench and the external force and torque,
+        folded once per step: 2 T/m, the vertical specific force T/m + f_z/m - g, the other
+        external specific forces, and the total torques."""
+        thrust, tx, ty, tz = wrench
+        m, g = (float(self.mass[0]), float(self.gravity[0])) if batch_one else (self.mass, self.gravity)
+        if ext is None:
+            return 2.0 * thrust / m, 0.0, 0.0, thrust / m - g, tx, ty, tz
+        fx, fy, fz, ex, ey, ez = ext
+        return 2.0 * thrust / m, fx / m, fy / m, (thrust + fz) / m - g, tx + ex, ty + ey, tz + ez
+
     @staticmethod
-    def derivative(x: tuple, wrench: tuple, ext: tuple | None, k: tuple) -> tuple:
-        """x' of the equations in the module docstring, on state columns.
+    def derivative(x: tuple, inputs: tuple, k: tuple) -> tuple:
+        """x' of the equations in the module docstring, on state columns (inputs: _inputs).
 
         Every argument is a tuple of columns that are either Python floats (one vehicle) or (B,)
         arrays (a batch): the same arithmetic serves both, and for one vehicle it avoids numpy's
-        per-call overhead, which would otherwise dominate a 1 kHz lockstep loop."""
+        per-call overhead, which would otherwise dominate a 1 kHz lockstep loop. Terms that do
+        not change within a step are folded by _inputs and _columns (the derivative runs four
+        times per step)."""
         _, _, _, vx, vy, vz, qx, qy, qz, qw, wx, wy, wz = x
-        thrust, tx, ty, tz = wrench
-        m, g, a, b, c, d, det, dlx, dly, dlz, dax, day, daz = k
-        ax = 2 * (qx * qz + qw * qy) * thrust - dlx * vx
-        ay = 2 * (qy * qz - qw * qx) * thrust - dly * vy
-        az = (1 - 2 * (qx * qx + qy * qy)) * thrust - dlz * vz
-        # I = [[a, -c, 0], [-c, b, 0], [0, 0, d]]: principal axes plus the x-y product (paper 001).
+        t2, fx, fy, fz, tx, ty, tz = inputs
+        a, b, c, d, ia, ic, ib, id_, dlx, dly, dlz, dax, day, daz = k
+        # R e3 T / m - D v / m + f / m - g e3, the third column of R written in q.
+        ax = t2 * (qx * qz + qw * qy) - dlx * vx + fx
+        ay = t2 * (qy * qz - qw * qx) - dly * vy + fy
+        az = fz - t2 * (qx * qx + qy * qy) - dlz * vz
         iwx, iwy, iwz = a * wx - c * wy, b * wy - c * wx, d * wz
         rx = tx - (wy * iwz - wz * iwy) - dax * wx
         ry = ty - (wz * iwx - wx * iwz) - day * wy
         rz = tz - (wx * iwy - wy * iwx) - daz * wz
-        if ext is not None:
-            fx, fy, fz, ex, ey, ez = ext
-            ax, ay, az = ax + fx, ay + fy, az + fz
-            rx, ry, rz = rx + ex, ry + ey, rz + ez
-        return (vx, vy, vz, ax / m, ay / m, az / m - g,
-                0.5 * (qw * wx + qy * wz - qz * wy),
-                0.5 * (qw * wy + qz * wx - qx * wz),
-                0.5 * (qw * wz + qx * wy - qy * wx),
-                -0.5 * (qx * wx + qy * wy + qz * wz),
-                (b * rx + c * ry) / det, (c * rx + a * ry) / det, rz / d)
+        hx, hy, hz = 0.5 * wx, 0.5 * wy, 0.5 * wz
+        return (vx, vy, vz, ax, ay, az,
+                qw * hx + qy * hz - qz * hy,
+                qw * hy + qz * hx - qx * hz,
+                qw * hz + qx * hy - qy * hx,
+                -(qx * hx + qy * hy + qz * hz),
+                ia * rx + ic * ry, ic * rx + ib * ry, id_ * rz)
 
     def step(self, n: int = 1) -> None:
         """Advance n fixed RK4 steps of dt with the held wrench; disturbances held per step."""
@@ -168,11 +203,9 @@ class QuadrotorPlant:
         else:
             self._step_batch(n)
 
-    def _external(self) -> np.ndarray | None:
-        if not self.disturbances.active:
-            return None
-        f_ext, tau_ext = self.disturbances.sample(self.t)
-        return np.concatenate([f_ext, tau_ext], axis=1)
+    def _external(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(force, torque) rows acting now; the same object while they stay constant."""
+        return self.disturbances.sample(self.t) if self.disturbances.active else None
 
     def _step_one(self, n: int) -> None:
         """One vehicle: state columns as Python floats (numpy's per-call overhead would dominate)."""
@@ -181,11 +214,11 @@ class QuadrotorPlant:
         w = tuple(self._wrench[0].tolist())
         for _ in range(n):
             e = self._external()
-            ext = None if e is None else tuple(e[0].tolist())
-            k1 = deriv(x, w, ext, k)
-            k2 = deriv(tuple(xi + 0.5 * h * di for xi, di in zip(x, k1)), w, ext, k)
-            k3 = deriv(tuple(xi + 0.5 * h * di for xi, di in zip(x, k2)), w, ext, k)
-            k4 = deriv(tuple(xi + h * di for xi, di in zip(x, k3)), w, ext, k)
+            u = self._inputs(w, None if e is None else (*e[0][0].tolist(), *e[1][0].tolist()), True)
+            k1 = deriv(x, u, k)
+            k2 = deriv(tuple(xi + 0.5 * h * di for xi, di in zip(x, k1)), u, k)
+            k3 = deriv(tuple(xi + 0.5 * h * di for xi, di in zip(x, k2)), u, k)
+            k4 = deriv(tuple(xi + h * di for xi, di in zip(x, k3)), u, k)
             x = [xi + (h / 6.0) * (a1 + 2 * a2 + 2 * a3 + a4) for xi, a1, a2, a3, a4 in zip(x, k1, k2, k3, k4)]
             norm = (x[6] * x[6] + x[7] * x[7] + x[8] * x[8] + x[9] * x[9]) ** 0.5
             x[6], x[7], x[8], x[9] = x[6] / norm, x[7] / norm, x[8] / norm, x[9] / norm
@@ -197,23 +230,34 @@ class QuadrotorPlant:
         """A batch: the same derivative on (B,) columns, the RK4 stages on one (13, B) array
         (a 500-run Monte Carlo spends most of its time here)."""
         h, k, deriv = self.dt, self._k_batch, self.derivative
-        x = self.x.T.copy()
+        x = self._xt
         w = tuple(self._wrench.T)
+        stage = np.empty_like(x)
+        total = np.empty_like(x)
+        u, last_ext = None, None
         for _ in range(n):
             e = self._external()
-            ext = None if e is None else tuple(e.T)
-            k1 = np.array(deriv(tuple(x), w, ext, k))
-            k2 = np.array(deriv(tuple(x + (0.5 * h) * k1), w, ext, k))
-            k3 = np.array(deriv(tuple(x + (0.5 * h) * k2), w, ext, k))
-            k4 = np.array(deriv(tuple(x + h * k3), w, ext, k))
-            x = x + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+            if u is None or e is not last_ext:
+                u, last_ext = self._inputs(w, None if e is None else (*e[0].T, *e[1].T), False), e
+            # RK4 with the stage state and the weighted sum kept in two buffers.
+            k1 = np.array(deriv(tuple(x), u, k))
+            np.multiply(k1, 0.5 * h, out=stage)
+            k2 = np.array(deriv(tuple(np.add(x, stage, out=stage)), u, k))
+            np.add(k1, np.multiply(k2, 2.0, out=total), out=total)
+            np.multiply(k2, 0.5 * h, out=stage)
+            k3 = np.array(deriv(tuple(np.add(x, stage, out=stage)), u, k))
+            total += 2.0 * k3
+            np.multiply(k3, h, out=stage)
+            total += np.array(deriv(tuple(np.add(x, stage, out=stage)), u, k))
+            x = x + (h / 6.0) * total
             x[6:10] /= np.sqrt(np.sum(x[6:10] * x[6:10], axis=0))
             self.t += h
-        self.x = x.T.copy()
+        self._xt = x
 
     def true_state(self) -> Measurement:
         return Measurement.from_state_vector(self.t, self.x)
 
     def measure(self) -> Measurement:
         """The state as a sensor reports it (with the configured noise)."""
-        return self.noise.apply(self.true_state())
+        return self.noise.apply(self.t, self.x)
+

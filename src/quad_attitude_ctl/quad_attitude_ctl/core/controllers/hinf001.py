@@ -7,10 +7,17 @@ a = sqrt(w2^2 + 2 w1 w3)/w1; e = eta - eta_d. J = W^T I W with W the ZYX rate ma
 of papers.md 2.1), C as Raffo's matrix; both applied to vectors without forming them
 (tests/test_paper001.py checks them against the matrices as printed). The Euler-coordinate
 torque goes to the body as
-tau_B = W^-T tau. eta_dot_d and eta_ddot_d come from a second-order command filter on the
-setpoint (omega_n = 50 rad/s, zeta = 1; papers.md 2.4). Gains come from Table 1's weights at
-every sample (they depend on eta and eta_dot), never typed in. Needs a fast loop: the -111 rad/s
-pole wants 500 Hz-1 kHz.
+tau_B = W^-T tau. Gains come from Table 1's weights at every sample (they depend on eta and
+eta_dot), never typed in. Needs a fast loop: the -111 rad/s pole wants 500 Hz-1 kHz.
+
+Two measurement choices the paper leaves open (papers.md 2.4 marks its omega_n = 50 rad/s a
+substitute). eta_dot_d and eta_ddot_d come from a second-order command filter on the setpoint
+(zeta = 1) at omega_n = 30 rad/s: the outer loop's setpoint carries its sensor noise (about 0.7
+deg at 100 Hz), and J eta_ddot_d passes it on as omega_n^2 times that; at 50 rad/s this torque
+noise saturated the rotors of light Monte Carlo draws, and 3 % of the runs tumbled (30 of 1000;
+none at 30 rad/s). The measured angles go through a complementary filter with the measured rates
+(AngleFilter, 50 ms): K_P turns white angle noise into torque noise, and the filter cuts the
+mean torque IADU of the Monte Carlo by a factor of about 7 without adding lag.
 """
 from __future__ import annotations
 
@@ -19,9 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_msgs_util.core.params import param
+from quad_msgs_util.core.rotations import columns
 from quad_msgs_util.core.state import Measurement
 
-from ..base import INNER_CONTROLLERS, InnerController, YawUnwrapper
+from ..base import INNER_CONTROLLERS, AngleFilter, InnerController, YawUnwrapper
 
 
 @INNER_CONTROLLERS.register
@@ -35,7 +43,9 @@ class HInfinityAttitude(InnerController):
         w1: float = param(0.1, 'weight omega_1 on the rate error', 1e-6, 1e6)
         w2: float = param(5.0, 'weight omega_2 on the angle error', 0.0, 1e6)
         w3: float = param(15.0, 'weight omega_3 on the integral error', 0.0, 1e6)
-        filter_wn: float = param(50.0, 'natural frequency of the setpoint command filter (rad/s)', 0.1, 1e4)
+        filter_wn: float = param(30.0, 'natural frequency of the setpoint command filter (rad/s)', 0.1, 1e4)
+        angle_filter_s: float = param(0.05, 'time constant of the complementary filter on the measured '
+                                      'angles (s), 0 = raw angles', 0.0, 10.0)
 
     def reset(self, meas: Measurement, setpoint: np.ndarray) -> None:
         self.unwrap = YawUnwrapper(meas.euler[:, 2])
@@ -43,6 +53,7 @@ class HInfinityAttitude(InnerController):
         self.ref_rate = np.zeros_like(self.ref)
         self.ref_accel = np.zeros_like(self.ref)
         self.integral = np.zeros((self.batch, 3))
+        self.angles = AngleFilter(self.unwrap.angles(meas.euler), self.period, self.p.angle_filter_s)
 
     def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
         p, dt = self.p, self.period
@@ -51,8 +62,8 @@ class HInfinityAttitude(InnerController):
         self.ref_accel = wn * wn * (self.unwrap.setpoint(setpoint) - self.ref) - 2 * wn * self.ref_rate
         self.ref_rate = self.ref_rate + dt * self.ref_accel
         self.ref = self.ref + dt * self.ref_rate
-        eta = self.unwrap.angles(meas.euler)
         eta_dot = meas.euler_rates
+        eta = self.angles(self.unwrap.angles(meas.euler), eta_dot)
         e = eta - self.ref
         e_dot = eta_dot - self.ref_rate
         self.integral += e * dt
@@ -62,30 +73,37 @@ class HInfinityAttitude(InnerController):
         # + J^-1 (C + I/r^2)(...), gathered so that J^-1 never has to be formed:
         #   tau = J (eta_ddot_d - a e_dot - b e) + C (eta_dot - v) - v / r^2,  v = e_dot + a e + b int e
         v = e_dot + a * e + b * self.integral
-        tau = euler_inertia_times(eta, self.inertia_diag, self.ref_accel - a * e_dot - b * e) \
-            + coriolis_times(eta, eta_dot, self.inertia_diag, eta_dot - v) - v / p.r ** 2
-        return np.concatenate([setpoint[:, 3:4], euler_torque_to_body(eta, tau)], axis=1)
+        trig = angle_trig(eta)
+        tau = euler_inertia_times(trig, self.inertia_diag, self.ref_accel - a * e_dot - b * e) \
+            + coriolis_times(trig, eta_dot, self.inertia_diag, eta_dot - v) - v / p.r ** 2
+        out = np.empty((self.batch, 4))
+        out[:, 0] = setpoint[:, 3]
+        out[:, 1:] = euler_torque_to_body(trig, tau)
+        return out
 
 
-def euler_inertia_times(eta: np.ndarray, inertia: np.ndarray, v: np.ndarray) -> np.ndarray:
+def angle_trig(eta: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(sin phi, cos phi, sin theta, cos theta) of (B, 3) angles, shared by the helpers below."""
+    return np.sin(eta[:, 0]), np.cos(eta[:, 0]), np.sin(eta[:, 1]), np.cos(eta[:, 1])
+
+
+def euler_inertia_times(trig: tuple, inertia: np.ndarray, v: np.ndarray) -> np.ndarray:
     """J(eta) v = W^T I W v without forming J (W has five non-zero entries); (B, 3)."""
-    sp, cp = np.sin(eta[:, 0]), np.cos(eta[:, 0])
-    st, ct = np.sin(eta[:, 1]), np.cos(eta[:, 1])
+    sp, cp, st, ct = trig
     v0, v1, v2 = v[:, 0], v[:, 1], v[:, 2]
     y0 = inertia[0] * (v0 - st * v2)
     y1 = inertia[1] * (cp * v1 + sp * ct * v2)
     y2 = inertia[2] * (cp * ct * v2 - sp * v1)
-    return np.stack([y0, cp * y1 - sp * y2, -st * y0 + ct * (sp * y1 + cp * y2)], axis=1)
+    return columns(y0, cp * y1 - sp * y2, -st * y0 + ct * (sp * y1 + cp * y2))
 
 
-def coriolis_times(eta: np.ndarray, eta_dot: np.ndarray, inertia: np.ndarray,
+def coriolis_times(trig: tuple, eta_dot: np.ndarray, inertia: np.ndarray,
                    v: np.ndarray) -> np.ndarray:
     """C(eta, eta_dot) v, row by row from the entries of Raffo's C (papers.md 2.1) with their
     common factors taken once (the Monte Carlo calls this 65,000 times on 500 rows); (B, 3)."""
     ixx, iyy, izz = inertia
-    phi, theta = eta[:, 0], eta[:, 1]
+    sp, cp, st, ct = trig
     dphi, dth, dpsi = eta_dot[:, 0], eta_dot[:, 1], eta_dot[:, 2]
-    sp, cp, st, ct = np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta)
     d = iyy - izz
     spcp, sp2, cp2 = sp * cp, sp * sp, cp * cp
     dpsi_ct = dpsi * ct
@@ -100,15 +118,14 @@ def coriolis_times(eta: np.ndarray, eta_dot: np.ndarray, inertia: np.ndarray,
     c21 = -d * (dth * spcp * st + dphi * ct * (sp2 - cp2)) - dpsi * st * ct * inertia_s
     c22 = d * dphi * spcp * ct * ct - dth * ct * st * inertia_s
     v0, v1, v2 = v[:, 0], v[:, 1], v[:, 2]
-    return np.stack([c01 * v1 + c02 * v2, c10 * v0 + c11 * v1 + c12 * v2,
-                     c20 * v0 + c21 * v1 + c22 * v2], axis=1)
+    return columns(c01 * v1 + c02 * v2, c10 * v0 + c11 * v1 + c12 * v2, c20 * v0 + c21 * v1 + c22 * v2)
 
 
-def euler_torque_to_body(eta: np.ndarray, tau: np.ndarray) -> np.ndarray:
+def euler_torque_to_body(trig: tuple, tau: np.ndarray) -> np.ndarray:
     """tau_B = W^-T tau (papers.md 5), with W^-1 written out for ZYX angles (|theta| < pi/2):
     W^-1 = [[1, s_phi t_theta, c_phi t_theta], [0, c_phi, -s_phi], [0, s_phi / c_theta, c_phi / c_theta]]."""
-    sp, cp = np.sin(eta[:, 0]), np.cos(eta[:, 0])
-    ct = np.cos(eta[:, 1])
-    tt = np.tan(eta[:, 1])
+    sp, cp, st, ct = trig
     t1, t2, t3 = tau[:, 0], tau[:, 1], tau[:, 2]
-    return np.stack([t1, sp * tt * t1 + cp * t2 + sp / ct * t3, cp * tt * t1 - sp * t2 + cp / ct * t3], axis=1)
+    # Row 2 and 3 of W^-T tau: s_phi (t_theta t1 + t3 / c_theta) + c_phi t2, and c_phi (...) - s_phi t2.
+    g = (st * t1 + t3) / ct
+    return columns(t1, sp * g + cp * t2, cp * g - sp * t2)
