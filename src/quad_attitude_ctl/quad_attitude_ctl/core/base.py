@@ -68,21 +68,25 @@ class YawUnwrapper:
 
 
 class AngleFilter:
-    """Complementary filter of measured Euler angles with the measured angle rates: the rates
-    (gyro) carry the fast part, the angles correct drift with time constant tau. Without it, a
+    """Complementary filter of measured Euler angles with the angle rates: the rates (gyro)
+    carry the fast part, the angles correct drift with time constant tau. Without it, a
     high-gain inner loop turns white angle noise straight into torque noise (paper 001's K_P is
     about 6000 s^-2). The estimate follows the true angle without lag when the rates are exact;
-    only the angle noise above 1/tau is cut. tau = 0 passes the angles through."""
+    only the angle noise above 1/tau is cut. tau = 0 passes the angles through.
+
+    Each sample predicts with the rates of the previous one (``rate``, set by the controller
+    once it has converted this sample's body rates with the filtered angles)."""
 
     def __init__(self, eta: np.ndarray, period: float, tau: float) -> None:
         self.value = np.array(eta, float)
+        self.rate = np.zeros_like(self.value)
         self.period = period
         self.blend = 1.0 if tau <= 0 else period / (tau + period)
 
-    def __call__(self, eta: np.ndarray, eta_dot: np.ndarray) -> np.ndarray:
+    def __call__(self, eta: np.ndarray) -> np.ndarray:
         """The filtered (B, 3) angles; eta with a continuous yaw (YawUnwrapper.angles)."""
         if self.blend < 1.0:
-            predicted = self.value + self.period * eta_dot
+            predicted = self.value + self.period * self.rate
             self.value = predicted + self.blend * (eta - predicted)
         else:
             self.value = eta

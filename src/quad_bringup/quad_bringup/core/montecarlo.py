@@ -94,7 +94,7 @@ class MetricsSink(Sink):
         self.dt = sample_dt
 
     def start(self, rows: int, batch: int) -> None:
-        self.ise = np.zeros((batch, 6))
+        self.squares = np.zeros((batch, 6))   # sum of e^2 over the samples
         self.iadu = np.zeros((batch, 4))
         self.last_command: np.ndarray | None = None
         self.steady_position = np.zeros(batch)
@@ -108,12 +108,19 @@ class MetricsSink(Sink):
         self.last_command = command.copy()
         e_pos = truth.position - ref.position
         e_att = wrap_angle(truth.euler - setpoint[:, 0:3])
-        self.ise[:, 0:3] += e_pos * e_pos * self.dt
-        self.ise[:, 3:6] += e_att * e_att * self.dt
+        self.squares[:, 0:3] += e_pos * e_pos
+        self.squares[:, 3:6] += e_att * e_att
         if t >= self.transient_s - 1e-9:
-            self.steady_position = np.maximum(self.steady_position, np.max(np.abs(e_pos), axis=1))
+            a = np.abs(e_pos)
+            largest = np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2])
+            self.steady_position = np.maximum(self.steady_position, largest)
             self.steady_attitude_sum += np.abs(e_att)
             self.steady_samples += 1
+
+    @property
+    def ise(self) -> np.ndarray:
+        """ISE per run and state so far (B, 6)."""
+        return self.squares * self.dt
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Per-run arrays; the steady-state ones are NaN when the run ended before transient_s."""

@@ -76,14 +76,17 @@ def quat_to_euler(q: np.ndarray) -> np.ndarray:
     return columns(roll, pitch, yaw)
 
 
-def body_rates_to_euler_rates(euler: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    """eta_dot = W(eta)^-1 omega for ZYX angles; omega is the body (FLU) angular velocity."""
-    roll, pitch = euler[..., 0], euler[..., 1]
+def body_rates_to_euler_rates(euler: np.ndarray, omega: np.ndarray,
+                              trig: tuple | None = None) -> np.ndarray:
+    """eta_dot = W(eta)^-1 omega for ZYX angles; omega is the body (FLU) angular velocity.
+    trig: (sin roll, cos roll, sin pitch, cos pitch) of euler when the caller has them."""
+    if trig is None:
+        roll, pitch = euler[..., 0], euler[..., 1]
+        trig = np.sin(roll), np.cos(roll), np.sin(pitch), np.cos(pitch)
+    sr, cr, sp, cp = trig
     p, q, r = omega[..., 0], omega[..., 1], omega[..., 2]
-    sr, cr = np.sin(roll), np.cos(roll)
-    cp = np.cos(pitch)
-    yz = sr * q + cr * r
-    return columns(p + np.tan(pitch) * yz, cr * q - sr * r, yz / cp)
+    yz = (sr * q + cr * r) / cp
+    return columns(p + sp * yz, cr * q - sr * r, yz)
 
 
 def wrap_angle(a: np.ndarray) -> np.ndarray:

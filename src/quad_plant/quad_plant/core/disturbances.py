@@ -120,7 +120,7 @@ class MeasurementNoise:
     def __init__(self, params: NoiseParams, rng: np.random.Generator) -> None:
         self.p = params
         self.rng = rng
-        self._block = np.empty((0, 0, 12))
+        self._block = np.empty((0, 12, 0))
         self._next = 0
         self.enabled = bool(any(params.position_std) or params.velocity_std or params.angle_std
                             or params.rate_std)
@@ -132,34 +132,34 @@ class MeasurementNoise:
         self._index13 = np.array([0, 1, 2, 3, 4, 5, 0, 0, 0, 0, 9, 10, 11])
 
     def _normals(self, batch: int) -> np.ndarray:
-        """The next (batch, 12) standard normals. Drawn BLOCK samples at a time, which yields the
+        """The next (12, batch) standard normals. Drawn BLOCK samples at a time, which yields the
         same numbers as one draw per call (the generator fills arrays in order) at a fraction of
         the per-call overhead."""
-        if self._next >= len(self._block) or self._block.shape[1] != batch:
-            self._block = self.rng.standard_normal((self.BLOCK, batch, 12))
+        if self._next >= len(self._block) or self._block.shape[2] != batch:
+            self._block = self.rng.standard_normal((self.BLOCK, 12, batch))
             self._next = 0
         z = self._block[self._next]
         self._next += 1
         return z
 
-    def apply(self, t: float, x: np.ndarray) -> Measurement:
-        """The measurement of true state rows x = [p, v, q, omega] (B, 13) at time t."""
+    def apply(self, t: float, xt: np.ndarray) -> Measurement:
+        """The measurement of the true state columns xt = [p, v, q, omega] (13, B) at time t.
+        Works on columns (contiguous rows of B) and transposes once at the end."""
         p = self.p
         if not self.enabled:
-            return Measurement.from_state_vector(t, x)
-        z = self._normals(x.shape[0])
-        noisy = x + self._scale13 * z[:, self._index13]
+            return Measurement.from_state_vector(t, xt.T)
+        z = self._normals(xt.shape[1])
+        noisy = xt + self._scale13[:, None] * z[self._index13]
         # The quaternion is rotated by the noise vector a instead: q (x) [sin(|a|/2) a/|a|,
         # cos(|a|/2)], to second order in |a| (< 1e-3 rad here, so exact to 1e-10) without
         # trigonometry: with h = a/2 and c = 1 - |h|^2/2, the product is
         # [c q_v + q_w h + q_v x h, c q_w - q_v . h].
-        h = z[:, 6:9] * (0.5 * p.angle_std)
-        qv, qw = x[:, 6:9], x[:, 9:10]
-        c = 1.0 - 0.5 * np.einsum('ij,ij->i', h, h)[:, None]
-        noisy[:, 6:9] = c * qv + qw * h + (qv[:, _NEXT] * h[:, _LAST] - qv[:, _LAST] * h[:, _NEXT])
-        noisy[:, 9] = c[:, 0] * qw[:, 0] - np.einsum('ij,ij->i', qv, h)
-        # Fresh array: the fields may be views of it.
-        return Measurement(t, noisy[:, 0:3], noisy[:, 3:6], noisy[:, 6:10], noisy[:, 10:13])
+        h = z[6:9] * (0.5 * p.angle_std)
+        qv, qw = xt[6:9], xt[9]
+        c = 1.0 - 0.5 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
+        noisy[6:9] = c * qv + qw * h + (qv[_NEXT] * h[_LAST] - qv[_LAST] * h[_NEXT])
+        noisy[9] = c * qw - (qv[0] * h[0] + qv[1] * h[1] + qv[2] * h[2])
+        return Measurement.from_state_vector(t, noisy.T)
 
 
 # Cyclic index shifts of a 3-vector: (a x b) = a[_NEXT] b[_LAST] - a[_LAST] b[_NEXT].

@@ -16,7 +16,7 @@ substitute). eta_dot_d and eta_ddot_d come from a second-order command filter on
 deg at 100 Hz), and J eta_ddot_d passes it on as omega_n^2 times that; at 50 rad/s this torque
 noise saturated the rotors of light Monte Carlo draws, and 3 % of the runs tumbled (30 of 1000;
 none at 30 rad/s). The measured angles go through a complementary filter with the measured rates
-(AngleFilter, 50 ms): K_P turns white angle noise into torque noise, and the filter cuts the
+(AngleFilter, 50 ms), and the body rates become eta_dot with the filtered angles: K_P turns white angle noise into torque noise, and the filter cuts the
 mean torque IADU of the Monte Carlo by a factor of about 7 without adding lag.
 """
 from __future__ import annotations
@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_msgs_util.core.params import param
-from quad_msgs_util.core.rotations import columns
+from quad_msgs_util.core.rotations import body_rates_to_euler_rates, columns
 from quad_msgs_util.core.state import Measurement
 
 from ..base import INNER_CONTROLLERS, AngleFilter, InnerController, YawUnwrapper
@@ -62,8 +62,9 @@ class HInfinityAttitude(InnerController):
         self.ref_accel = wn * wn * (self.unwrap.setpoint(setpoint) - self.ref) - 2 * wn * self.ref_rate
         self.ref_rate = self.ref_rate + dt * self.ref_accel
         self.ref = self.ref + dt * self.ref_rate
-        eta_dot = meas.euler_rates
-        eta = self.angles(self.unwrap.angles(meas.euler), eta_dot)
+        eta = self.angles(self.unwrap.angles(meas.euler))
+        trig = angle_trig(eta)
+        eta_dot = self.angles.rate = body_rates_to_euler_rates(eta, meas.omega, trig)
         e = eta - self.ref
         e_dot = eta_dot - self.ref_rate
         self.integral += e * dt
@@ -73,7 +74,6 @@ class HInfinityAttitude(InnerController):
         # + J^-1 (C + I/r^2)(...), gathered so that J^-1 never has to be formed:
         #   tau = J (eta_ddot_d - a e_dot - b e) + C (eta_dot - v) - v / r^2,  v = e_dot + a e + b int e
         v = e_dot + a * e + b * self.integral
-        trig = angle_trig(eta)
         tau = euler_inertia_times(trig, self.inertia_diag, self.ref_accel - a * e_dot - b * e) \
             + coriolis_times(trig, eta_dot, self.inertia_diag, eta_dot - v) - v / p.r ** 2
         out = np.empty((self.batch, 4))
