@@ -57,3 +57,15 @@ def test_paper000_graph_flight_matches_headless(tmp_path):
     assert g['tracking']['rms_xyz_m'][2] == pytest.approx(tracking['rms_xyz_m'][2], rel=0.15), offset
     for k in (1, 2):
         assert g['attitude']['rms_rad'][k] == pytest.approx(attitude['rms_rad'][k], rel=0.15), offset
+
+
+def test_paper003_event_flight_sends_a_fraction_of_the_samples(tmp_path):
+    s = get_scenario('paper003')
+    f = fly(s, 'event', 4.0, workdir=tmp_path, rtf=s.graph_rtf)
+    r = f.report
+    sender = _flown_on_simulated_time(f, 4000)
+    # The attitude loop sampled at 1 kHz of simulated time and transmitted a quarter or less; the
+    # headless run sends 755 of 10,001 over 10 s, most in the take-off transient.
+    assert sender['sent'] < 0.35 * sender['samples'], sender
+    # After the take-off transient the position errors are the paper's (< 3 cm).
+    assert max(r['tracking']['steady_state_xyz_m']) < 0.03
