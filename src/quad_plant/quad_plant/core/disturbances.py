@@ -122,8 +122,8 @@ class MeasurementNoise:
         self.rng = rng
         self._block = np.empty((0, 12, 0))
         self._next = 0
-        self.enabled = bool(any(params.position_std) or params.velocity_std or params.angle_std
-                            or params.rate_std)
+        self.enabled = bool(np.any(np.asarray(params.position_std) != 0) or params.velocity_std
+                            or params.angle_std or params.rate_std)
         # Per state entry: the noise std and which of the 12 normals it takes (the quaternion's
         # 4 entries get 0 here and are rotated separately).
         position_std = np.broadcast_to(np.asarray(params.position_std, float), (3,))

@@ -16,8 +16,9 @@ substitute). eta_dot_d and eta_ddot_d come from a second-order command filter on
 deg at 100 Hz), and J eta_ddot_d passes it on as omega_n^2 times that; at 50 rad/s this torque
 noise saturated the rotors of light Monte Carlo draws, and 3 % of the runs tumbled (30 of 1000;
 none at 30 rad/s). The measured angles go through a complementary filter with the measured rates
-(AngleFilter, 50 ms), and the body rates become eta_dot with the filtered angles: K_P turns white angle noise into torque noise, and the filter cuts the
-mean torque IADU of the Monte Carlo by a factor of about 7 without adding lag.
+(AngleFilter, 50 ms), and the body rates become eta_dot with the filtered angles: K_P turns white
+angle noise into torque noise, and the filter cuts the Monte Carlo's mean torque IADU 6.7x on
+roll and pitch (4.9x on yaw) without adding lag.
 """
 from __future__ import annotations
 
