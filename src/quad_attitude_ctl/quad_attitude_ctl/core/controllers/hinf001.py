@@ -12,10 +12,10 @@ eta_dot), never typed in. Needs a fast loop: the -111 rad/s pole wants 500 Hz-1 
 
 Two measurement choices the paper leaves open (papers.md 2.4 marks its omega_n = 50 rad/s a
 substitute). eta_dot_d and eta_ddot_d come from a second-order command filter on the setpoint
-(zeta = 1) at omega_n = 30 rad/s: the outer loop's setpoint carries its sensor noise (about 0.7
+(zeta = 1) at omega_n = 30 rad/s: the outer loop's setpoint carries its sensor noise (0.9
 deg at 100 Hz), and J eta_ddot_d passes it on as omega_n^2 times that; at 50 rad/s this torque
-noise saturated the rotors of light Monte Carlo draws, and 3 % of the runs tumbled (30 of 1000;
-none at 30 rad/s). The measured angles go through a complementary filter with the measured rates
+noise saturated the rotors of light Monte Carlo draws, and 30 of 1000 runs tumbled or chattered
+at the rotor limits (22 of them with the angle filter too; none at 30 rad/s). The measured angles go through a complementary filter with the measured rates
 (AngleFilter, 50 ms), and the body rates become eta_dot with the filtered angles: K_P turns white
 angle noise into torque noise, and the filter cuts the Monte Carlo's mean torque IADU 6.7x on
 roll and pitch (4.9x on yaw) without adding lag.
