@@ -64,7 +64,6 @@ class AttitudeNode(QuadNode):
         self.create_subscription(JointState, io.ATTITUDE_SETPOINT, self.on_setpoint, io.COMMAND_QOS)
         self.setpoint = None
         self.t_start: float | None = None
-        self.last_sample_t: float | None = None
         self.counters = {'samples': 0, 'sent': 0, 'events': 0, 'heartbeats': 0}
         self.create_timer(period, self.on_sample)
         self.create_timer(1.0, self.publish_stats)
@@ -86,11 +85,8 @@ class AttitudeNode(QuadNode):
         if self.meas is None or self.setpoint is None:
             return
         now = self.get_clock().now().nanoseconds * 1e-9
-        if self.last_sample_t is not None and now <= self.last_sample_t:
-            # On simulated time a late timer can fire twice at one clock reading; a second
-            # sample would integrate the controller twice on the same measurement.
+        if not self.new_instant(now):
             return
-        self.last_sample_t = now
         if self.t_start is None:
             self.t_start = now
             self.controller.reset(self.meas, self.setpoint)

@@ -195,6 +195,15 @@ class QuadNode(Node):
         super().__init__(name, **kwargs)
         self.dropped: dict[str, int] = {}
         self.meas = None
+        self._last_sample_t: float | None = None
+
+    def new_instant(self, now: float) -> bool:
+        """True once per clock reading: on simulated time a late timer can fire twice at one
+        reading, and a second sample would integrate a controller twice on one measurement."""
+        if self._last_sample_t is not None and now <= self._last_sample_t:
+            return False
+        self._last_sample_t = now
+        return True
 
     def drop(self, what: str) -> None:
         """Count (and log, throttled) a malformed message that was not used."""

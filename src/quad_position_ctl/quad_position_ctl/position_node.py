@@ -58,7 +58,6 @@ class PositionNode(QuadNode):
                                                       io.COMMAND_QOS)
         self.topic_ref: RefSample | None = None
         self.t_start: float | None = None
-        self.last_sample_t: float | None = None
         self.initialised = False
         self.published = 0
         self.create_timer(1.0 / self.rate, self.on_timer)
@@ -92,11 +91,8 @@ class PositionNode(QuadNode):
         if self.meas is None:
             return
         now = self.get_clock().now().nanoseconds * 1e-9
-        if self.last_sample_t is not None and now <= self.last_sample_t:
-            # On simulated time a late timer can fire twice at one clock reading; a second
-            # sample would integrate the controller twice on the same measurement.
+        if not self.new_instant(now):
             return
-        self.last_sample_t = now
         if self.builtin is None and self.t_start is None:
             self.t_start = now
         ref = self.current_reference(0.0 if self.t_start is None else now - self.t_start)

@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from .rotations import wrap_angle
+
 AXES = ('x', 'y', 'z')
 ATTITUDE_AXES = ('roll', 'pitch', 'yaw')
 INPUTS = ('thrust', 'tau_x', 'tau_y', 'tau_z')
@@ -54,7 +56,7 @@ def tracking_metrics(t: np.ndarray, position: np.ndarray, reference: np.ndarray,
 def attitude_metrics(t: np.ndarray, euler: np.ndarray, euler_setpoint: np.ndarray) -> dict[str, Any]:
     """Attitude error against the setpoint the attitude loop received: RMS, max and ISE per angle."""
     err = np.asarray(euler, float) - np.asarray(euler_setpoint, float)
-    err = (err + np.pi) % (2 * np.pi) - np.pi
+    err = wrap_angle(err)
     return {
         'rms_rad': [float(v) for v in np.sqrt(np.mean(err ** 2, axis=0))],
         'max_rad': [float(v) for v in np.max(np.abs(err), axis=0)],

@@ -94,15 +94,3 @@ def wrap_angle(a: np.ndarray) -> np.ndarray:
     a = np.asarray(a)
     # a - 2 pi floor(...) rather than %: the same values at a fifth of the cost.
     return a - (2 * np.pi) * np.floor((a + np.pi) / (2 * np.pi))
-
-
-def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product a * b of (x, y, z, w) quaternions."""
-    ax, ay, az, aw = np.moveaxis(a, -1, 0)
-    bx, by, bz, bw = np.moveaxis(b, -1, 0)
-    return np.stack([
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-        aw * bw - ax * bx - ay * by - az * bz,
-    ], axis=-1)

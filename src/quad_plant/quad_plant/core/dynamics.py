@@ -86,10 +86,6 @@ class QuadrotorPlant:
         """State rows [p, v, q, omega] (B, 13); a view, so writing into it sets the state."""
         return self._xt.T
 
-    @x.setter
-    def x(self, value: np.ndarray) -> None:
-        self._xt = np.array(np.broadcast_to(value, (self.batch, STATE_SIZE)).T, float, order='C')
-
     def reset(self, position: np.ndarray, yaw: float | np.ndarray = 0.0,
               velocity: np.ndarray | None = None, t: float = 0.0) -> None:
         """Put every vehicle at rest (or at velocity) at position with the given yaw."""
