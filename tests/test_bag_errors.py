@@ -1,4 +1,4 @@
-"""Bad bags (ISSUE 3): truncated, zero-length, random bytes, wrong MCAP profile, a folder without
+"""Bad bags: truncated, zero-length, random bytes, wrong MCAP profile, a folder without
 metadata.yaml. Every ./quad bag subcommand and the player: one clear line on stderr, a non-zero
 exit, no traceback, and nothing overwritten."""
 from __future__ import annotations

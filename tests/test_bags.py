@@ -1,4 +1,4 @@
-"""Record and replay (ISSUE 3): the recorder writes real rosbag2 bags that independent readers
+"""Record and replay: the recorder writes real rosbag2 bags that independent readers
 read completely; the player publishes them with their timing; unfinished bags are repaired."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""make demo's comparison comes from two bags that rosbags reads completely (ISSUE 3)."""
+"""make demo's comparison comes from two bags that rosbags reads completely."""
 import json
 from pathlib import Path
 

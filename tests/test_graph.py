@@ -1,11 +1,11 @@
-"""The graph: real processes, both modes, over real topics (ISSUE 2 sections 4 and 5).
+"""The graph: real processes, both modes, over real topics.
 
 Bounds, and why:
 - tracking RMS < 0.05 m: headless, the demo tracks to about 0.013 m; the graph adds 5 mm/axis of
   odometry noise to what the monitor sees (odom is the measured state) and 10-25 ms of loop
   latency, and a 2-core machine shared with three other processes adds jitter. 0.05 m is far
   below what a broken cascade does (it diverges, or falls: metres) yet leaves 3x margin.
-- event-mode control count < 30 % of periodic (the issue's bound; headless gives about 14 %).
+- event-mode control count < 30 % of periodic (headless gives about 14 %; the bound leaves room for graph timing).
 - headless vs graph agree: the graph's RMS is compared with the headless RMS combined with the
   odometry noise the monitor sees, sqrt(rms^2 + sum sigma^2), within 0.012 m or 40 %,
   whichever is larger (latency and scheduling jitter are not in the headless model); the

@@ -1,4 +1,4 @@
-"""The paper scenarios over the ROS graph (ISSUE 4). Their loops run at 1 kHz, so the graph flies on
+"""The paper scenarios over the ROS graph. Their loops run at 1 kHz, so the graph flies on
 simulated time at the scenario's real-time factor (0.25): 4 simulated seconds each, about 25 s of
 wall time. Paper 003's event-triggered attitude loop sends only at events, so the saving is real
 ``control`` traffic; papers 000 and 001 fly periodic and must match their headless runs."""
@@ -9,7 +9,7 @@ import pytest
 from quad_bringup.core.lockstep import simulate
 from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.graph import fly
-from quad_msgs_util.core import metrics
+from quad_core import metrics
 
 
 def _flown_on_simulated_time(f, samples: int) -> dict:

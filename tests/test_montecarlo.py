@@ -1,4 +1,4 @@
-"""The Monte Carlo of paper 001 (papers.md 2.6; ISSUE 4): draws, the vectorised chunks, the
+"""The Monte Carlo of paper 001 (docs/papers.md §2.6): draws, the vectorised chunks, the
 streaming metrics, and the comparison. The 1000-run figures and the time bound are measured by
 ``bench/montecarlo.py`` and ``./quad reproduce 001`` (README); here 4 runs of the full 65 s
 mission per cascade (about 1 min), and shortened runs for the mechanics."""
@@ -12,8 +12,8 @@ from quad_bringup import mc_runner
 from quad_bringup.core import montecarlo as mc
 from quad_bringup.core.lockstep import simulate
 from quad_bringup.core.scenarios import get_scenario
-from quad_msgs_util.core import metrics
-from quad_plant.core.vehicles import get_vehicle
+from quad_core import metrics
+from quad_core.vehicles import get_vehicle
 
 
 def test_draws_are_uniform_within_50_percent_and_reproducible():

@@ -1,5 +1,5 @@
-"""Bad parameters stop a node at start with one readable line and a non-zero exit (ISSUE 2
-sections 3 and 5); good ones start it and SIGINT ends it with 0."""
+"""Bad parameters stop a node at start with one readable line and a non-zero exit
+(docs/parameters.md); good ones start it and SIGINT ends it with 0."""
 import os
 import signal
 import subprocess

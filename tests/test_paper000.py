@@ -1,4 +1,4 @@
-"""Paper 000 (papers.md 1; ISSUE 4): the fuzzy-tuned RISE on z, roll, pitch and yaw settles
+"""Paper 000 (docs/papers.md §1): the fuzzy-tuned RISE on z, roll, pitch and yaw settles
 within the 2 % band in under 2 s without input uncertainty and under 3 s with
 Delta g = diag(0.8, 0.5, 0.7, 0.6), the paper's Gaussian d(t) on; zero steady-state error.
 Reduced to the first 15 s of the 60 s scenario (settling happens in the first 3 s; the steady
@@ -9,7 +9,7 @@ import pytest
 from quad_bringup.core.lockstep import simulate
 from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.reproduce import settling_000
-from quad_msgs_util.core.rise import RULES_BETA, RULES_K, RiseChannels, fuzzy_gains
+from quad_core.rise import RULES_BETA, RULES_K, RiseChannels, fuzzy_gains
 
 DURATION_S = 15.0
 
@@ -39,7 +39,7 @@ def test_the_thrust_stays_within_the_qball_limit(runs):
 
 
 def test_uncertainty_case_needs_more_thrust_in_steady_state(runs):
-    # b1 = 0.8: the same lift needs 1/0.8 of the command (papers.md 1.5: 14.3 N vs 17.9 N).
+    # b1 = 0.8: the same lift needs 1/0.8 of the command (docs/papers.md §1.5: 14.3 N vs 17.9 N).
     nominal = np.mean(runs['paper000'].setpoint[-1000:, 0, 3])
     uncertain = np.mean(runs['paper000_dg'].setpoint[-1000:, 0, 3])
     assert uncertain / nominal == pytest.approx(1 / 0.8, rel=0.03)

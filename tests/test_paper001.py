@@ -1,7 +1,7 @@
-"""Paper 001 headless (papers.md 2.6-2.7; the first step of ISSUE 4): the cascade nonlinear
+"""Paper 001 headless (docs/papers.md §2.6-2.7): the cascade nonlinear
 H-infinity flies the 65 s mission under random and step disturbances and sensor noise with the
 paper's steady-state spec, position error under 5 cm and attitude error under 2 degrees.
-One deterministic run (the 1000-run Monte Carlo is issue 4's); about 25 s here."""
+One deterministic run (the 1000-run Monte Carlo is tests/test_montecarlo.py and bench/); about 25 s here."""
 import numpy as np
 import pytest
 
@@ -26,14 +26,14 @@ def test_mission_meets_the_steady_state_spec(run):
     steady = run.t >= s.transient_s
     pos_err = np.abs(run.position[steady, 0] - run.reference[steady])
     att_err = np.abs(run.euler[steady, 0] - run.setpoint[steady, 0, :3])
-    # Steady state as papers.md 2.7 states it: position error (here its maximum) under 5 cm and
+    # Steady state as docs/papers.md §2.7 states it: position error (here its maximum) under 5 cm and
     # attitude error (its mean; the setpoint itself carries the sensor noise) under 2 degrees.
     assert np.max(pos_err) < 0.05, np.max(pos_err, axis=0)
     assert np.degrees(np.max(np.mean(att_err, axis=0))) < 2.0, np.degrees(np.mean(att_err, axis=0))
     assert run.report()['tracking']['rms_m'] < 0.05
 
 
-# The matrices as papers.md 2.1 prints them: the oracle for the matrix-free forms of the controller.
+# The matrices as docs/papers.md §2.1 prints them: the oracle for the matrix-free forms of the controller.
 def rate_matrix(eta: np.ndarray) -> np.ndarray:
     """W(eta) with omega = W eta_dot for ZYX angles (B, 3, 3)."""
     phi, theta = eta[:, 0], eta[:, 1]
@@ -49,7 +49,7 @@ def rate_matrix(eta: np.ndarray) -> np.ndarray:
 
 
 def coriolis(eta: np.ndarray, eta_dot: np.ndarray, inertia: np.ndarray) -> np.ndarray:
-    """Raffo's C(eta, eta_dot) (papers.md 2.1), (B, 3, 3)."""
+    """Raffo's C(eta, eta_dot) (docs/papers.md §2.1), (B, 3, 3)."""
     ixx, iyy, izz = inertia
     phi, theta = eta[:, 0], eta[:, 1]
     dphi, dth, dpsi = eta_dot[:, 0], eta_dot[:, 1], eta_dot[:, 2]

@@ -1,4 +1,4 @@
-"""Paper 002 headless (ISSUE 2 section 5; papers.md 3.6-3.7): the robust cascade tracks the
+"""Paper 002 headless (docs/papers.md §3.6-3.7): the robust cascade tracks the
 paper-002 reference under the gain errors, 0.5 N steps and sensor noise of the scenario with
 steady-state errors within the paper's 0.2 m, 0.3 m and 0.04 m, and beats nominal-only.
 Full 200 s scenario (about 12 s per run here)."""

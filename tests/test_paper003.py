@@ -1,4 +1,4 @@
-"""Paper 003 (papers.md 4; ISSUE 4): with the event-triggered adaptive fuzzy attitude loop the
+"""Paper 003 (docs/papers.md §4): with the event-triggered adaptive fuzzy attitude loop the
 attitude controller updates at most 778 times per 10,000 samples (the paper's count), position
 errors stay under 0.03 m after the transient, and the minimum inter-event time is at least one
 sample. Full 10 s scenario (10,000 samples at 1 kHz), about 4 s per run here."""
@@ -9,8 +9,8 @@ from quad_attitude_ctl.core.base import make_inner
 from quad_attitude_ctl.core.triggers import make_trigger
 from quad_bringup.core.lockstep import simulate
 from quad_bringup.core.scenarios import get_scenario
-from quad_plant.core.vehicles import PAPER003
-from test_contract import perturbed_measurement
+from quad_core.vehicles import PAPER003
+from quad_core.testing import perturbed_measurement
 
 
 @pytest.fixture(scope='module')
@@ -68,8 +68,8 @@ def test_adaptive_trigger_holds_the_terms_of_the_last_send():
     meas = perturbed_measurement(1)
     sp = np.zeros((1, 4))
     u = np.zeros((1, 4))
-    assert trig.decide(0.0, u, meas, sp, {'error_sq': np.array([4.0]), 'weights_sq': np.zeros(1)})[0] != 0
+    assert trig.decide(0.0, u, u, meas, sp, {'error_sq': np.array([4.0]), 'weights_sq': np.zeros(1)})[0] != 0
     # A state gap of 0.5^2 is below sigma0 + sigma1 * 4 (the error held at the send), whatever now.
     moved = perturbed_measurement(1)
     moved.omega = moved.omega + np.array([[0.5, 0.0, 0.0]])
-    assert trig.decide(0.001, u, moved, sp, {'error_sq': np.zeros(1), 'weights_sq': np.zeros(1)})[0] == 0
+    assert trig.decide(0.001, u, u, moved, sp, {'error_sq': np.zeros(1), 'weights_sq': np.zeros(1)})[0] == 0

@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>quad_core</exec_depend>
   <exec_depend>quad_msgs_util</exec_depend>
   <exec_depend>quad_plant</exec_depend>
   <exec_depend>quad_position_ctl</exec_depend>

@@ -3,11 +3,12 @@
 <package format="3">
   <name>quad_msgs_util</name>
   <version>0.1.0</version>
-  <description>Topic names, QoS profiles, message conversions, rotations and shared metrics for quad-cascade.</description>
+  <description>The ROS side every quad-cascade node shares: topic names, QoS profiles, message conversions, node support, the MCAP bag library, recorder and player.</description>
   <maintainer email="dev@quad-cascade.local">quad-cascade maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>quad_core</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

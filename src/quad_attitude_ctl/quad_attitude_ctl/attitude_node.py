@@ -16,12 +16,13 @@ from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
 
 from quad_msgs_util import interfaces as io
-from quad_msgs_util.core.params import ParameterError
+from quad_core.params import ParameterError
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
-from quad_plant.core.vehicles import VEHICLES, get_vehicle
+from quad_core.vehicles import VEHICLES, get_vehicle
 
 from .core.base import inner_registry
-from .core.triggers import EVENT, HEARTBEAT, TRIGGERS
+from .core.inner_loop import InnerLoop
+from .core.triggers import TRIGGERS
 
 MODES = ('periodic', 'event')
 
@@ -50,12 +51,13 @@ class AttitudeNode(QuadNode):
         trig_params = declare_schema(self, trig_cls.Params, f'{trigger_name}.')
         period = 1.0 / self.rate
         try:
-            self.controller = cls(get_vehicle(vehicle), params, period)
+            controller = cls(get_vehicle(vehicle), params, period)
             if self.mode == 'periodic':
                 periodic = TRIGGERS.get_class('periodic')
-                self.trigger = periodic(periodic.Params(), period)
+                trigger = periodic(periodic.Params(), period)
             else:
-                self.trigger = trig_cls(trig_params, period)
+                trigger = trig_cls(trig_params, period)
+            self.loop = InnerLoop(controller, trigger)
         except (ValueError, ParameterError) as e:
             raise StartupError(str(e)) from None
         self.control_pub = self.create_publisher(WrenchStamped, io.CONTROL, io.COMMAND_QOS)
@@ -64,7 +66,6 @@ class AttitudeNode(QuadNode):
         self.create_subscription(JointState, io.ATTITUDE_SETPOINT, self.on_setpoint, io.COMMAND_QOS)
         self.setpoint = None
         self.t_start: float | None = None
-        self.counters = {'samples': 0, 'sent': 0, 'events': 0, 'heartbeats': 0}
         self.create_timer(period, self.on_sample)
         self.create_timer(1.0, self.publish_stats)
         self.get_logger().info(f'controller {name} at {self.rate:g} Hz, mode {self.mode}'
@@ -78,7 +79,7 @@ class AttitudeNode(QuadNode):
         self.setpoint = sp
 
     def all_counters(self) -> dict[str, int]:
-        return {**self.counters, 'dropped_odom': self.dropped.get('odom', 0),
+        return {**self.loop.counters(), 'dropped_odom': self.dropped.get('odom', 0),
                 'dropped_setpoint': self.dropped.get('setpoint', 0)}
 
     def on_sample(self) -> None:
@@ -89,19 +90,11 @@ class AttitudeNode(QuadNode):
             return
         if self.t_start is None:
             self.t_start = now
-            self.controller.reset(self.meas, self.setpoint)
-        u = self.controller.update(self.meas, self.setpoint)
-        reason = self.trigger.decide(now - self.t_start, u, self.meas, self.setpoint,
-                                     self.controller.trigger_terms())
-        sent = reason != 0
-        self.controller.applied(self.trigger.held_u, sent)
-        self.counters['samples'] += 1
-        if sent[0]:
+            self.loop.reset(self.meas, self.setpoint)
+        reason = self.loop.step(now - self.t_start, self.meas, self.setpoint)
+        if reason[0]:
             stamp = self.meas.t if self.command_stamp == 'odom' else now
-            self.control_pub.publish(io.wrench_to_msg(self.trigger.held_u, stamp))
-            self.counters['sent'] += 1
-            self.counters['events'] += int(reason[0] == EVENT)
-            self.counters['heartbeats'] += int(reason[0] == HEARTBEAT)
+            self.control_pub.publish(io.wrench_to_msg(self.loop.held, stamp))
 
     def publish_stats(self) -> None:
         self.stats_pub.publish(io.transmissions_to_msg(self.get_fully_qualified_name(), self.all_counters()))

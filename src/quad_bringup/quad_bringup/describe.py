@@ -6,7 +6,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-from quad_msgs_util.core.params import fields_of
+from quad_core.params import fields_of
 
 NODE_CLASSES = (
     ('plant', 'quad_plant.plant_node', 'PlantNode'),

@@ -6,7 +6,7 @@ from typing import Any
 
 from quad_attitude_ctl.core.base import inner_registry
 from quad_attitude_ctl.core.triggers import TRIGGERS
-from quad_msgs_util.core.params import build, fields_of
+from quad_core.params import build, fields_of
 from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
 from quad_position_ctl.core.base import outer_registry
 from quad_position_ctl.core.references import REFERENCES

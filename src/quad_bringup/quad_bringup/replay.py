@@ -14,13 +14,14 @@ from typing import Any
 import numpy as np
 
 from quad_attitude_ctl.core.base import make_inner
+from quad_attitude_ctl.core.inner_loop import InnerLoop
 from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, make_trigger
 from quad_msgs_util import interfaces as io
 from quad_msgs_util.bag.report import find_topic
 from quad_msgs_util.bag.store import Bag, BagError, iter_decoded
-from quad_msgs_util.core import metrics
-from quad_msgs_util.core.state import Measurement
-from quad_plant.core.vehicles import get_vehicle
+from quad_core import metrics
+from quad_core.state import Measurement
+from quad_core.vehicles import get_vehicle
 
 
 def _series(bag: Bag, rel: str, convert: Any) -> tuple[np.ndarray, list]:
@@ -44,8 +45,8 @@ def replay(bag: Bag, controller: str, trigger: str, vehicle: str = 'paper002', r
     if not len(odom_t) or not len(sp_t) or not len(ctl_t):
         raise BagError(f'{bag.path}: odom, attitude_setpoint and control must all hold messages')
     period = 1.0 / rate_hz
-    inner = make_inner(controller, get_vehicle(vehicle), controller_params, period)
-    trig = make_trigger(trigger, trigger_params, period)
+    loop = InnerLoop(make_inner(controller, get_vehicle(vehicle), controller_params, period),
+                     make_trigger(trigger, trigger_params, period))
     recorded = np.vstack(ctls)
     # Sample times relative to the first command: epoch seconds in float64 would round the
     # inter-event times at the 1e-7 s level.
@@ -63,12 +64,9 @@ def replay(bag: Bag, controller: str, trigger: str, vehicle: str = 'paper002', r
         m: Measurement = odom[i]
         sp = sps[j]
         if k == 0:
-            inner.reset(m, sp)
-        u = inner.update(m, sp)
-        r = trig.decide(t, u, m, sp)
-        inner.applied(trig.held_u, r != 0)
-        reasons[k] = r[0]
-        held_replay[k] = trig.held_u[0]
+            loop.reset(m, sp)
+        reasons[k] = loop.step(t, m, sp)[0]
+        held_replay[k] = loop.held[0]
         held_recorded[k] = recorded[c]
     sends = samples[reasons != 0]
     diff = held_replay - held_recorded

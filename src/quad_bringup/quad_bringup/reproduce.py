@@ -1,5 +1,5 @@
 """``./quad reproduce``: each paper's scenario, its headline figure next to ours, and PNG figures
-like the paper's. The targets are issue 4's table (README, "Reproducing the papers")."""
+like the paper's. The targets are the table of docs/papers.md §7 (how ./quad reproduce checks each paper)."""
 from __future__ import annotations
 
 import os
@@ -8,8 +8,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from quad_msgs_util.core import metrics
-from quad_msgs_util.core.rotations import wrap_angle
+from quad_core import metrics
+from quad_core.rotations import wrap_angle
 
 from .core.lockstep import SimResult, simulate
 from .core.scenarios import get_scenario
@@ -38,7 +38,7 @@ def outputs_000(r: SimResult) -> tuple[np.ndarray, np.ndarray]:
 
 def settling_000(r: SimResult, band_ratio: float = 0.02) -> list[float | None]:
     """Settling time of z, roll, pitch, yaw into a 2 % band of the initial error; an output that
-    starts on its reference (roll) uses 2 % of the reference amplitude (papers.md 1.4)."""
+    starts on its reference (roll) uses 2 % of the reference amplitude (docs/papers.md §1.4)."""
     actual, desired = outputs_000(r)
     err = actual - desired
     err[:, 1:] = wrap_angle(err[:, 1:])

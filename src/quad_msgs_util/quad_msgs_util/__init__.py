@@ -1,1 +1,1 @@
-"""Topic names, QoS profiles, message conversions, rotations and shared metrics for quad-cascade."""
+"""The ROS side every quad-cascade node shares: topic names, QoS profiles, message conversions, node support, the MCAP bag library, recorder and player."""

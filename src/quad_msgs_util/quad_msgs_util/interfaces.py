@@ -27,8 +27,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
-from .core.rotations import euler_to_quat, quat_to_rotmat
-from .core.state import Measurement, RefSample
+from quad_core.rotations import euler_to_quat, quat_to_rotmat
+from quad_core.state import Measurement, RefSample
 
 ODOM = 'odom'
 REFERENCE = 'reference'

@@ -15,7 +15,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-from .core.params import ParameterError, build, fields_of
+from quad_core.params import ParameterError, build, fields_of
 
 _BIG = 1.0e300
 SPIN_WAKE_S = 0.1

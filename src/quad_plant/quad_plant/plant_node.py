@@ -21,11 +21,11 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 
 from quad_msgs_util import interfaces as io
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
-from quad_msgs_util.core.params import ParameterError
+from quad_core.params import ParameterError
 
 from .core.disturbances import DisturbanceParams, NoiseParams
 from .core.dynamics import QuadrotorPlant
-from .core.vehicles import SCALABLE, VEHICLES, get_vehicle
+from quad_core.vehicles import SCALABLE, VEHICLES, get_vehicle
 
 # Longest stretch of physics one tick may integrate: if the process is starved, simulated time
 # falls behind (the achieved real-time factor reports it) instead of jumping.

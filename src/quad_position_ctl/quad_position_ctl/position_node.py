@@ -15,10 +15,10 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from quad_msgs_util import interfaces as io
-from quad_msgs_util.core.params import ParameterError
-from quad_msgs_util.core.state import RefSample
+from quad_core.params import ParameterError
+from quad_core.state import RefSample
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
-from quad_plant.core.vehicles import VEHICLES, get_vehicle
+from quad_core.vehicles import VEHICLES, get_vehicle
 
 from .core.base import outer_registry
 from .core.references import REFERENCES

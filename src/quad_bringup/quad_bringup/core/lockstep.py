@@ -13,13 +13,14 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from quad_attitude_ctl.core.base import make_inner
+from quad_attitude_ctl.core.inner_loop import InnerLoop
 from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, make_trigger
-from quad_msgs_util.core import metrics
-from quad_msgs_util.core.params import ParameterError, build
+from quad_core import metrics
+from quad_core.params import ParameterError, build
 from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
-from quad_msgs_util.core.state import Measurement, RefSample
+from quad_core.state import Measurement, RefSample
 from quad_plant.core.dynamics import QuadrotorPlant
-from quad_plant.core.vehicles import Vehicle, get_vehicle
+from quad_core.vehicles import Vehicle, get_vehicle
 from quad_position_ctl.core.base import make_outer
 from quad_position_ctl.core.references import make_reference
 
@@ -140,8 +141,8 @@ def simulate(s: Scenario, mode: str = 'periodic', seed: int | None = None,
     reference = make_reference(s.reference, s.reference_params)
     outer_period, inner_period = 1.0 / s.outer_rate_hz, 1.0 / s.inner_rate_hz
     outer = make_outer(s.outer, nominal, s.outer_params, outer_period, batch)
-    inner = make_inner(s.inner, nominal, s.inner_params, inner_period, batch)
-    trigger = make_trigger(trigger_name, trigger_values, inner_period, batch)
+    inner = InnerLoop(make_inner(s.inner, nominal, s.inner_params, inner_period, batch),
+                      make_trigger(trigger_name, trigger_values, inner_period, batch))
     n_outer = _steps(outer_period, s.physics_dt, 'outer loop')
     n_inner = _steps(inner_period, s.physics_dt, 'inner loop')
     duration = s.duration_s if duration_s is None else duration_s
@@ -170,10 +171,8 @@ def simulate(s: Scenario, mode: str = 'periodic', seed: int | None = None,
                 setpoint = outer.update(meas, ref)
             first_outer = False
         if k % n_inner == 0:
-            u = inner.update(meas, setpoint)
-            reason = trigger.decide(t, u, meas, setpoint, inner.trigger_terms())
-            inner.applied(trigger.held_u, reason != 0)
-            plant.command(trigger.held_u)
+            reason = inner.step(t, meas, setpoint)
+            plant.command(inner.held)
             sample_ref = ref if k % n_outer == 0 else reference.sample(t)
             log.sample(t, plant.true_state(), sample_ref, setpoint, plant.applied_wrench, reason)
         if progress is not None and k % n_progress == 0:

@@ -1,4 +1,4 @@
-"""Monte Carlo over parameter, disturbance and noise draws (papers.md 2.6, paper 001 section 6).
+"""Monte Carlo over parameter, disturbance and noise draws (docs/papers.md §2.6, paper 001 section 6).
 
 Every run draws mass, the three principal inertias, the three linear and three angular drag
 coefficients uniformly within +-spread of nominal, a step on each force and torque component
@@ -17,10 +17,10 @@ from typing import Any, Callable
 
 import numpy as np
 
-from quad_msgs_util.core.params import ParameterError
-from quad_msgs_util.core.rotations import wrap_angle
-from quad_msgs_util.core.state import Measurement, RefSample
-from quad_plant.core.vehicles import get_vehicle
+from quad_core.params import ParameterError
+from quad_core.rotations import wrap_angle
+from quad_core.state import Measurement, RefSample
+from quad_core.vehicles import get_vehicle
 
 from .lockstep import Sink, simulate
 from .scenarios import Scenario
@@ -33,7 +33,7 @@ PERCENTILES = (5, 25, 50, 75, 95)
 
 @dataclass(frozen=True)
 class DrawSpec:
-    """What a run draws (papers.md 2.6; magnitudes [S] there)."""
+    """What a run draws (docs/papers.md §2.6; magnitudes [S] there)."""
 
     spread: float = 0.5                     # parameters uniform in nominal x [1 - spread, 1 + spread]
     step_force: tuple = (0.1, 0.5)          # N, magnitude range per world axis, random sign
@@ -84,7 +84,7 @@ class MetricsSink(Sink):
 
     ISE_i = sum e_i^2 dt over every inner sample (e = truth - reference for x, y, z; truth -
     setpoint for the angles, as attitude_metrics); IADU_j = sum |u_k - u_{k-1}| of the applied
-    command (papers.md 2.6). Steady state (t >= transient_s): the largest per-axis position error
+    command (docs/papers.md §2.6). Steady state (t >= transient_s): the largest per-axis position error
     and the mean absolute error per angle. Every sample counts: the attitude error against a
     setpoint that carries sensor noise is not smooth (sampled at 100 Hz its ISE moved by up to
     10 %)."""

@@ -9,7 +9,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
-from quad_msgs_util.core.params import ParameterError
+from quad_core.params import ParameterError
 
 DEFAULT_SCENARIO = 'demo'
 
@@ -94,13 +94,13 @@ _add(Scenario(
     reference_params={'position': (0.0, 0.0, 1.0)},
 ))
 
-# papers.md 3.5-3.7: 33 Hz position / 100 Hz attitude, 200 s, amplitudes 2/2/0.5 m, start in
+# docs/papers.md §3.5-3.7: 33 Hz position / 100 Hz attitude, 200 s, amplitudes 2/2/0.5 m, start in
 # hover at (0, 0, 0.5); actuator gain errors within +-30 % (fixed draw here, so the scenario is
 # one deterministic case), a 0.5 N step force in x and y at 60 s, and the sensor noise listed.
 _add(Scenario(
     name='paper002',
     description=('paper 002 experiment substitute: 200 s of the 2/2/0.5 m reference, 33/100 Hz loops, '
-                 'gain errors, 0.5 N steps at 60 s, sensor noise (papers.md 3.5-3.7)'),
+                 'gain errors, 0.5 N steps at 60 s, sensor noise (docs/papers.md §3.5-3.7)'),
     vehicle='paper002', reference='paper002', outer='rct002', inner='rct002', trigger='relative',
     duration_s=200.0, transient_s=50.0, outer_rate_hz=100.0 / 3.0, inner_rate_hz=100.0,
     initial_position=(0.0, 0.0, 0.5),
@@ -111,13 +111,13 @@ _add(Scenario(
 ))
 
 
-# papers.md 2.2 and 2.6: Raffo's vehicle, Table 1 weights, inner loop 1 kHz (its -111 rad/s pole),
+# docs/papers.md §2.2 and 2.6: Raffo's vehicle, Table 1 weights, inner loop 1 kHz (its -111 rad/s pole),
 # outer 100 Hz; random forces/moments held at 100 Hz, one fixed draw of the step disturbances
-# (the Monte Carlo of issue 4 draws them per run), the listed sensor noise, nominal parameters.
+# (the Monte Carlo draws them per run), the listed sensor noise, nominal parameters.
 _add(Scenario(
     name='paper001',
     description=('paper 001 mission substitute: curved climb, semi-rectangle, descent (65 s), cascade '
-                 'NL H-infinity at 100 Hz / 1 kHz, random and step disturbances, sensor noise (papers.md 2.6)'),
+                 'NL H-infinity at 100 Hz / 1 kHz, random and step disturbances, sensor noise (docs/papers.md §2.6)'),
     vehicle='paper001', reference='paper001', outer='hinf001', inner='hinf001', trigger='state_error',
     duration_s=65.0, transient_s=60.0, outer_rate_hz=100.0, inner_rate_hz=1000.0,
     odom_rate_hz=1000.0, initial_position=(0.0, 0.0, 0.5), graph_rtf=0.25,
@@ -129,7 +129,7 @@ _add(Scenario(
 ))
 
 
-# papers.md 1.1 and 1.4: Qball-X4, ground start, eq. 16 references, both RISE loops at 1 kHz
+# docs/papers.md §1.1 and 1.4: Qball-X4, ground start, eq. 16 references, both RISE loops at 1 kHz
 # (a continuous-time law), d(t) = N(0, 1) on z'' and N(0, 0.5) on the angular accelerations,
 # resampled every 1 ms; paper000_dg adds the input uncertainty Delta g = diag(0.8, 0.5, 0.7, 0.6).
 _PAPER000 = dict(
@@ -143,22 +143,22 @@ _PAPER000 = dict(
 _add(Scenario(
     name='paper000',
     description=('paper 000: fuzzy-tuned RISE on z, roll, pitch, yaw (eq. 16 references from the ground), '
-                 '1 kHz, Gaussian d(t), no input uncertainty (papers.md 1.4)'),
+                 '1 kHz, Gaussian d(t), no input uncertainty (docs/papers.md §1.4)'),
     **_PAPER000))
 _add(Scenario(
     name='paper000_dg',
-    description='paper 000 with the input uncertainty Delta g = diag(0.8, 0.5, 0.7, 0.6) (papers.md 1.1)',
+    description='paper 000 with the input uncertainty Delta g = diag(0.8, 0.5, 0.7, 0.6) (docs/papers.md §1.1)',
     uncertainty={'thrust_gain': 0.8, 'torque_gain': (0.5, 0.7, 0.6)}, **_PAPER000))
 
 
-# papers.md 4.1 and 4.5: the Zuo/Wang model family, from rest at the origin onto the climbing
+# docs/papers.md §4.1 and 4.5: the Zuo/Wang model family, from rest at the origin onto the climbing
 # circle, T = 10 s at Ts = 1 ms (the paper's 10,000 time-triggered updates), both loops at Ts,
-# the sinusoidal disturbances of papers.md 4.1, no sensor noise (the paper states none).
-# Trigger: papers.md 4.4's sigma0 = 5e-5 (tuned there to ~750 events), heartbeat after 0.5 s.
+# the sinusoidal disturbances of docs/papers.md §4.1, no sensor noise (the paper states none).
+# Trigger: docs/papers.md §4.4's sigma0 = 5e-5 (tuned there to ~750 events), heartbeat after 0.5 s.
 _add(Scenario(
     name='paper003',
     description=('paper 003: adaptive fuzzy DSC position loop, event-triggered adaptive fuzzy attitude loop '
-                 '(impulsive update), 10 s at 1 kHz, sinusoidal disturbances (papers.md 4.5)'),
+                 '(impulsive update), 10 s at 1 kHz, sinusoidal disturbances (docs/papers.md §4.5)'),
     vehicle='paper003', reference='paper003', outer='afdsc003', inner='aetfc003', trigger='adaptive',
     duration_s=10.0, transient_s=3.0, outer_rate_hz=1000.0, inner_rate_hz=1000.0,
     odom_rate_hz=1000.0, initial_position=(0.0, 0.0, 0.0), graph_rtf=0.25,

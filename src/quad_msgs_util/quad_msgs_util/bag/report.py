@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ..core import metrics
+from quad_core import metrics
 from ..flight_report import TOPICS, TRANSMISSIONS_TOPIC, flight_report, message_row, transmissions_counters
 from .store import Bag, BagError, iter_decoded
 

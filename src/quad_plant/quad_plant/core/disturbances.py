@@ -1,12 +1,12 @@
-"""Seeded process disturbances and measurement noise (papers.md sections 1.1, 2.6, 3.7, 4.1)."""
+"""Seeded process disturbances and measurement noise (docs/papers.md §1.1, 2.6, 3.7, 4.1)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from quad_msgs_util.core.params import param
-from quad_msgs_util.core.state import Measurement
+from quad_core.params import param
+from quad_core.state import Measurement
 
 
 @dataclass

@@ -15,11 +15,11 @@ from typing import Sequence
 
 import numpy as np
 
-from quad_msgs_util.core.rotations import euler_to_quat
-from quad_msgs_util.core.state import Measurement
+from quad_core.rotations import euler_to_quat
+from quad_core.state import Measurement
 
 from .disturbances import DisturbanceParams, Disturbances, MeasurementNoise, NoiseParams
-from .vehicles import Vehicle
+from quad_core.vehicles import Vehicle
 
 STATE_SIZE = 13
 

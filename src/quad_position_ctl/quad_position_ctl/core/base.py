@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from quad_msgs_util.core.controller import SampledController
-from quad_msgs_util.core.params import Registry, build, param
-from quad_msgs_util.core.state import Measurement
-from quad_plant.core.vehicles import Vehicle
+from quad_core.controller import SampledController
+from quad_core.params import Registry, build, param
+from quad_core.state import Measurement
+from quad_core.vehicles import Vehicle
 
-from .references import RefSample
+from quad_core.state import RefSample
 
 OUTER_CONTROLLERS = Registry('outer controller', plugins='quad_position_ctl.core.controllers')
 SETPOINT_FIELDS = ('roll', 'pitch', 'yaw', 'thrust')

@@ -1,5 +1,5 @@
 """Paper 003 attitude loop: event-triggered adaptive fuzzy backstepping with a zero-order hold
-(papers.md 4.4, paper section 4, eq. 24-40). Per angle i, evaluated from the sample x(t_k):
+(docs/papers.md §4.4, paper section 4, eq. 24-40). Per angle i, evaluated from the sample x(t_k):
 
     z3 = eta - eta_d                                   (30)
     alpha3 = -K3 z3 + eta_d'                           (32)
@@ -10,14 +10,14 @@
 
 The body torque the plant takes is L_i tau_i. Between events the command and the fuzzy weights
 are both held (eq. 50: the controller "remains unchanged"). The weights jump only at an event,
-by the Euler step of the adaptive law over the elapsed inter-event time (papers.md 4.4's
+by the Euler step of the adaptive law over the elapsed inter-event time (docs/papers.md §4.4's
 substitute for the lost eq. 40; causal):
 
     Theta(t_k) = Theta(t_{k-1}) + (t_k - t_{k-1}) Gamma (S(Z(t_k)) z4(t_k) - sigma Theta(t_{k-1}))
 
 so ``update`` computes the candidate jump, and ``applied`` keeps it only on rows that sent. In
 periodic mode every sample is an event and this is the ordinary time-triggered adaptive law.
-eta_d' and eta_d'' are filtered finite differences of the setpoint (papers.md 4.4).
+eta_d' and eta_d'' are filtered finite differences of the setpoint (docs/papers.md §4.4).
 """
 from __future__ import annotations
 
@@ -25,11 +25,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_msgs_util.core.fuzzy import fuzzy_basis
-from quad_msgs_util.core.params import param
-from quad_msgs_util.core.state import Measurement
+from quad_core.fuzzy import fuzzy_basis
+from quad_core.params import param
+from quad_core.state import Measurement
 
-from ..base import INNER_CONTROLLERS, InnerController, SetpointDerivatives, YawUnwrapper
+from quad_core.filters import SetpointDerivatives, YawUnwrapper
+
+from ..base import INNER_CONTROLLERS, InnerController
 
 
 @INNER_CONTROLLERS.register

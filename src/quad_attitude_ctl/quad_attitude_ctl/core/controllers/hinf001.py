@@ -1,16 +1,16 @@
 """Paper 001 (Rekabi et al. 2020) inner loop: nonlinear H-infinity of the Raffo type with integral
-action, in Euler coordinates (papers.md 2.1 and 2.4, eq. 37-53):
+action, in Euler coordinates (docs/papers.md §2.1 and 2.4, eq. 37-53):
 
 tau = J(eta) eta_ddot_d + C(eta, eta_dot) eta_dot - J(eta) (K_D e_dot + K_P e + K_I int e)
 K_D = a I + J^-1 (C + I/r^2),  K_P = (w3/w1) I + a J^-1 (C + I/r^2),  K_I = (w3/w1) J^-1 (C + I/r^2)
 a = sqrt(w2^2 + 2 w1 w3)/w1; e = eta - eta_d. J = W^T I W with W the ZYX rate matrix (the entries
-of papers.md 2.1), C as Raffo's matrix; both applied to vectors without forming them
+of docs/papers.md §2.1), C as Raffo's matrix; both applied to vectors without forming them
 (tests/test_paper001.py checks them against the matrices as printed). The Euler-coordinate
 torque goes to the body as
 tau_B = W^-T tau. Gains come from Table 1's weights at every sample (they depend on eta and
 eta_dot), never typed in. Needs a fast loop: the -111 rad/s pole wants 500 Hz-1 kHz.
 
-Two measurement choices the paper leaves open (papers.md 2.4 marks its omega_n = 50 rad/s a
+Two measurement choices the paper leaves open (docs/papers.md §2.4 marks its omega_n = 50 rad/s a
 substitute). eta_dot_d and eta_ddot_d come from a second-order command filter on the setpoint
 (zeta = 1) at omega_n = 30 rad/s: the outer loop's setpoint carries its sensor noise (0.9
 deg at 100 Hz), and J eta_ddot_d passes it on as omega_n^2 times that; at 50 rad/s this torque
@@ -26,11 +26,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_msgs_util.core.params import param
-from quad_msgs_util.core.rotations import body_rates_to_euler_rates, columns
-from quad_msgs_util.core.state import Measurement
+from quad_core.params import param
+from quad_core.rotations import body_rates_to_euler_rates, columns
+from quad_core.state import Measurement
 
-from ..base import INNER_CONTROLLERS, AngleFilter, InnerController, YawUnwrapper
+from quad_core.filters import AngleFilter, YawUnwrapper
+
+from ..base import INNER_CONTROLLERS, InnerController
 
 
 @INNER_CONTROLLERS.register
@@ -100,7 +102,7 @@ def euler_inertia_times(trig: tuple, inertia: np.ndarray, v: np.ndarray) -> np.n
 
 def coriolis_times(trig: tuple, eta_dot: np.ndarray, inertia: np.ndarray,
                    v: np.ndarray) -> np.ndarray:
-    """C(eta, eta_dot) v, row by row from the entries of Raffo's C (papers.md 2.1) with their
+    """C(eta, eta_dot) v, row by row from the entries of Raffo's C (docs/papers.md §2.1) with their
     common factors taken once (the Monte Carlo calls this 65,000 times on 500 rows); (B, 3)."""
     ixx, iyy, izz = inertia
     sp, cp, st, ct = trig
@@ -123,7 +125,7 @@ def coriolis_times(trig: tuple, eta_dot: np.ndarray, inertia: np.ndarray,
 
 
 def euler_torque_to_body(trig: tuple, tau: np.ndarray) -> np.ndarray:
-    """tau_B = W^-T tau (papers.md 5), with W^-1 written out for ZYX angles (|theta| < pi/2):
+    """tau_B = W^-T tau (docs/papers.md §5), with W^-1 written out for ZYX angles (|theta| < pi/2):
     W^-1 = [[1, s_phi t_theta, c_phi t_theta], [0, c_phi, -s_phi], [0, s_phi / c_theta, c_phi / c_theta]]."""
     sp, cp, st, ct = trig
     t1, t2, t3 = tau[:, 0], tau[:, 1], tau[:, 2]

@@ -8,9 +8,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_msgs_util.core.params import param
-from quad_msgs_util.core.rotations import wrap_angle
-from quad_msgs_util.core.state import Measurement
+from quad_core.params import param
+from quad_core.rotations import wrap_angle
+from quad_core.state import Measurement
 
 from ..base import INNER_CONTROLLERS, InnerController
 

@@ -1,11 +1,11 @@
 """Paper 002 (Liu, Xi, Zhong 2014) attitude loop: nominal PD + robust filter compensator (RCT).
 
-Per angle i (papers.md 3.3, eq.7-9; internal order roll, pitch, yaw, where the paper orders
+Per angle i (docs/papers.md §3.3, eq.7-9; internal order roll, pitch, yaw, where the paper orders
 pitch first):
     u_i^N  = -[k_i1 (i - r_i) + k_i2 (i_dot - r_i_dot) - r_i_ddot] / b_i^N
-    u_i^RC = -F(s) q_i, realised by quad_msgs_util.core.robust_filter (papers.md 3.3), driven by
+    u_i^RC = -F(s) q_i, realised by quad_core.robust_filter (docs/papers.md §3.3), driven by
 the input the plant really holds (the last *sent* command in event mode).
-The torque is tau_i = I_i b_i^N u_i (papers.md 3.7: the normalised input scaled by the nominal
+The torque is tau_i = I_i b_i^N u_i (docs/papers.md §3.7: the normalised input scaled by the nominal
 inertia). r_dot, r_ddot are "estimated by the change rates of r_i" [P]: first-order low-pass
 (time constant ref_filter_s) of the setpoint, differenced, low-passed and differenced again.
 """
@@ -15,11 +15,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_msgs_util.core.params import param
-from quad_msgs_util.core.robust_filter import RobustFilter
-from quad_msgs_util.core.state import Measurement
+from quad_core.params import param
+from quad_core.robust_filter import RobustFilter
+from quad_core.state import Measurement
 
-from ..base import INNER_CONTROLLERS, InnerController, YawUnwrapper
+from quad_core.filters import YawUnwrapper
+
+from ..base import INNER_CONTROLLERS, InnerController
 
 
 @INNER_CONTROLLERS.register

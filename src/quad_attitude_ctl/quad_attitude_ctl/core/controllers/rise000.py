@@ -1,11 +1,11 @@
-"""Paper 000 attitude channels: fuzzy-tuned RISE on roll, pitch and yaw (papers.md 1.2-1.3,
+"""Paper 000 attitude channels: fuzzy-tuned RISE on roll, pitch and yaw (docs/papers.md §1.2-1.3,
 paper eq. 6-7, 14).
 
 phi'' = f_phi + (l / J_x) u2 + d (likewise theta, psi with l / J_y, l / J_z as printed): each
-mu_i = (l / J_i) u_i follows the RISE law of quad_msgs_util.core.rise with mu(0) = 0; the force
+mu_i = (l / J_i) u_i follows the RISE law of quad_core.rise with mu(0) = 0; the force
 differences u_i = J_i mu_i / l are limited to +-max_force_difference with anti-windup, and the
 body torque is l u_i. The setpoint rates come from a filtered finite difference of the setpoint
-(time constant rate_filter_s; papers.md 4.4 uses the same for 003). The thrust passes through.
+(time constant rate_filter_s; docs/papers.md §4.4 uses the same for 003). The thrust passes through.
 """
 from __future__ import annotations
 
@@ -13,11 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_msgs_util.core.params import param
-from quad_msgs_util.core.rise import RiseChannels, RiseParams
-from quad_msgs_util.core.state import Measurement
+from quad_core.params import param
+from quad_core.rise import RiseChannels, RiseParams
+from quad_core.state import Measurement
 
-from ..base import INNER_CONTROLLERS, InnerController, SetpointDerivatives, YawUnwrapper
+from quad_core.filters import SetpointDerivatives, YawUnwrapper
+
+from ..base import INNER_CONTROLLERS, InnerController
 
 
 @INNER_CONTROLLERS.register

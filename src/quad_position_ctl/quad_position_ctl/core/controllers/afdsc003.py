@@ -1,5 +1,5 @@
 """Paper 003 position loop: adaptive fuzzy backstepping with a first-order filter (dynamic
-surface control), papers.md 4.3, paper steps 3.1-3.2, eq. 13-23 and 27-29. Per axis i:
+surface control), docs/papers.md §4.3, paper steps 3.1-3.2, eq. 13-23 and 27-29. Per axis i:
 
     z1 = xi1 - xi_d                                   (13)
     alpha = -K1 z1 + xi_d'                            (15)
@@ -18,12 +18,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_msgs_util.core.fuzzy import fuzzy_basis
-from quad_msgs_util.core.params import param
-from quad_msgs_util.core.state import Measurement
+from quad_core.fuzzy import fuzzy_basis
+from quad_core.params import param
+from quad_core.state import Measurement
 
 from ..base import MIN_THRUST_RATIO, OUTER_CONTROLLERS, OuterController, attitude_from_force
-from ..references import RefSample
+from quad_core.state import RefSample
 
 
 @OUTER_CONTROLLERS.register

@@ -1,7 +1,7 @@
 """Paper 001 (Rekabi, Shirazi, Sadigh 2020) outer loop: nonlinear H-infinity with integral action.
 
 f_c = m xi_ddot_d + K_xi xi_dot + m G - m (K_D e_dot + K_P e + K_I int e),  e = xi - xi_d
-(papers.md 2.3, eq. 34 and 36), with the gains computed from the weights of Table 1, never typed:
+(docs/papers.md §2.3, eq. 34 and 36), with the gains computed from the weights of Table 1, never typed:
     K_D = sqrt(w2^2 + 2 w1 w3)/w1 + (K_xi + 1/r^2)/m
     K_P = w3/w1 + sqrt(w2^2 + 2 w1 w3)/w1 (K_xi + 1/r^2)/m
     K_I = w3/w1 (K_xi + 1/r^2)/m
@@ -14,16 +14,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_msgs_util.core.params import param
-from quad_msgs_util.core.state import Measurement
+from quad_core.params import param
+from quad_core.state import Measurement
 
 from ..base import MIN_THRUST_RATIO, OUTER_CONTROLLERS, OuterController, attitude_from_force
-from ..references import RefSample
+from quad_core.state import RefSample
 
 
 def hinf_gains(w1: float, w2: float, w3: float, r: float, mass: float,
                drag: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(K_D, K_P, K_I) per axis of papers.md 2.3 from the H-infinity weights."""
+    """(K_D, K_P, K_I) per axis of docs/papers.md §2.3 from the H-infinity weights."""
     c = (np.asarray(drag, float) + 1.0 / r ** 2) / mass
     a = np.sqrt(w2 ** 2 + 2 * w1 * w3) / w1
     return a + c, w3 / w1 + a * c, w3 / w1 * c

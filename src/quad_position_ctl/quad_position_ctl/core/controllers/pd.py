@@ -9,11 +9,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_msgs_util.core.params import param
-from quad_msgs_util.core.state import Measurement
+from quad_core.params import param
+from quad_core.state import Measurement
 
 from ..base import MIN_THRUST_RATIO, OUTER_CONTROLLERS, OuterController, attitude_from_force
-from ..references import RefSample
+from quad_core.state import RefSample
 
 
 @OUTER_CONTROLLERS.register

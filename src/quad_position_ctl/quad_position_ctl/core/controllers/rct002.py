@@ -1,11 +1,11 @@
 """Paper 002 (Liu, Xi, Zhong 2014) position loop: nominal PD + robust filter compensator (RCT).
 
-Per channel (papers.md 3.2, eq.4-6), with x and y written as world-frame tilts u (a = b u):
+Per channel (docs/papers.md §3.2, eq.4-6), with x and y written as world-frame tilts u (a = b u):
     u^N   = -[k1 (xi - r) + k2 (xi_dot - r_dot) - r_ddot (- g for z)] / b^N
     u^RC  = -F(s) q,   F(s) = f g / ((s + f)(s + g)),  q = xi_ddot / b^N - u
-realised without accelerations by quad_msgs_util.core.robust_filter (papers.md 3.3; for z,
+realised without accelerations by quad_core.robust_filter (docs/papers.md §3.3; for z,
 b^N u is replaced by b_z^N u_z - g). The tilts become roll/pitch through the yaw,
-which for yaw = 0 is the paper's theta_hat = u_x, phi_hat = -u_y (its lateral sign, papers.md 3.1).
+which for yaw = 0 is the paper's theta_hat = u_x, phi_hat = -u_y (its lateral sign, docs/papers.md §3.1).
 Thrust = m^N u_z (b_z^N = 1: u_z is specific thrust). Table 1 gains are the defaults.
 """
 from __future__ import annotations
@@ -14,12 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_msgs_util.core.params import param
-from quad_msgs_util.core.robust_filter import RobustFilter
-from quad_msgs_util.core.state import Measurement
+from quad_core.params import param
+from quad_core.robust_filter import RobustFilter
+from quad_core.state import Measurement
 
 from ..base import MIN_THRUST_RATIO, OUTER_CONTROLLERS, OuterController
-from ..references import RefSample
+from quad_core.state import RefSample
 
 
 @OUTER_CONTROLLERS.register

@@ -1,7 +1,7 @@
-"""Paper 000 height channel: fuzzy-tuned RISE on z (papers.md 1.2-1.3, paper eq. 6-7, 14).
+"""Paper 000 height channel: fuzzy-tuned RISE on z (docs/papers.md §1.2-1.3, paper eq. 6-7, 14).
 
 z'' = -g + (cos(theta) cos(phi) / m) u1 + d: mu_z = g0,1(x) u1 follows the RISE law of
-quad_msgs_util.core.rise with mu_z(0) = g (hover feed-forward), and u1 = m mu_z / (c_phi c_theta)
+quad_core.rise with mu_z(0) = g (hover feed-forward), and u1 = m mu_z / (c_phi c_theta)
 with the measured angles and the nominal mass, limited to [0, max_thrust] with anti-windup.
 Paper 000 does not control x and y: the attitude setpoint passes the reference's own roll,
 pitch and yaw (eq. 16) to the attitude loop.
@@ -12,12 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_msgs_util.core.params import param
-from quad_msgs_util.core.rise import RiseChannels, RiseParams
-from quad_msgs_util.core.state import Measurement
+from quad_core.params import param
+from quad_core.rise import RiseChannels, RiseParams
+from quad_core.state import Measurement
 
 from ..base import OUTER_CONTROLLERS, OuterController
-from ..references import RefSample
+from quad_core.state import RefSample
 
 
 @OUTER_CONTROLLERS.register

@@ -58,7 +58,7 @@ class RefSample:
     """Desired position/velocity/acceleration (world ENU) and yaw with its rates, at time t.
 
     roll and pitch are prescribed only by references that fly attitude directly (paper 000
-    tracks z, roll, pitch and yaw; papers.md 1.4); every other reference leaves them 0 and the
+    tracks z, roll, pitch and yaw; docs/papers.md §1.4); every other reference leaves them 0 and the
     position controllers compute their own."""
 
     t: float

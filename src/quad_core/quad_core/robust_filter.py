@@ -1,7 +1,7 @@
 """Paper 002's robust filter compensator, shared by its position and attitude loops.
 
 u^RC = -F(s) q with F(s) = f g / ((s + f)(s + g)) and q = y_ddot / b^N - u, realised without
-accelerations (papers.md 3.3, checked there analytically):
+accelerations (docs/papers.md §3.3, checked there analytically):
     z1' = -g z1 - g^2 y + b^N u,   z2' = -f z2 + (f + g) y + z1,   u^RC = f g (z2 - y) / b^N
 "b^N u" is whatever drives y_ddot through the nominal model (b_z^N u_z - g for height).
 Forward Euler at the loop rate (f T <= 0.3 on every channel of Table 1).

@@ -1,11 +1,10 @@
-"""Triggers: timing bounds hold, and event mode saves messages at bounded cost (ISSUE 2 section 5)."""
+"""Trigger rules alone: the timing bounds hold and each rule fires exactly at its threshold
+(docs/triggers.md)."""
 import numpy as np
 import pytest
 
 from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, make_trigger
-from quad_bringup.core.lockstep import simulate
-from quad_bringup.core.scenarios import get_scenario
-from quad_msgs_util.core.state import Measurement
+from quad_core.state import Measurement
 
 PERIOD = 0.01
 
@@ -14,10 +13,14 @@ def _drive(trigger, signal: np.ndarray, states: np.ndarray | None = None) -> np.
     quat = np.array([[0.0, 0.0, 0.0, 1.0]])
     zero = np.zeros((1, 3))
     reasons = []
+    held = np.zeros((1, 4))
     for k, u in enumerate(signal):
         omega = zero if states is None else states[k:k + 1]
         meas = Measurement(k * PERIOD, zero, zero, quat, omega)
-        reasons.append(trigger.decide(k * PERIOD, u[None, :], meas, np.array([[0.0, 0.0, 0.0, 15.0]]))[0])
+        reason = trigger.decide(k * PERIOD, u[None, :], held, meas, np.array([[0.0, 0.0, 0.0, 15.0]]))[0]
+        if reason:
+            held = u[None, :]
+        reasons.append(reason)
     return np.array(reasons)
 
 
@@ -62,27 +65,3 @@ def test_relative_rule_fires_exactly_at_its_threshold(change, fires):
     base = np.array([15.0, 0.0, 0.0, 0.0])
     reasons = _drive(trig, np.array([base, base + change]))
     assert reasons.tolist() == [EVENT, EVENT if fires else 0]
-
-
-@pytest.fixture(scope='module')
-def demo_runs():
-    s = get_scenario('demo')
-    return simulate(s, 'periodic').report(), simulate(s, 'event').report()
-
-
-def test_event_mode_sends_far_fewer_messages_with_bounded_error(demo_runs):
-    periodic, event = demo_runs
-    assert periodic['control']['sent'] == periodic['samples']
-    assert event['control']['sent'] < 0.2 * periodic['control']['sent']
-    assert event['tracking']['rms_m'] <= 1.2 * periodic['tracking']['rms_m']
-    assert event['control']['min_inter_event_s'] >= 0.02 - 1e-9
-    assert event['control']['max_inter_event_s'] <= 0.3 + 1e-9
-    assert event['control']['events'] + event['control']['heartbeats'] == event['control']['sent']
-
-
-def test_lockstep_is_deterministic_for_a_seed():
-    s = get_scenario('demo').with_changes(duration_s=3.0)
-    a, b = simulate(s, 'event'), simulate(s, 'event')
-    assert np.array_equal(a.position, b.position) and np.array_equal(a.reason, b.reason)
-    c = simulate(s.with_changes(seed=2), 'event')
-    assert not np.array_equal(a.position, c.position)

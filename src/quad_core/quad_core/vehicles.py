@@ -1,4 +1,4 @@
-"""Vehicle parameter sets, one per paper (papers.md), with a scale factor per parameter.
+"""Vehicle parameter sets, one per paper (docs/papers.md), with a scale factor per parameter.
 
 Units SI. The plant uses the (possibly scaled) true values; controllers always get the nominal set.
 """
@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_msgs_util.core.params import ParameterError
+from .params import ParameterError
 
 GRAVITY = 9.81
 
@@ -22,7 +22,7 @@ class Vehicle:
     drag_angular: N m s/rad per body axis; arm: rotor distance from the centre (m); yaw_coeff:
     rotor reaction torque per newton of thrust (m); rotor_max: per-rotor thrust limit (N);
     frame: 'x' or '+'; thrust_gain / torque_gain: actuator effectiveness (1 = as commanded),
-    the place where paper 002's gain errors delta_i live (papers.md section 3.7).
+    the place where paper 002's gain errors delta_i live (docs/papers.md §3.7).
     actuator: 'rotors' mixes the command into four rotors clipped to [0, rotor_max] (what a real
     airframe does); 'wrench' applies thrust in [0, 4 rotor_max] and the torques as commanded,
     the independent inputs of the model a paper states when its inertia makes rotor limits
@@ -106,20 +106,20 @@ class Vehicle:
 
 SCALABLE = ('mass', 'inertia', 'drag_linear', 'drag_angular', 'thrust_gain', 'torque_gain', 'rotor_max')
 
-# papers.md section 1.1: Quanser Qball-X4 (total thrust 125 N over four rotors).
+# docs/papers.md §1.1: Quanser Qball-X4 (total thrust 125 N over four rotors).
 PAPER000 = Vehicle('paper000', mass=1.4, inertia=(0.03, 0.03, 0.04, 0.0), arm=0.2,
                    yaw_coeff=0.04, rotor_max=31.25, frame='+')
-# papers.md section 2.2, Table 1 of paper 001 (Raffo's vehicle); I_xy as read from the table. Its
+# docs/papers.md §2.2, Table 1 of paper 001 (Raffo's vehicle); I_xy as read from the table. Its
 # yaw authority is small (0.09 N m): with a plain clipping mixer, yaw demands of the light Monte
 # Carlo draws turned into lift; a yaw-last mixer, as PX4 flies, keeps the lift.
 PAPER001 = Vehicle('paper001', mass=0.74, inertia=(4e-3, 4e-3, 8e-3, 4e-4),
                    drag_linear=(0.01, 0.01, 0.01), drag_angular=(0.01, 0.01, 0.01),
                    arm=0.21, yaw_coeff=0.0108, rotor_max=4.0, frame='+', mixer='yaw_last')
-# papers.md section 3.7: TAQS-like substitute; drag a_1 = 0.1 1/s -> 0.1 m, angular 0.5 1/s -> 0.5 I.
+# docs/papers.md §3.7: TAQS-like substitute; drag a_1 = 0.1 1/s -> 0.1 m, angular 0.5 1/s -> 0.5 I.
 PAPER002 = Vehicle('paper002', mass=1.6, inertia=(0.03, 0.03, 0.05, 0.0),
                    drag_linear=(0.16, 0.16, 0.16), drag_angular=(0.015, 0.015, 0.025),
                    arm=0.325, yaw_coeff=0.02, rotor_max=12.0, frame='+')
-# papers.md section 4.1: Zuo/Wang model family (k1..k3 translational, k4..k6 rotational x l).
+# docs/papers.md §4.1: Zuo/Wang model family (k1..k3 translational, k4..k6 rotational x l).
 PAPER003 = Vehicle('paper003', mass=2.0, inertia=(1.25, 1.25, 2.5, 0.0),
                    drag_linear=(0.01, 0.01, 0.01), drag_angular=(0.012 * 0.2, 0.012 * 0.2, 0.012),
                    arm=0.2, yaw_coeff=0.05, rotor_max=15.0, frame='x', gravity=9.8, actuator='wrench')

@@ -1,9 +1,9 @@
-"""Core physics of the plant (ISSUE 2 section 5): hover, free fall, torque, RK4 order, mixer."""
+"""Core physics of the plant: hover, free fall, torque, RK4 order, mixer."""
 import numpy as np
 import pytest
 
 from quad_plant.core.dynamics import QuadrotorPlant
-from quad_plant.core.vehicles import PAPER000, PAPER001, PAPER002, VEHICLES, Vehicle
+from quad_core.vehicles import PAPER000, PAPER001, PAPER002, VEHICLES, Vehicle
 
 
 def hover_command(v: Vehicle, torque=(0.0, 0.0, 0.0)) -> np.ndarray:

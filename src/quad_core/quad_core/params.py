@@ -76,21 +76,11 @@ def build(cls: type[T], values: Mapping[str, Any] | None = None, prefix: str = '
     return validate(cls(**values), prefix)
 
 
-def as_dict(obj: Any) -> dict[str, Any]:
-    return {f.name: (list(v) if isinstance(v := getattr(obj, f.name), tuple) else v)
-            for f in dataclasses.fields(obj)}
-
-
-@dataclass
-class Empty:
-    """A schema with no parameters."""
-
-
 class Registry(dict):
     """Name -> class, for controllers, triggers, references and vehicles; unknown names fail clearly.
 
-    With plugins (a package name), every module of that package is imported on first use, so a
-    new controller is registered by writing its file."""
+    With plugins (a package name), every module of that package is imported on the first read
+    (lookup, iteration, membership), so a new part is registered by writing its file."""
 
     def __init__(self, kind: str, plugins: str | None = None) -> None:
         super().__init__()
@@ -102,10 +92,10 @@ class Registry(dict):
         if not self._loaded:
             import importlib
             import pkgutil
+            self._loaded = True
             package = importlib.import_module(self.plugins)
             for info in pkgutil.iter_modules(package.__path__):
                 importlib.import_module(f'{self.plugins}.{info.name}')
-            self._loaded = True
         return self
 
     def register(self, cls: type) -> type:
@@ -117,3 +107,21 @@ class Registry(dict):
         if name not in self:
             raise ParameterError(f"unknown {self.kind} {name!r} (known: {', '.join(sorted(self))})")
         return self[name]
+
+    def __iter__(self):
+        return super(Registry, self.load()).__iter__()
+
+    def __contains__(self, name: object) -> bool:
+        return super(Registry, self.load()).__contains__(name)
+
+    def __len__(self) -> int:
+        return super(Registry, self.load()).__len__()
+
+    def keys(self):
+        return super(Registry, self.load()).keys()
+
+    def items(self):
+        return super(Registry, self.load()).items()
+
+    def values(self):
+        return super(Registry, self.load()).values()

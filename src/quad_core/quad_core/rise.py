@@ -1,23 +1,23 @@
 """Paper 000's fuzzy-tuned RISE law, shared by its height (outer) and attitude (inner) channels.
 
-Per channel, with e1 = x - x_d (papers.md 1.2, paper eq. 6-7 and 14):
+Per channel, with e1 = x - x_d (docs/papers.md §1.2, paper eq. 6-7 and 14):
     e2 = e1' + a1 e1,    r = e2' + a2 e2
     mu' = -(k + 1) r - beta sgn(e2)           (mu := g0(x) u, the input the channel feels)
 integrated so that no acceleration is needed, with the fuzzy, time-varying k:
     mu = mu(0) - (k + 1) e2 + (k(0) + 1) e2(0) + nu
     nu' = k' e2 - (k + 1) a2 e2 - beta sgn(e2)
 and anti-windup: nu is frozen on a row whose channel is saturated when nu' would push further
-into the saturation (papers.md 1.2: without it the height channel winds up on 0 N / 125 N).
+into the saturation (docs/papers.md §1.2: without it the height channel winds up on 0 N / 125 N).
 
-The gain tuner is paper 000's 3 x 3 rule table (Table 1, papers.md 1.3) on the normalised error
+The gain tuner is paper 000's 3 x 3 rule table (Table 1, docs/papers.md §1.3) on the normalised error
 and its derivative: triangles N, Z, P, product inference, weighted average of singletons.
 Output 1 is k, output 2 is beta. ``literal`` reads the table as printed (negative errors give
 small gains); ``symmetric`` feeds it |e| and |e'| mapped onto [-1, 1], so N/Z/P become
 zero/small/large.
 
-Defaults (the paper's values are lost; papers.md 1.3-1.4 proposes alpha1 = alpha2 = 3 and
+Defaults (the paper's values are lost; docs/papers.md §1.3-1.4 proposes alpha1 = alpha2 = 3 and
 k = 5/10/20): alpha1 = 3, alpha2 = 5, k = 10/20/40, beta = 0.5/1/2. Measured on our plant from
-the ground start with the paper's noise, papers.md's set settles z in 2.3-2.4 s; this set in
+the ground start with the paper's noise, docs/papers.md's set settles z in 2.3-2.4 s; this set in
 1.7 s, every output under 2 s (3 s with Delta g). A larger alpha1 is not the way: the
 deceleration of the 6 m climb is limited by gravity (thrust >= 0), and the overshoot grows.
 """

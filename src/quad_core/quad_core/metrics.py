@@ -65,7 +65,7 @@ def attitude_metrics(t: np.ndarray, euler: np.ndarray, euler_setpoint: np.ndarra
 
 
 def iadu(u: np.ndarray) -> list[float]:
-    """IADU_j = sum_k |u_k - u_{k-1}| per input (papers.md section 2.6, after Raffo)."""
+    """IADU_j = sum_k |u_k - u_{k-1}| per input (docs/papers.md §2.6, after Raffo)."""
     u = np.asarray(u, float)
     if len(u) < 2:
         return [0.0] * u.shape[1]

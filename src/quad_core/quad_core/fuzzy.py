@@ -1,4 +1,4 @@
-"""Paper 003's fuzzy logic system (papers.md 4.2, paper eq. 8-12): y = W^T S(Z).
+"""Paper 003's fuzzy logic system (docs/papers.md §4.2, paper eq. 8-12): y = W^T S(Z).
 
 Singleton fuzzifier, product inference, centre-average defuzzifier:
     S_l(Z) = prod_j mu_l(z_j) / sum_l prod_j mu_l(z_j),   mu_l(z) = exp(-(z - c_l)^2 / (2 w^2))

@@ -1,0 +1,86 @@
+"""The trigger interface: when the attitude loop transmits its command (docs/triggers.md).
+
+A trigger only decides; the inner loop (inner_loop.py) owns the command the actuator holds and
+the transmission counters. Every trigger keeps a minimum inter-event time (no Zeno behaviour:
+within it nothing is sent) and a maximum silence (after it a heartbeat is sent even if the rule
+has not fired; real autopilots fail safe after 0.25-0.5 s without commands). The first sample
+always sends. Each decision is a reason per row, so rule sends and heartbeats are counted
+apart. One file per rule in this folder; every file is imported on first use of TRIGGERS.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from quad_core.params import ParameterError, Registry, build, param
+from quad_core.rotations import wrap_angle
+from quad_core.state import Measurement
+
+TRIGGERS = Registry('trigger', plugins='quad_attitude_ctl.core.triggers')
+
+NONE, EVENT, HEARTBEAT = 0, 1, 2
+
+
+@dataclass
+class TriggerParams:
+    min_inter_event_s: float = param(0.0, 'shortest time between two sends (s); 0 = one sample', 0.0, 60.0)
+    max_silence_s: float = param(0.3, 'longest time without a send before a heartbeat (s)', 0.0, 3600.0)
+
+
+class Trigger:
+    """Base: remembers when it last sent and the state then, and enforces the timing bounds;
+    subclasses give fires()."""
+
+    name: ClassVar[str] = ''
+    description: ClassVar[str] = ''
+    Params: ClassVar[type] = TriggerParams
+
+    def __init__(self, params: TriggerParams, period: float, batch: int = 1) -> None:
+        if not period > 0:
+            raise ValueError(f'trigger period must be positive, got {period}')
+        if params.max_silence_s and params.max_silence_s < params.min_inter_event_s:
+            raise ParameterError(f'{self.name}.max_silence_s ({params.max_silence_s}) is below '
+                                 f'min_inter_event_s ({params.min_inter_event_s})')
+        self.p = params
+        self.period = period
+        self.batch = batch
+        self.reset()
+
+    def reset(self) -> None:
+        b = self.batch
+        self.last_send = np.full(b, -np.inf)
+        self.held_x = np.zeros((b, 6))
+
+    def fires(self, u: np.ndarray, held: np.ndarray, x: np.ndarray, error: np.ndarray) -> np.ndarray:
+        """Per row: the rule asks to send u (held: the command the actuator holds)."""
+        raise NotImplementedError
+
+    def decide(self, t: float, u: np.ndarray, held: np.ndarray, meas: Measurement,
+               setpoint: np.ndarray, terms: dict[str, np.ndarray] | None = None) -> np.ndarray:
+        """Reason per row (NONE, EVENT or HEARTBEAT) for sending u at time t.
+
+        held: the command the actuator holds now (the last one sent); terms: the controller's
+        ``trigger_terms()`` for this sample (used by ``adaptive``)."""
+        x = np.concatenate([meas.euler, meas.omega], axis=1)
+        error = wrap_angle(meas.euler - setpoint[:, 0:3])
+        since = t - self.last_send
+        # Half a sample of slack: loop times are multiples of the period up to rounding.
+        eps = 0.5 * self.period
+        first = ~np.isfinite(self.last_send)
+        allowed = first | (since >= self.p.min_inter_event_s - eps)
+        fired = first | self.fires(u, held, x, error)
+        reason = np.where(allowed & fired, EVENT, NONE)
+        if self.p.max_silence_s > 0:
+            due = (reason == NONE) & (since >= self.p.max_silence_s - eps)
+            reason = np.where(due, HEARTBEAT, reason)
+        sent = reason != NONE
+        self.last_send = np.where(sent, t, self.last_send)
+        self.held_x = np.where(sent[:, None], x, self.held_x)
+        return reason
+
+
+def make_trigger(name: str, values: dict | None = None, period: float = 0.01, batch: int = 1) -> Trigger:
+    cls = TRIGGERS.get_class(name)
+    return cls(build(cls.Params, values, prefix=f'{name}.'), period, batch)

@@ -1,0 +1,107 @@
+"""Every registered inner controller and trigger through its interface, and the one inner-loop
+step (docs/architecture.md: one interface per kind of part, a contract test runs every part)."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from quad_attitude_ctl.core.base import InnerController, inner_registry, make_inner
+from quad_attitude_ctl.core.inner_loop import InnerLoop
+from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, NONE, TRIGGERS, make_trigger
+from quad_core.params import ParameterError, build, fields_of
+from quad_core.testing import hover_measurement
+from quad_core.vehicles import PAPER002
+
+INNER = sorted(inner_registry())
+
+
+def test_registry_holds_the_paper_002_and_baseline_controllers():
+    for name in ('pd', 'rct002', 'rct002_nominal', 'hinf001', 'rise000', 'aetfc003'):
+        assert name in INNER
+
+
+@pytest.mark.parametrize('name', INNER)
+def test_inner_controller_gives_zero_torque_at_zero_error(name):
+    ctl = make_inner(name, PAPER002, period=0.01, batch=2)
+    meas = hover_measurement(2)
+    sp = np.tile([0.0, 0.0, 0.0, PAPER002.hover_thrust], (2, 1))
+    ctl.reset(meas, sp)
+    for _ in range(5):
+        u = ctl.update(meas, sp)
+        ctl.applied(u, np.ones(2, bool))
+    assert u.shape == (2, 4)
+    assert np.allclose(u[:, 0], PAPER002.hover_thrust)
+    assert np.allclose(u[:, 1:], 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize('name', INNER)
+def test_inner_controller_pushes_toward_the_setpoint(name):
+    ctl = make_inner(name, PAPER002, period=0.01, batch=1)
+    meas = hover_measurement(1)
+    sp = np.array([[0.1, -0.1, 0.2, PAPER002.hover_thrust]])
+    ctl.reset(meas, np.array([[0.0, 0.0, 0.0, PAPER002.hover_thrust]]))
+    u = ctl.update(meas, sp)
+    assert np.all(np.isfinite(u))
+    assert u[0, 1] > 0 and u[0, 2] < 0 and u[0, 3] > 0
+
+
+class ScriptedInner(InnerController):
+    """Returns whatever the test sets as next_command; records what it was told is applied."""
+
+    def update(self, meas, setpoint):
+        return self.next_command
+
+    def applied(self, command, sent):
+        self.applied_to = command.copy()
+
+
+@pytest.mark.parametrize('name', sorted(TRIGGERS))
+def test_trigger_interface(name):
+    controller = ScriptedInner(PAPER002, None, 0.01, batch=2)
+    loop = InnerLoop(controller, make_trigger(name, period=0.01, batch=2))
+    meas = hover_measurement(2)
+    sp = np.tile([0.0, 0.0, 0.0, 15.0], (2, 1))
+    loop.reset(meas, sp)
+    rng = np.random.default_rng(1)
+    reasons = []
+    for k in range(200):
+        u = np.tile([15.0, 0.0, 0.0, 0.0], (2, 1)) + rng.normal(0, [0.3, 0.01, 0.01, 0.01], (2, 4))
+        controller.next_command = u
+        before = loop.held.copy()
+        r = loop.step(k * 0.01, meas, sp)
+        assert r.shape == (2,) and set(r.tolist()) <= {NONE, EVENT, HEARTBEAT}
+        assert np.array_equal(loop.held[r != 0], u[r != 0])
+        assert np.array_equal(loop.held[r == 0], before[r == 0])  # the hold keeps the last send
+        assert np.array_equal(controller.applied_to, loop.held)
+        reasons.append(r)
+    reasons = np.array(reasons)
+    assert np.all(reasons[0] == EVENT)  # the first sample always sends
+    counts = loop.counts
+    assert np.array_equal(counts['sent'], np.sum(reasons != NONE, axis=0))
+    assert np.array_equal(counts['heartbeats'], np.sum(reasons == HEARTBEAT, axis=0))
+    assert np.all(counts['samples'] == 200)
+    if name == 'periodic':
+        assert np.all(reasons == EVENT)
+
+
+@pytest.mark.parametrize('kind,registry', [('inner', inner_registry()), ('trigger', TRIGGERS)])
+def test_every_parameter_is_described_and_bounded_gains_refuse_negatives(kind, registry):
+    for name, cls in registry.items():
+        assert cls.description, f'{kind} {name} has no description'
+        fields = fields_of(cls.Params)
+        assert len(fields) == len(dataclasses.fields(cls.Params)), f'{kind} {name}: undocumented field'
+        build(cls.Params, {})  # defaults validate
+        for f in fields:
+            lo = f.metadata['lo']
+            if lo is not None and lo >= 0 and not isinstance(f.default, bool):
+                default = f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
+                bad = tuple(-1.0 for _ in default) if isinstance(default, tuple) else -1.0
+                with pytest.raises(ParameterError, match=f.name):
+                    build(cls.Params, {f.name: bad}, prefix=f'{name}.')
+
+
+def test_unknown_names_fail_with_the_known_ones():
+    with pytest.raises(ParameterError, match='known: .*rct002'):
+        make_inner('nope', PAPER002)
+    with pytest.raises(ParameterError, match='known'):
+        make_trigger('nope')

@@ -1,0 +1,86 @@
+"""Every registered outer controller and reference through its interface (docs/architecture.md:
+one interface per kind of part, a contract test runs every part)."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from quad_core.params import ParameterError, build, fields_of
+from quad_core.state import Measurement
+from quad_core.testing import hover_measurement, perturbed_measurement
+from quad_core.vehicles import PAPER002, VEHICLES
+from quad_position_ctl.core.base import make_outer, outer_registry
+from quad_position_ctl.core.references import REFERENCES, make_reference
+
+OUTER = sorted(outer_registry())
+
+
+def test_registry_holds_the_paper_002_and_baseline_controllers():
+    for name in ('pd', 'rct002', 'rct002_nominal', 'hinf001', 'rise000', 'afdsc003'):
+        assert name in OUTER
+
+
+@pytest.mark.parametrize('name', OUTER)
+@pytest.mark.parametrize('vehicle', sorted(VEHICLES))
+def test_outer_controller_holds_hover_with_the_hover_thrust(name, vehicle):
+    v = VEHICLES[vehicle]
+    ctl = make_outer(name, v, period=0.02, batch=2)
+    ref = make_reference('hover', {'position': (0.0, 0.0, 1.0)}).sample(0.0)
+    meas = hover_measurement(2)
+    ctl.reset(meas, ref)
+    for _ in range(5):
+        sp = ctl.update(meas, ref)
+    assert sp.shape == (2, 4)
+    assert np.allclose(sp[:, :3], 0.0, atol=1e-9)
+    assert np.allclose(sp[:, 3], v.hover_thrust, rtol=1e-9)
+
+
+@pytest.mark.parametrize('name', OUTER)
+def test_outer_controller_rows_are_independent_and_finite(name):
+    ctl_b = make_outer(name, PAPER002, period=0.02, batch=3)
+    ref = make_reference('helix').sample(2.0)
+    meas = perturbed_measurement(3)
+    ctl_b.reset(meas, ref)
+    sp_b = ctl_b.update(meas, ref)
+    assert np.all(np.isfinite(sp_b))
+    for row in range(3):
+        one = make_outer(name, PAPER002, period=0.02, batch=1)
+        m1 = Measurement(0.0, meas.position[row:row + 1], meas.velocity[row:row + 1], meas.quat[row:row + 1],
+                         meas.omega[row:row + 1])
+        one.reset(m1, ref)
+        assert np.allclose(one.update(m1, ref), sp_b[row:row + 1])
+
+
+@pytest.mark.parametrize('name', sorted(REFERENCES))
+def test_reference_derivatives_are_analytic(name):
+    ref = make_reference(name)
+    h = 1e-5
+    for t in (0.5, 3.0, 7.3, 31.0):
+        if name == 'step' and abs(t - 1.0) < 0.1:
+            continue
+        a, b, c = ref.sample(t - h), ref.sample(t), ref.sample(t + h)
+        assert np.allclose((c.position - a.position) / (2 * h), b.velocity, atol=1e-5)
+        assert np.allclose((c.velocity - a.velocity) / (2 * h), b.acceleration, atol=1e-4)
+
+
+@pytest.mark.parametrize('kind,registry', [('outer', outer_registry()), ('reference', REFERENCES)])
+def test_every_parameter_is_described_and_bounded_gains_refuse_negatives(kind, registry):
+    for name, cls in registry.items():
+        assert cls.description, f'{kind} {name} has no description'
+        fields = fields_of(cls.Params)
+        assert len(fields) == len(dataclasses.fields(cls.Params)), f'{kind} {name}: undocumented field'
+        build(cls.Params, {})  # defaults validate
+        for f in fields:
+            lo = f.metadata['lo']
+            if lo is not None and lo >= 0 and not isinstance(f.default, bool):
+                default = f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
+                bad = tuple(-1.0 for _ in default) if isinstance(default, tuple) else -1.0
+                with pytest.raises(ParameterError, match=f.name):
+                    build(cls.Params, {f.name: bad}, prefix=f'{name}.')
+
+
+def test_unknown_names_fail_with_the_known_ones():
+    with pytest.raises(ParameterError, match='known: .*rct002'):
+        make_outer('nope', PAPER002)
+    with pytest.raises(ParameterError, match='known'):
+        make_reference('nope')
