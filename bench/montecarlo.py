@@ -1,5 +1,5 @@
 """Benchmark (not a test): the 1000-run Monte Carlo of paper 001's mission, its wall time and
-peak memory (ISSUE 4's bound: at most 60 s and under 2 GB on the 2-core machine).
+peak memory (docs/results.md: at most 60 s and under 2 GB on the 2-core machine).
 
     ./quad python bench/montecarlo.py [--runs 1000] [--controllers hinf001] [--repeat 3] [--out bench/montecarlo.json]
 

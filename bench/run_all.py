@@ -22,7 +22,7 @@ from quad_bringup.core.lockstep import simulate
 from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.graph import fly
 from quad_plant.core.dynamics import QuadrotorPlant
-from quad_plant.core.vehicles import PAPER002
+from quad_core.vehicles import PAPER002
 
 HERE = Path(__file__).resolve().parent
 
