@@ -8,9 +8,9 @@ import shutil
 import subprocess
 
 import pytest
-
 from bagtools import tree_state
 from conftest import run_quad
+
 from quad_bringup.graph import domain_lease, executable, graph_env
 from quad_msgs_util.bag.store import BagWriter
 
@@ -102,6 +102,7 @@ def test_repair_writes_a_finished_copy_beside_a_damaged_bag(inputs, case):
     shutil.rmtree(target)
 
 
+@pytest.mark.graph
 @pytest.mark.parametrize('case', CASES)
 def test_player_fails_in_one_line(inputs, case):
     root, _, cases = inputs

@@ -10,14 +10,16 @@ import time
 import numpy as np
 import pytest
 import yaml
+from bagtools import ros_domain, spin_until_exit, start, stop, wait_subscribed
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
-from bagtools import ros_domain, spin_until_exit, start, stop, wait_subscribed
-from quad_msgs_util import interfaces as io
+from quad_msgs_util import interfaces
 from quad_msgs_util.bag.qos import parse_profiles
 from quad_msgs_util.bag.store import read_bag
+
+pytestmark = pytest.mark.graph
 
 TOPICS = [('/control', 'geometry_msgs/msg/WrenchStamped'), ('/attitude_setpoint', 'sensor_msgs/msg/JointState'),
           ('/odom', 'nav_msgs/msg/Odometry')]
@@ -55,7 +57,7 @@ def recorded(tmp_path_factory):
     """A bag of known messages: 200 WrenchStamped at 200 Hz, 50 JointState, 100 Odometry."""
     out = tmp_path_factory.mktemp('rec') / 'known'
     with ros_domain() as (dom, node):
-        pubs = {t: node.create_publisher(type(MAKERS[t](0)), t, io.COMMAND_QOS if t != '/odom' else io.STATE_QOS)
+        pubs = {t: node.create_publisher(type(MAKERS[t](0)), t, interfaces.COMMAND_QOS if t != '/odom' else interfaces.STATE_QOS)
                 for t, _ in TOPICS}
         rec = start(dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'topics': [t for t, _ in TOPICS]})
         wait_subscribed(node, [t for t, _ in TOPICS], 'recorder', rec)
@@ -147,7 +149,7 @@ def test_player_publishes_every_message_in_order_with_the_recorded_timing(record
     with ros_domain() as (dom, node):
         got = []
         node.create_subscription(WrenchStamped, '/control', lambda m: got.append((time.monotonic(), m)),
-                                 io.MONITOR_QOS)
+                                 interfaces.MONITOR_QOS)
         player = start(dom, 'quad_msgs_util', 'player', {'bag': str(out), 'topics': ['/control']})
         out_text = spin_until_exit(node, player)
     assert player.returncode == 0, out_text
@@ -164,7 +166,7 @@ def test_player_publishes_every_message_in_order_with_the_recorded_timing(record
 def test_a_1_khz_topic_recorded_for_10_s_loses_nothing(tmp_path):
     out = tmp_path / 'khz'
     with ros_domain() as (dom, node):
-        pub = node.create_publisher(WrenchStamped, '/fast', io.COMMAND_QOS)
+        pub = node.create_publisher(WrenchStamped, '/fast', interfaces.COMMAND_QOS)
         rec = start(dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'topics': ['/fast']})
         wait_subscribed(node, ['/fast'], 'recorder', rec)
         t0 = time.monotonic()
@@ -186,7 +188,7 @@ def test_a_1_khz_topic_recorded_for_10_s_loses_nothing(tmp_path):
 def test_sigkill_then_repair_gives_a_finished_copy_with_every_complete_chunk(tmp_path):
     out = tmp_path / 'killed'
     with ros_domain() as (dom, node):
-        pub = node.create_publisher(WrenchStamped, '/control', io.COMMAND_QOS)
+        pub = node.create_publisher(WrenchStamped, '/control', interfaces.COMMAND_QOS)
         rec = start(dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'topics': ['/control'],
                                                          'flush_period_s': 0.2})
         wait_subscribed(node, ['/control'], 'recorder', rec)
@@ -210,8 +212,9 @@ def test_sigkill_then_repair_gives_a_finished_copy_with_every_complete_chunk(tmp
     target = json.loads(fixed.stdout)['repaired']
     repaired = read_bag(target, allow_incomplete=False)
     assert len(repaired.messages) == 300
-    from rosbags.highlevel import AnyReader
     from pathlib import Path
+
+    from rosbags.highlevel import AnyReader
     with AnyReader([Path(target)]) as reader:
         assert sum(1 for _ in reader.messages()) == 300
     assert hashlib.sha256(mcap.read_bytes()).hexdigest() == digest  # the original is untouched

@@ -2,9 +2,11 @@
 import json
 from pathlib import Path
 
+import pytest
+from conftest import run_quad
 from rosbags.highlevel import AnyReader
 
-from conftest import run_quad
+pytestmark = [pytest.mark.graph, pytest.mark.slow]
 
 
 def test_demo_records_both_flights_and_builds_its_table_from_the_bags(tmp_path):

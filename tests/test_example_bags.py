@@ -5,8 +5,10 @@ from __future__ import annotations
 import json
 import time
 
+import pytest
 from bagtools import ros_domain, start, stop, wait_subscribed
 from conftest import ROOT, run_quad
+
 from quad_msgs_util.bag.qos import parse_profiles
 from quad_msgs_util.bag.store import read_bag
 
@@ -56,6 +58,7 @@ def test_replay_of_a_periodic_flight():
     assert len(demo['send_times_s']) == demo['would_send']['sent']
 
 
+@pytest.mark.graph
 def test_recorder_records_every_topic_as_it_appears_with_the_offered_qos(tmp_path):
     from geometry_msgs.msg import WrenchStamped
     from rclpy.qos import qos_profile_sensor_data

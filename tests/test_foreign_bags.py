@@ -8,7 +8,8 @@ import json
 import pytest
 from bagtools import ros_domain, spin_until_exit, start
 from conftest import run_quad
-from quad_msgs_util import interfaces as io
+
+from quad_msgs_util import interfaces
 
 
 @pytest.fixture(scope='module')
@@ -41,11 +42,12 @@ def test_bag_tools_read_a_foreign_bag(foreign_bag):
     assert json.loads(traffic.stdout)['control']['sent'] == 100
 
 
+@pytest.mark.graph
 def test_player_plays_a_foreign_bag(foreign_bag):
     from geometry_msgs.msg import WrenchStamped
     with ros_domain() as (dom, node):
         got = []
-        node.create_subscription(WrenchStamped, '/control', lambda m: got.append(m.wrench.force.z), io.MONITOR_QOS)
+        node.create_subscription(WrenchStamped, '/control', lambda m: got.append(m.wrench.force.z), interfaces.MONITOR_QOS)
         player = start(dom, 'quad_msgs_util', 'player', {'bag': str(foreign_bag), 'rate': 4.0})
         log = spin_until_exit(node, player)
     assert player.returncode == 0, log

@@ -22,6 +22,8 @@ from quad_bringup.core.lockstep import simulate
 from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.graph import fly
 
+pytestmark = pytest.mark.graph
+
 DURATION_S = 12.0
 
 

@@ -14,7 +14,9 @@ from sensor_msgs.msg import JointState
 
 from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.graph import domain_lease, executable, fly, graph_env
-from quad_msgs_util import interfaces as io
+from quad_msgs_util import interfaces
+
+pytestmark = pytest.mark.graph
 
 
 def test_simulated_time_runs_at_the_requested_real_time_factor(tmp_path):
@@ -63,8 +65,8 @@ def _wait_matched(pub, proc, timeout=20.0):
 
 def test_attitude_node_drops_and_counts_malformed_odometry_and_setpoints(tmp_path):
     def publish(node, proc):
-        odom_pub = node.create_publisher(Odometry, io.ODOM, io.STATE_QOS)
-        sp_pub = node.create_publisher(JointState, io.ATTITUDE_SETPOINT, io.COMMAND_QOS)
+        odom_pub = node.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
+        sp_pub = node.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_QOS)
         _wait_matched(odom_pub, proc)
         _wait_matched(sp_pub, proc)
         for bad in range(3):
@@ -90,7 +92,7 @@ def test_attitude_node_drops_and_counts_malformed_odometry_and_setpoints(tmp_pat
 
 def test_plant_drops_malformed_commands_and_stays_held(tmp_path):
     def publish(node, proc):
-        pub = node.create_publisher(WrenchStamped, io.CONTROL, io.COMMAND_QOS)
+        pub = node.create_publisher(WrenchStamped, interfaces.CONTROL, interfaces.COMMAND_QOS)
         _wait_matched(pub, proc)
         for value in (math.nan, -5.0, math.inf):
             m = WrenchStamped()

@@ -11,6 +11,8 @@ from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.graph import fly
 from quad_core import metrics
 
+pytestmark = [pytest.mark.graph, pytest.mark.slow]
+
 
 def _flown_on_simulated_time(f, samples: int) -> dict:
     """Common checks of a 1 kHz graph flight; returns the attitude loop's counters."""

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 from ament_index_python.packages import get_package_share_directory
-
 from conftest import run_quad
+
 from quad_bringup.graph import domain_lease, executable, graph_env
 
 SHARE = Path(get_package_share_directory('quad_bringup'))
@@ -39,6 +39,7 @@ def kw_value(call, name):
     return next(k.value.value for k in call.keywords if k.arg == name)
 
 
+@pytest.mark.graph
 def test_parameter_file_applies_under_any_namespace():
     with domain_lease() as dom:
         cmd = [executable('quad_attitude_ctl', 'attitude_controller'), '--ros-args', '--params-file',

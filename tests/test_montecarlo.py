@@ -6,8 +6,8 @@ import json
 
 import numpy as np
 import pytest
-
 from conftest import run_quad
+
 from quad_bringup import mc_runner
 from quad_bringup.core import montecarlo as mc
 from quad_bringup.core.lockstep import simulate
@@ -56,12 +56,14 @@ def comparison():
     return mc_runner.run(s, mc.parse_controllers('hinf001,rct002,pd', s), 4, 1, progress=False)
 
 
+@pytest.mark.slow
 def test_cascade_hinf_meets_the_steady_state_spec_on_the_full_mission(comparison):
     c = comparison['controllers']['hinf001']
     assert comparison['share_within_spec'] == c['share_within_spec'] == 1.0
     assert c['steady_state']['position_max_m']['p95'] < 0.05
 
 
+@pytest.mark.slow
 def test_cascade_hinf_has_lower_mean_ise_than_the_002_and_pd_cascades_on_the_same_draws(comparison):
     c = comparison['controllers']
     for states in (mc.STATES[:3], mc.STATES[3:]):

@@ -9,6 +9,8 @@ import pytest
 
 from quad_bringup.graph import domain_lease, executable, graph_env
 
+pytestmark = pytest.mark.graph
+
 NODES = {
     'plant': ('quad_plant', 'plant'),
     'position_controller': ('quad_position_ctl', 'position_controller'),

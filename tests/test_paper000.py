@@ -11,6 +11,8 @@ from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.reproduce import settling_000
 from quad_core.rise import RULES_BETA, RULES_K, RiseChannels, fuzzy_gains
 
+pytestmark = pytest.mark.slow
+
 DURATION_S = 15.0
 
 

@@ -8,6 +8,8 @@ import pytest
 from quad_bringup.core.lockstep import simulate
 from quad_bringup.core.scenarios import get_scenario
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope='module')
 def run():
@@ -71,8 +73,12 @@ def coriolis(eta: np.ndarray, eta_dot: np.ndarray, inertia: np.ndarray) -> np.nd
 
 
 def test_inner_law_without_matrices_equals_the_matrix_forms():
-    from quad_attitude_ctl.core.controllers.hinf001 import (angle_trig, coriolis_times, euler_inertia_times,
-                                                            euler_torque_to_body)
+    from quad_attitude_ctl.core.controllers.hinf001 import (
+        angle_trig,
+        coriolis_times,
+        euler_inertia_times,
+        euler_torque_to_body,
+    )
     rng = np.random.default_rng(4)
     eta, eta_dot, v = rng.uniform(-0.6, 0.6, (50, 3)), rng.normal(0, 2, (50, 3)), rng.normal(0, 1, (50, 3))
     trig = angle_trig(eta)

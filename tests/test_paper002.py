@@ -8,6 +8,8 @@ import pytest
 from quad_bringup.core.lockstep import simulate
 from quad_bringup.core.scenarios import get_scenario
 
+pytestmark = pytest.mark.slow
+
 PAPER_STEADY_STATE_M = (0.2, 0.3, 0.04)
 
 

@@ -9,8 +9,8 @@ from quad_attitude_ctl.core.base import make_inner
 from quad_attitude_ctl.core.triggers import make_trigger
 from quad_bringup.core.lockstep import simulate
 from quad_bringup.core.scenarios import get_scenario
-from quad_core.vehicles import PAPER003
 from quad_core.testing import perturbed_measurement
+from quad_core.vehicles import PAPER003
 
 
 @pytest.fixture(scope='module')

@@ -3,7 +3,10 @@ we meet it, and the figures. Papers 002 and 003 here (about 30 s); 000's targets
 tests/test_paper000.py, 001's tests/test_montecarlo.py (the full runs take minutes)."""
 import json
 
+import pytest
 from conftest import run_quad
+
+pytestmark = pytest.mark.slow
 
 
 def test_reproduce_002_and_003_meets_every_target_and_writes_figures(tmp_path):

@@ -23,7 +23,6 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'monitor = quad_bringup.monitor_node:main',
             'quad = quad_bringup.cli:main'
         ],
     },

@@ -15,7 +15,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
 
-from quad_msgs_util import interfaces as io
+from quad_msgs_util import interfaces
 from quad_core.params import ParameterError
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 from quad_core.vehicles import VEHICLES, get_vehicle
@@ -60,10 +60,10 @@ class AttitudeNode(QuadNode):
             self.loop = InnerLoop(controller, trigger)
         except (ValueError, ParameterError) as e:
             raise StartupError(str(e)) from None
-        self.control_pub = self.create_publisher(WrenchStamped, io.CONTROL, io.COMMAND_QOS)
-        self.stats_pub = self.create_publisher(DiagnosticStatus, io.TRANSMISSIONS, io.STATE_QOS)
+        self.control_pub = self.create_publisher(WrenchStamped, interfaces.CONTROL, interfaces.COMMAND_QOS)
+        self.stats_pub = self.create_publisher(DiagnosticStatus, interfaces.TRANSMISSIONS, interfaces.STATE_QOS)
         self.subscribe_odometry()
-        self.create_subscription(JointState, io.ATTITUDE_SETPOINT, self.on_setpoint, io.COMMAND_QOS)
+        self.create_subscription(JointState, interfaces.ATTITUDE_SETPOINT, self.on_setpoint, interfaces.COMMAND_QOS)
         self.setpoint = None
         self.t_start: float | None = None
         self.create_timer(period, self.on_sample)
@@ -72,7 +72,7 @@ class AttitudeNode(QuadNode):
                                + (f' (trigger {trigger_name})' if self.mode == 'event' else ''))
 
     def on_setpoint(self, msg: JointState) -> None:
-        sp = io.setpoint_from_msg(msg)
+        sp = interfaces.setpoint_from_msg(msg)
         if sp is None:
             self.drop('setpoint')
             return
@@ -94,10 +94,10 @@ class AttitudeNode(QuadNode):
         reason = self.loop.step(now - self.t_start, self.meas, self.setpoint)
         if reason[0]:
             stamp = self.meas.t if self.command_stamp == 'odom' else now
-            self.control_pub.publish(io.wrench_to_msg(self.loop.held, stamp))
+            self.control_pub.publish(interfaces.wrench_to_msg(self.loop.held, stamp))
 
     def publish_stats(self) -> None:
-        self.stats_pub.publish(io.transmissions_to_msg(self.get_fully_qualified_name(), self.all_counters()))
+        self.stats_pub.publish(interfaces.transmissions_to_msg(self.get_fully_qualified_name(), self.all_counters()))
 
     def close(self) -> None:
         self.publish_stats()

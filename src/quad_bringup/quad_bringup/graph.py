@@ -22,7 +22,7 @@ from typing import Any, Iterator
 
 import yaml
 
-from quad_msgs_util import interfaces as io
+from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import make_executor
 
 from .core.scenarios import Scenario
@@ -35,10 +35,10 @@ NODES = (  # (node name, package, executable), in start order (see fly()).
 )
 # What ./quad fly --record keeps: the vehicle's topics and the sender's transmission counters.
 RECORDED = (
-    (io.ODOM, 'nav_msgs/msg/Odometry'),
-    (io.REFERENCE, 'trajectory_msgs/msg/MultiDOFJointTrajectory'),
-    (io.ATTITUDE_SETPOINT, 'sensor_msgs/msg/JointState'),
-    (io.CONTROL, 'geometry_msgs/msg/WrenchStamped'),
+    (interfaces.ODOM, 'nav_msgs/msg/Odometry'),
+    (interfaces.REFERENCE, 'trajectory_msgs/msg/MultiDOFJointTrajectory'),
+    (interfaces.ATTITUDE_SETPOINT, 'sensor_msgs/msg/JointState'),
+    (interfaces.CONTROL, 'geometry_msgs/msg/WrenchStamped'),
     ('attitude_controller/transmissions', 'diagnostic_msgs/msg/DiagnosticStatus'),
 )
 DOMAIN_IDS = range(20, 230)  # valid ROS 2 domain ids on Linux, clear of the default 0
@@ -226,7 +226,7 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
                     # Nothing moves before the first setpoint reaches the attitude loop; by then
                     # the monitor must hear the plant and the attitude loop's publisher, or it
                     # would miss the first commands.
-                    wait_for(lambda: monitor.count(io.ODOM) > 0 and monitor.count_publishers(io.CONTROL) > 0,
+                    wait_for(lambda: monitor.count(interfaces.ODOM) > 0 and monitor.count_publishers(interfaces.CONTROL) > 0,
                              'plant and attitude loop not discovered')
                 log_path = workdir / f'{name}.log'
                 with open(log_path, 'w') as log:
@@ -235,12 +235,12 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
                 procs.append(Proc(name, popen, log_path))
             # The flight window opens once the monitor receives every topic: the position loop
             # starts last, and a new participant can take a second or two to be discovered.
-            wait_for(lambda: all(monitor.count(t) > 0 for t in (io.CONTROL, io.ODOM, io.REFERENCE,
-                                                                io.ATTITUDE_SETPOINT)), 'not every topic heard')
+            wait_for(lambda: all(monitor.count(t) > 0 for t in (interfaces.CONTROL, interfaces.ODOM, interfaces.REFERENCE,
+                                                                interfaces.ATTITUDE_SETPOINT)), 'not every topic heard')
             timings['connected_s'] = time.monotonic() - t_launch
             snap = monitor.snapshot()
-            t_start = max(snap[t][0][0] for t in (io.CONTROL, io.ODOM, io.REFERENCE, io.ATTITUDE_SETPOINT))
-            timings['flight_started_before_window_s'] = t_start - snap[io.CONTROL][0][0]
+            t_start = max(snap[t][0][0] for t in (interfaces.CONTROL, interfaces.ODOM, interfaces.REFERENCE, interfaces.ATTITUDE_SETPOINT))
+            timings['flight_started_before_window_s'] = t_start - snap[interfaces.CONTROL][0][0]
             cpu0 = {p.name: cpu_seconds(p.popen.pid) for p in procs}
             cpu0['monitor'] = time.process_time()
             wall0 = time.monotonic()

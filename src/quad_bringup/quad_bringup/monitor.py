@@ -16,7 +16,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from quad_msgs_util import interfaces as io
+from quad_msgs_util import interfaces
 from quad_msgs_util.flight_report import TOPICS, TRANSMISSIONS_TOPIC, message_row, transmissions_counters
 
 
@@ -31,9 +31,9 @@ class Monitor(Node):
         self.lock = threading.Lock()
         self.rows: dict[str, list] = {t: [] for t in TOPICS}
         self.transmissions: dict[str, int] = {}
-        qos = io.MONITOR_QOS
-        for topic, cls in ((io.ODOM, Odometry), (io.REFERENCE, MultiDOFJointTrajectory),
-                           (io.ATTITUDE_SETPOINT, JointState), (io.CONTROL, WrenchStamped)):
+        qos = interfaces.MONITOR_QOS
+        for topic, cls in ((interfaces.ODOM, Odometry), (interfaces.REFERENCE, MultiDOFJointTrajectory),
+                           (interfaces.ATTITUDE_SETPOINT, JointState), (interfaces.CONTROL, WrenchStamped)):
             self.create_subscription(cls, topic, lambda m, t=topic: self._on(t, m), qos)
         self.create_subscription(DiagnosticStatus, TRANSMISSIONS_TOPIC, lambda m: self._stats(m), qos)
 

@@ -16,7 +16,7 @@ import numpy as np
 from quad_attitude_ctl.core.base import make_inner
 from quad_attitude_ctl.core.inner_loop import InnerLoop
 from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, make_trigger
-from quad_msgs_util import interfaces as io
+from quad_msgs_util import interfaces
 from quad_msgs_util.bag.report import find_topic
 from quad_msgs_util.bag.store import Bag, BagError, iter_decoded
 from quad_core import metrics
@@ -39,9 +39,9 @@ def _series(bag: Bag, rel: str, convert: Any) -> tuple[np.ndarray, list]:
 
 def replay(bag: Bag, controller: str, trigger: str, vehicle: str = 'paper002', rate_hz: float = 100.0,
            controller_params: dict | None = None, trigger_params: dict | None = None) -> dict[str, Any]:
-    odom_t, odom = _series(bag, io.ODOM, io.odom_from_msg)
-    sp_t, sps = _series(bag, io.ATTITUDE_SETPOINT, io.setpoint_from_msg)
-    ctl_t, ctls = _series(bag, io.CONTROL, io.wrench_from_msg)
+    odom_t, odom = _series(bag, interfaces.ODOM, interfaces.odom_from_msg)
+    sp_t, sps = _series(bag, interfaces.ATTITUDE_SETPOINT, interfaces.setpoint_from_msg)
+    ctl_t, ctls = _series(bag, interfaces.CONTROL, interfaces.wrench_from_msg)
     if not len(odom_t) or not len(sp_t) or not len(ctl_t):
         raise BagError(f'{bag.path}: odom, attitude_setpoint and control must all hold messages')
     period = 1.0 / rate_hz

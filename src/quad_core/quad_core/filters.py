@@ -1,5 +1,6 @@
-"""Filters the loop controllers share: yaw continuity, a complementary angle filter, and the
-one setpoint-derivative estimator (filtered finite differences).
+"""Filters the loop controllers share: yaw continuity, a complementary angle filter, the one
+setpoint-derivative estimator (filtered finite differences), and a second-order command filter
+for loops that track a smoothed reference.
 
 Each works on (B, n) rows, one row per vehicle of a batch.
 """
@@ -62,18 +63,39 @@ class AngleFilter:
 
 class SetpointDerivatives:
     """Rate and acceleration of a setpoint from finite differences, each through a first-order
-    filter of time constant tau (docs/papers.md §4.4: "filtered finite differences"; paper 000's
-    and 003's attitude loops get no setpoint rates over the topic)."""
+    filter of time constant tau (tau = 0: raw differences). The attitude loops get no setpoint
+    rates over the topic; this is how papers 000, 002 and 003 obtain them (docs/papers.md §3.3,
+    §4.4)."""
 
     def __init__(self, setpoint: np.ndarray, period: float, tau: float) -> None:
         self.last = setpoint
         self.rate = np.zeros_like(setpoint)
         self.accel = np.zeros_like(setpoint)
         self.period = period
-        self.blend = min(1.0, period / tau)
+        self.blend = 1.0 if tau <= 0 else min(1.0, period / tau)
 
     def update(self, setpoint: np.ndarray) -> None:
         dt, a = self.period, self.blend
         rate = self.rate + a * ((setpoint - self.last) / dt - self.rate)
         self.accel = self.accel + a * ((rate - self.rate) / dt - self.accel)
         self.rate, self.last = rate, setpoint
+
+
+class CommandFilter:
+    """Critically damped second-order reference model: x_ddot = wn^2 (r - x) - 2 wn x_dot, by
+    forward Euler at the loop period. The loop tracks x, and gets x_dot and x_ddot exactly
+    consistent with it (paper 001's inner loop, docs/papers.md §2.4). Unlike
+    SetpointDerivatives, it shapes the reference itself."""
+
+    def __init__(self, setpoint: np.ndarray, period: float, wn: float) -> None:
+        self.value = np.array(setpoint, float)
+        self.rate = np.zeros_like(self.value)
+        self.accel = np.zeros_like(self.value)
+        self.period = period
+        self.wn = wn
+
+    def update(self, setpoint: np.ndarray) -> None:
+        wn, dt = self.wn, self.period
+        self.accel = wn * wn * (setpoint - self.value) - 2 * wn * self.rate
+        self.rate = self.rate + dt * self.accel
+        self.value = self.value + dt * self.rate

@@ -9,19 +9,19 @@ from typing import Any
 
 import numpy as np
 
-from . import interfaces as io
-from .core import metrics
+from . import interfaces
+from quad_core import metrics
 
 # Per topic: how its messages become a row of values (None: malformed, skipped).
 _ROWS = {
-    io.ODOM: lambda msg: (None if (m := io.odom_from_msg(msg)) is None
+    interfaces.ODOM: lambda msg: (None if (m := interfaces.odom_from_msg(msg)) is None
                           else (m.t, np.concatenate([m.position[0], m.euler[0]]))),
-    io.REFERENCE: lambda msg: (None if (r := io.reference_from_msg(msg)) is None
+    interfaces.REFERENCE: lambda msg: (None if (r := interfaces.reference_from_msg(msg)) is None
                                else (r.t, np.append(r.position, r.yaw))),
-    io.ATTITUDE_SETPOINT: lambda msg: (None if (sp := io.setpoint_from_msg(msg)) is None
-                                       else (io.stamp_to_sec(msg.header.stamp), sp[0])),
-    io.CONTROL: lambda msg: (None if (u := io.wrench_from_msg(msg)) is None
-                             else (io.stamp_to_sec(msg.header.stamp), u[0])),
+    interfaces.ATTITUDE_SETPOINT: lambda msg: (None if (sp := interfaces.setpoint_from_msg(msg)) is None
+                                       else (interfaces.stamp_to_sec(msg.header.stamp), sp[0])),
+    interfaces.CONTROL: lambda msg: (None if (u := interfaces.wrench_from_msg(msg)) is None
+                             else (interfaces.stamp_to_sec(msg.header.stamp), u[0])),
 }
 TOPICS = tuple(_ROWS)
 TRANSMISSIONS_TOPIC = 'attitude_controller/transmissions'
@@ -44,8 +44,8 @@ def flight_report(data: dict, transmissions: dict, transient_s: float, mode: str
     for topic, (arrival, _, _, _) in data.items():
         n = int(np.sum((arrival >= t_start) & (arrival <= t_end)))
         topics[topic] = {'count': n, 'rate_hz': float(n / duration) if duration > 0 else 0.0}
-    odom_arr, odom_wall, odom_t, odom = data[io.ODOM]
-    _, _, ref_t, ref = data[io.REFERENCE]
+    odom_arr, odom_wall, odom_t, odom = data[interfaces.ODOM]
+    _, _, ref_t, ref = data[interfaces.REFERENCE]
     inside = (odom_arr >= t_start) & (odom_arr <= t_end)
     if len(ref_t) >= 2:
         inside &= (odom_t >= ref_t[0]) & (odom_t <= ref_t[-1])
@@ -56,11 +56,11 @@ def flight_report(data: dict, transmissions: dict, transient_s: float, mode: str
         pos = odom[inside, :3]
         ref_pos = np.stack([np.interp(t, ref_t, ref[:, k]) for k in range(3)], axis=1)
         tracking = metrics.tracking_metrics(t, pos, ref_pos, transient_s)
-        sp_t, sp = data[io.ATTITUDE_SETPOINT][2], data[io.ATTITUDE_SETPOINT][3]
+        sp_t, sp = data[interfaces.ATTITUDE_SETPOINT][2], data[interfaces.ATTITUDE_SETPOINT][3]
         if len(sp_t):
             idx = np.clip(np.searchsorted(sp_t, t, side='right') - 1, 0, len(sp_t) - 1)
             attitude = metrics.attitude_metrics(t, odom[inside, 3:6], sp[idx, :3])
-    ctl_arr, _, ctl_t, ctl = data[io.CONTROL]
+    ctl_arr, _, ctl_t, ctl = data[interfaces.CONTROL]
     in_ctl = (ctl_arr >= t_start) & (ctl_arr <= t_end)
     # Inter-event times from the stamps (the sampling instants the trigger chose); the same from
     # arrival times shows what the transport added (queueing on a busy machine bunches arrivals).

@@ -215,15 +215,15 @@ class QuadNode(Node):
         """Keep the newest valid odometry in self.meas (a one-row Measurement)."""
         from nav_msgs.msg import Odometry
 
-        from . import interfaces as io
+        from . import interfaces
 
         def on_odom(msg: Odometry) -> None:
-            m = io.odom_from_msg(msg)
+            m = interfaces.odom_from_msg(msg)
             if m is None:
                 self.drop('odom')
             else:
                 self.meas = m
-        self.create_subscription(Odometry, io.ODOM, on_odom, io.STATE_QOS)
+        self.create_subscription(Odometry, interfaces.ODOM, on_odom, interfaces.STATE_QOS)
 
     def close(self) -> None:
         """Called once after spinning stops, before destroy_node: flush counters and files."""

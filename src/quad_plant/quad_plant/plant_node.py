@@ -19,7 +19,7 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from quad_msgs_util import interfaces as io
+from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 from quad_core.params import ParameterError
 
@@ -62,9 +62,9 @@ class PlantNode(QuadNode):
         self.plant.reset(np.array(position), yaw)
         self.vehicle = vehicle
 
-        self.odom_pub = self.create_publisher(Odometry, io.ODOM, io.STATE_QOS)
+        self.odom_pub = self.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10) if self.use_sim_time else None
-        self.create_subscription(WrenchStamped, io.CONTROL, self.on_control, io.COMMAND_QOS)
+        self.create_subscription(WrenchStamped, interfaces.CONTROL, self.on_control, interfaces.COMMAND_QOS)
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.t0_ros = self.get_clock().now().nanoseconds * 1e-9 if not self.use_sim_time else 0.0
         self.started = False
@@ -113,7 +113,7 @@ class PlantNode(QuadNode):
             self.plant.t += n * self.dt
 
     def on_control(self, msg: WrenchStamped) -> None:
-        u = io.wrench_from_msg(msg)
+        u = interfaces.wrench_from_msg(msg)
         if u is None:
             self.drop('control')
             return
@@ -128,14 +128,14 @@ class PlantNode(QuadNode):
         self.advance()
         self.received += 1
         arrival = self.get_clock().now().nanoseconds * 1e-9
-        self.latency.append(arrival - io.stamp_to_sec(msg.header.stamp))
+        self.latency.append(arrival - interfaces.stamp_to_sec(msg.header.stamp))
         self.plant.command(u)
 
     def on_tick(self) -> None:
         self.advance()
         if self.clock_pub is not None:
             c = ClockMsg()
-            io.sec_to_stamp(self.plant.t, c.clock)
+            interfaces.sec_to_stamp(self.plant.t, c.clock)
             self.clock_pub.publish(c)
         if self.started:
             due = self.plant.t + 1e-9 >= self.next_odom
@@ -156,7 +156,7 @@ class PlantNode(QuadNode):
                 if not self.use_sim_time:
                     self.t0_ros = self.get_clock().now().nanoseconds * 1e-9
         if due:
-            self.odom_pub.publish(io.odom_to_msg(self.plant.measure(), self.stamp_now()))
+            self.odom_pub.publish(interfaces.odom_to_msg(self.plant.measure(), self.stamp_now()))
             self.odom_published += 1
 
     def close(self) -> None:

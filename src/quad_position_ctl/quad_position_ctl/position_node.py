@@ -14,7 +14,7 @@ from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from quad_msgs_util import interfaces as io
+from quad_msgs_util import interfaces
 from quad_core.params import ParameterError
 from quad_core.state import RefSample
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
@@ -47,15 +47,15 @@ class PositionNode(QuadNode):
         if ref_name != TOPIC:
             ref_cls = REFERENCES.get_class(ref_name)
             self.builtin = ref_cls(declare_schema(self, ref_cls.Params, f'{ref_name}.'))
-            self.ref_pub = self.create_publisher(MultiDOFJointTrajectory, io.REFERENCE, io.STATE_QOS)
+            self.ref_pub = self.create_publisher(MultiDOFJointTrajectory, interfaces.REFERENCE, interfaces.STATE_QOS)
         else:
-            self.create_subscription(MultiDOFJointTrajectory, io.REFERENCE, self.on_reference, io.STATE_QOS)
-        self.setpoint_pub = self.create_publisher(JointState, io.ATTITUDE_SETPOINT, io.COMMAND_QOS)
+            self.create_subscription(MultiDOFJointTrajectory, interfaces.REFERENCE, self.on_reference, interfaces.STATE_QOS)
+        self.setpoint_pub = self.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_QOS)
         self.subscribe_odometry()
         self.armed_sub = None
         if self.builtin is not None:
-            self.armed_sub = self.create_subscription(WrenchStamped, io.CONTROL, self.on_first_control,
-                                                      io.COMMAND_QOS)
+            self.armed_sub = self.create_subscription(WrenchStamped, interfaces.CONTROL, self.on_first_control,
+                                                      interfaces.COMMAND_QOS)
         self.topic_ref: RefSample | None = None
         self.t_start: float | None = None
         self.initialised = False
@@ -72,7 +72,7 @@ class PositionNode(QuadNode):
             self.armed_sub = None
 
     def on_reference(self, msg: MultiDOFJointTrajectory) -> None:
-        r = io.reference_from_msg(msg)
+        r = interfaces.reference_from_msg(msg)
         if r is None:
             self.drop('reference')
             return
@@ -100,10 +100,10 @@ class PositionNode(QuadNode):
             self.controller.reset(self.meas, ref)
             self.initialised = True
         sp = self.controller.update(self.meas, ref)
-        self.setpoint_pub.publish(io.setpoint_to_msg(sp, self.meas.t))
+        self.setpoint_pub.publish(interfaces.setpoint_to_msg(sp, self.meas.t))
         self.published += 1
         if self.builtin is not None:
-            self.ref_pub.publish(io.reference_to_msg(ref, now))
+            self.ref_pub.publish(interfaces.reference_to_msg(ref, now))
 
 
 def main(args: list[str] | None = None) -> None:

@@ -16,7 +16,6 @@ from quad_core.state import Measurement
 from quad_core.vehicles import Vehicle
 
 INNER_CONTROLLERS = Registry('inner controller', plugins='quad_attitude_ctl.core.controllers')
-COMMAND_FIELDS = ('thrust', 'tau_x', 'tau_y', 'tau_z')
 
 
 class InnerController(SampledController):

@@ -17,7 +17,6 @@ from quad_core.vehicles import Vehicle
 from quad_core.state import RefSample
 
 OUTER_CONTROLLERS = Registry('outer controller', plugins='quad_position_ctl.core.controllers')
-SETPOINT_FIELDS = ('roll', 'pitch', 'yaw', 'thrust')
 
 
 class OuterController(SampledController):

@@ -30,7 +30,7 @@ from quad_core.params import param
 from quad_core.rotations import body_rates_to_euler_rates, columns
 from quad_core.state import Measurement
 
-from quad_core.filters import AngleFilter, YawUnwrapper
+from quad_core.filters import AngleFilter, CommandFilter, YawUnwrapper
 
 from ..base import INNER_CONTROLLERS, InnerController
 
@@ -52,24 +52,20 @@ class HInfinityAttitude(InnerController):
 
     def reset(self, meas: Measurement, setpoint: np.ndarray) -> None:
         self.unwrap = YawUnwrapper(meas.euler[:, 2])
-        self.ref = self.unwrap.setpoint(setpoint)
-        self.ref_rate = np.zeros_like(self.ref)
-        self.ref_accel = np.zeros_like(self.ref)
+        self.command = CommandFilter(self.unwrap.setpoint(setpoint), self.period, self.p.filter_wn)
         self.integral = np.zeros((self.batch, 3))
         self.angles = AngleFilter(self.unwrap.angles(meas.euler), self.period, self.p.angle_filter_s)
 
     def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
         p, dt = self.p, self.period
-        # Second-order command filter (zeta = 1) gives eta_d, eta_dot_d, eta_ddot_d.
-        wn = p.filter_wn
-        self.ref_accel = wn * wn * (self.unwrap.setpoint(setpoint) - self.ref) - 2 * wn * self.ref_rate
-        self.ref_rate = self.ref_rate + dt * self.ref_accel
-        self.ref = self.ref + dt * self.ref_rate
+        # The command filter gives eta_d, eta_dot_d, eta_ddot_d.
+        ref = self.command
+        ref.update(self.unwrap.setpoint(setpoint))
         eta = self.angles(self.unwrap.angles(meas.euler))
         trig = angle_trig(eta)
         eta_dot = self.angles.rate = body_rates_to_euler_rates(eta, meas.omega, trig)
-        e = eta - self.ref
-        e_dot = eta_dot - self.ref_rate
+        e = eta - ref.value
+        e_dot = eta_dot - ref.rate
         self.integral += e * dt
         a = np.sqrt(p.w2 ** 2 + 2 * p.w1 * p.w3) / p.w1
         b = p.w3 / p.w1
@@ -77,7 +73,7 @@ class HInfinityAttitude(InnerController):
         # + J^-1 (C + I/r^2)(...), gathered so that J^-1 never has to be formed:
         #   tau = J (eta_ddot_d - a e_dot - b e) + C (eta_dot - v) - v / r^2,  v = e_dot + a e + b int e
         v = e_dot + a * e + b * self.integral
-        tau = euler_inertia_times(trig, self.inertia_diag, self.ref_accel - a * e_dot - b * e) \
+        tau = euler_inertia_times(trig, self.inertia_diag, ref.accel - a * e_dot - b * e) \
             + coriolis_times(trig, eta_dot, self.inertia_diag, eta_dot - v) - v / p.r ** 2
         out = np.empty((self.batch, 4))
         out[:, 0] = setpoint[:, 3]

@@ -6,8 +6,8 @@ pitch first):
     u_i^RC = -F(s) q_i, realised by quad_core.robust_filter (docs/papers.md §3.3), driven by
 the input the plant really holds (the last *sent* command in event mode).
 The torque is tau_i = I_i b_i^N u_i (docs/papers.md §3.7: the normalised input scaled by the nominal
-inertia). r_dot, r_ddot are "estimated by the change rates of r_i" [P]: first-order low-pass
-(time constant ref_filter_s) of the setpoint, differenced, low-passed and differenced again.
+inertia). r_dot, r_ddot are "estimated by the change rates of r_i" [P]: filtered finite
+differences of the setpoint (SetpointDerivatives, time constant ref_filter_s).
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ from quad_core.params import param
 from quad_core.robust_filter import RobustFilter
 from quad_core.state import Measurement
 
-from quad_core.filters import YawUnwrapper
+from quad_core.filters import SetpointDerivatives, YawUnwrapper
 
 from ..base import INNER_CONTROLLERS, InnerController
 
@@ -50,30 +50,16 @@ class RobustCompensationAttitude(InnerController):
         self.filter = RobustFilter(f, g, b, self.period)
         self.filter.reset(y, np.zeros_like(y))
         self.y = y
-        sp = self.unwrap.setpoint(setpoint)
-        self.ref = sp.copy()
-        self.ref_rate = np.zeros_like(sp)
-        self.ref_rate_filtered = np.zeros_like(sp)
-        self.ref_accel = np.zeros_like(sp)
-
-    def _track_reference(self, sp: np.ndarray) -> None:
-        dt, tau = self.period, self.p.ref_filter_s
-        a = dt / (dt + tau)
-        previous = self.ref
-        self.ref = previous + a * (sp - previous)
-        rate = (self.ref - previous) / dt
-        previous_rate = self.ref_rate_filtered
-        self.ref_rate_filtered = previous_rate + a * (rate - previous_rate)
-        self.ref_rate = self.ref_rate_filtered
-        self.ref_accel = (self.ref_rate_filtered - previous_rate) / dt
+        self.derivatives = SetpointDerivatives(self.unwrap.setpoint(setpoint), self.period, self.p.ref_filter_s)
 
     def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
         k1, k2, f, g, b = self._arrays()
         y = self.unwrap.angles(meas.euler)
         self.y = y
         sp = self.unwrap.setpoint(setpoint)
-        self._track_reference(sp)
-        u = -(k1 * (y - sp) + k2 * (meas.euler_rates - self.ref_rate) - self.ref_accel) / b
+        d = self.derivatives
+        d.update(sp)
+        u = -(k1 * (y - sp) + k2 * (meas.euler_rates - d.rate) - d.accel) / b
         if self.p.robust:
             u = u + self.filter.output(y)
         tau = self.inertia_diag * b * u
