@@ -1,6 +1,7 @@
 # quad-cascade: every target sets up what it needs on first use.
 #   make demo   fly the default scenario over ROS 2 in periodic and event mode, print the table
-#   make test   the whole test suite
+#   make test   lint, then the whole test suite
+#   make lint   ruff check and ruff format --check (make format rewrites)
 #   make bench  the benchmarks under bench/ (not part of the tests)
 SHELL := /bin/bash
 ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
@@ -11,7 +12,7 @@ VENV_STAMP := $(VENV)/.pins-$(PINS_HASH)
 BUILD_STAMP := $(ROOT)/install/.quad-built
 SOURCES := $(shell find $(ROOT)/src -type f -not -path '*/__pycache__/*' -not -name '*.pyc')
 
-.PHONY: env demo test bench clean distclean
+.PHONY: env demo test lint format bench clean distclean
 .DEFAULT_GOAL := demo
 
 env: $(BUILD_STAMP)
@@ -35,8 +36,14 @@ $(BUILD_STAMP): $(VENV_STAMP) $(SOURCES)
 demo: env
 	@$(ROOT)/quad demo
 
-test: env
+test: env lint
 	@cd $(ROOT) && ./quad test
+
+lint: $(VENV_STAMP)
+	@cd $(ROOT) && $(VENV)/bin/ruff check --quiet . && $(VENV)/bin/ruff format --check --quiet .
+
+format: $(VENV_STAMP)
+	@cd $(ROOT) && $(VENV)/bin/ruff format --quiet . && $(VENV)/bin/ruff check --fix --quiet .
 
 bench: env
 	@cd $(ROOT) && ./quad python bench/run_all.py

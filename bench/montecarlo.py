@@ -7,6 +7,7 @@ The whole Monte Carlo is repeated (wall time on this VM varies by 10-20 % betwee
 runs); the result keeps every wall time, the median and the slowest. Peak memory is the largest
 resident set of the parent and of any worker process (getrusage).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -21,7 +22,7 @@ from quad_bringup.core.montecarlo import parse_controllers
 from quad_bringup.core.scenarios import get_scenario
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from run_all import machine  # noqa: E402
+from run_all import machine
 
 
 def main() -> int:
@@ -39,15 +40,23 @@ def main() -> int:
         walls.append(round(result['wall_s'], 1))
     parent_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     children_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
-    out = {'machine': machine(), 'runs': args.runs, 'controllers': args.controllers,
-           'wall_s': walls, 'wall_s_median': statistics.median(walls), 'wall_s_max': max(walls),
-           'peak_rss_mb': round(max(parent_mb, children_mb), 1),
-           'share_within_spec': {k: v['share_within_spec'] for k, v in result['controllers'].items()},
-           'bound': {'wall_s': 60.0, 'peak_rss_mb': 2048.0}}
+    out = {
+        'machine': machine(),
+        'runs': args.runs,
+        'controllers': args.controllers,
+        'wall_s': walls,
+        'wall_s_median': statistics.median(walls),
+        'wall_s_max': max(walls),
+        'peak_rss_mb': round(max(parent_mb, children_mb), 1),
+        'share_within_spec': {k: v['share_within_spec'] for k, v in result['controllers'].items()},
+        'bound': {'wall_s': 60.0, 'peak_rss_mb': 2048.0},
+    }
     Path(args.out).write_text(json.dumps(out, indent=1) + '\n')
-    print(f"| Monte Carlo, paper 001 mission, {args.runs} runs of {args.controllers} | {out['wall_s_median']:.1f} s "
-          f"wall (median of {walls}) "
-          f"| peak {out['peak_rss_mb']:.0f} MB | within spec {out['share_within_spec']} |")
+    print(
+        f'| Monte Carlo, paper 001 mission, {args.runs} runs of {args.controllers} | {out["wall_s_median"]:.1f} s '
+        f'wall (median of {walls}) '
+        f'| peak {out["peak_rss_mb"]:.0f} MB | within spec {out["share_within_spec"]} |'
+    )
     return 0
 
 

@@ -5,6 +5,7 @@
 Ping publishes a stamped message at --rate Hz (RELIABLE, depth 1, like `control`); pong
 republishes it at once; ping records each round trip.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -23,6 +24,7 @@ sys.path.insert(0, __import__('os').path.dirname(__file__))
 
 def qos():
     from quad_msgs_util.interfaces import COMMAND_QOS
+
     return COMMAND_QOS
 
 
@@ -42,6 +44,7 @@ def pong(domain: int) -> None:
 
 def ping(domain: int, rate: float, seconds: float) -> dict:
     from quad_bringup.graph import graph_env
+
     env = graph_env(domain)
     child = subprocess.Popen([sys.executable, __file__, '--role', 'pong', '--domain', str(domain)], env=env)
     rclpy.init(domain_id=domain)
@@ -83,9 +86,14 @@ def ping(domain: int, rate: float, seconds: float) -> dict:
     node.destroy_node()
     rclpy.try_shutdown()
     r = np.array(rtts)
-    return {'sent': seq, 'received': int(len(r)), 'rtt_p50_s': float(np.percentile(r, 50)),
-            'rtt_p99_s': float(np.percentile(r, 99)), 'one_way_p50_s': float(np.percentile(r, 50) / 2),
-            'one_way_p99_s': float(np.percentile(r, 99) / 2)}
+    return {
+        'sent': seq,
+        'received': int(len(r)),
+        'rtt_p50_s': float(np.percentile(r, 50)),
+        'rtt_p99_s': float(np.percentile(r, 99)),
+        'one_way_p50_s': float(np.percentile(r, 50) / 2),
+        'one_way_p99_s': float(np.percentile(r, 99) / 2),
+    }
 
 
 def main() -> None:
@@ -98,8 +106,10 @@ def main() -> None:
     if a.role == 'pong':
         pong(a.domain)
         return
-    from quad_bringup.graph import domain_lease
     import os
+
+    from quad_bringup.graph import domain_lease
+
     with domain_lease(a.domain) as dom:
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
         print(json.dumps(ping(dom, a.rate, a.seconds)))

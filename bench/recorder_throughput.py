@@ -7,6 +7,7 @@ For each aggregate rate, two publisher processes share the load over four topics
 for --seconds, and the bag is counted against what was published. CPU is the recorder's user +
 system time over the recording, in % of one core.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -26,6 +27,7 @@ def publisher(domain: int, topics: list[str], rate: float, seconds: float, ready
     import rclpy
     from geometry_msgs.msg import WrenchStamped
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
     rclpy.init(domain_id=domain)
     node = rclpy.create_node(f'bench_pub_{os.getpid()}')
     qos = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=100)
@@ -62,21 +64,55 @@ def cpu_seconds(pid: int) -> float:
 def run(rate: float, seconds: float) -> dict:
     from quad_bringup.graph import domain_lease, executable, graph_env
     from quad_msgs_util.bag.store import read_bag
+
     work = Path(tempfile.mkdtemp(prefix='quad-rec-bench-'))
     with domain_lease() as dom:
         env = graph_env(dom)
         prefix = os.environ.get('QUAD_BENCH_RECORDER_PREFIX', '').split()
-        rec = subprocess.Popen(prefix + [executable('quad_msgs_util', 'recorder'), '--ros-args', '-p', f'output:={work / "bag"}',
-                                '-p', f'topics:={json.dumps(TOPICS)}',
-                                '-p', 'types:=' + json.dumps(['geometry_msgs/msg/WrenchStamped'] * len(TOPICS))],
-                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+        rec = subprocess.Popen(
+            prefix
+            + [
+                executable('quad_msgs_util', 'recorder'),
+                '--ros-args',
+                '-p',
+                f'output:={work / "bag"}',
+                '-p',
+                f'topics:={json.dumps(TOPICS)}',
+                '-p',
+                'types:=' + json.dumps(['geometry_msgs/msg/WrenchStamped'] * len(TOPICS)),
+            ],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.STDOUT,
+        )
         pubs = []
         for k, topics in enumerate((TOPICS[:2], TOPICS[2:])):
             ready = str(work / f'ready{k}')
-            pubs.append((ready, subprocess.Popen(
-                [sys.executable, __file__, '--publisher', '--domain', str(dom), '--topics', ','.join(topics),
-                 '--rate', str(rate / 2), '--seconds', str(seconds), '--ready', ready],
-                env=env, stdout=subprocess.PIPE, text=True)))
+            pubs.append(
+                (
+                    ready,
+                    subprocess.Popen(
+                        [
+                            sys.executable,
+                            __file__,
+                            '--publisher',
+                            '--domain',
+                            str(dom),
+                            '--topics',
+                            ','.join(topics),
+                            '--rate',
+                            str(rate / 2),
+                            '--seconds',
+                            str(seconds),
+                            '--ready',
+                            ready,
+                        ],
+                        env=env,
+                        stdout=subprocess.PIPE,
+                        text=True,
+                    ),
+                )
+            )
         while not all(Path(r).exists() for r, _ in pubs):
             time.sleep(0.02)
         c0, w0 = cpu_seconds(rec.pid), time.monotonic()
@@ -89,8 +125,14 @@ def run(rate: float, seconds: float) -> dict:
         rec.wait(timeout=60)
     bag = read_bag(work / 'bag', allow_incomplete=False)
     recorded = len(bag.messages)
-    return {'rate_hz': rate, 'seconds': seconds, 'sent': sent, 'recorded': recorded, 'lost': sent - recorded,
-            'recorder_cpu_pct': 100.0 * (c1 - c0) / (w1 - w0)}
+    return {
+        'rate_hz': rate,
+        'seconds': seconds,
+        'sent': sent,
+        'recorded': recorded,
+        'lost': sent - recorded,
+        'recorder_cpu_pct': 100.0 * (c1 - c0) / (w1 - w0),
+    }
 
 
 def main() -> None:

@@ -1,4 +1,5 @@
 """Helpers for the bag tests: a recorder process and a publisher node on a private domain."""
+
 from __future__ import annotations
 
 import json
@@ -30,8 +31,13 @@ def start(dom: int, package: str, exe: str, params: dict) -> subprocess.Popen:
     args = []
     for k, v in params.items():
         args += ['-p', f'{k}:={json.dumps(v) if isinstance(v, (list, bool)) else v}']
-    return subprocess.Popen([executable(package, exe), '--ros-args', *args], env=graph_env(dom),
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    return subprocess.Popen(
+        [executable(package, exe), '--ros-args', *args],
+        env=graph_env(dom),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
 
 
 def wait_subscribed(node, topics: list[str], subscriber: str, proc, timeout: float = 20.0) -> None:
@@ -60,6 +66,7 @@ def tree_state(path: Path) -> dict:
 def spin_until_exit(node, proc: subprocess.Popen, timeout: float = 30.0) -> str:
     """Spin node while proc runs (and a little after, for the tail); return proc's output."""
     from rclpy.executors import SingleThreadedExecutor
+
     ex = SingleThreadedExecutor(context=node.context)
     ex.add_node(node)
     deadline = time.monotonic() + timeout

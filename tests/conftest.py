@@ -1,5 +1,6 @@
 """Shared fixtures. Tests run through ``./quad test`` (make test), so the installed packages
 (install/, what ``ros2 run`` uses) are the ones under test."""
+
 from __future__ import annotations
 
 import os

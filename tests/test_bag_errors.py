@@ -1,6 +1,7 @@
 """Bad bags: truncated, zero-length, random bytes, wrong MCAP profile, a folder without
 metadata.yaml. Every ./quad bag subcommand and the player: one clear line on stderr, a non-zero
 exit, no traceback, and nothing overwritten."""
+
 from __future__ import annotations
 
 import os
@@ -18,6 +19,7 @@ from quad_msgs_util.bag.store import BagWriter
 def _good_bag(path):
     from geometry_msgs.msg import WrenchStamped
     from rclpy.serialization import serialize_message
+
     w = BagWriter(path)
     w.add_topic('/control', 'geometry_msgs/msg/WrenchStamped', [])
     w.add_topic('/odom', 'nav_msgs/msg/Odometry', [])
@@ -46,6 +48,7 @@ def inputs(tmp_path_factory):
     (root / 'random.mcap').write_bytes(os.urandom(5000))
     cases['random-bytes'] = root / 'random.mcap'
     from mcap.writer import Writer
+
     with open(root / 'profile.mcap', 'wb') as fh:
         w = Writer(fh)
         w.start(profile='', library='test')
@@ -75,7 +78,8 @@ def test_every_bag_subcommand_fails_in_one_line_and_overwrites_nothing(inputs, c
     before = tree_state(root)
     bad = str(cases[case])
     args = {'compare': ['compare', str(good), bad], 'plot': ['plot', bad], 'export': ['export', bad]}.get(
-        command, [command, bad])
+        command, [command, bad]
+    )
     out = run_quad('bag', *args)
     _assert_one_line_failure(out, f'{command} {case}')
     assert tree_state(root) == before
@@ -91,7 +95,7 @@ def test_repair_refuses_what_is_not_a_bag(inputs, case):
 
 @pytest.mark.parametrize('case', ['truncated', 'no-metadata'])
 def test_repair_writes_a_finished_copy_beside_a_damaged_bag(inputs, case):
-    root, _, cases = inputs
+    _root, _, cases = inputs
     before = tree_state(cases[case])
     out = run_quad('bag', 'repair', str(cases[case]))
     assert out.returncode == 0, out.stderr
@@ -108,8 +112,13 @@ def test_player_fails_in_one_line(inputs, case):
     root, _, cases = inputs
     before = tree_state(root)
     with domain_lease() as dom:
-        out = subprocess.run([executable('quad_msgs_util', 'player'), '--ros-args', '-p', f'bag:={cases[case]}'],
-                             env=graph_env(dom), capture_output=True, text=True, timeout=30)
+        out = subprocess.run(
+            [executable('quad_msgs_util', 'player'), '--ros-args', '-p', f'bag:={cases[case]}'],
+            env=graph_env(dom),
+            capture_output=True,
+            text=True,
+            timeout=30,
+        )
     _assert_one_line_failure(out, case)
     assert tree_state(root) == before
 

@@ -1,5 +1,6 @@
 """Record and replay: the recorder writes real rosbag2 bags that independent readers
 read completely; the player publishes them with their timing; unfinished bags are repaired."""
+
 from __future__ import annotations
 
 import hashlib
@@ -21,8 +22,11 @@ from quad_msgs_util.bag.store import read_bag
 
 pytestmark = pytest.mark.graph
 
-TOPICS = [('/control', 'geometry_msgs/msg/WrenchStamped'), ('/attitude_setpoint', 'sensor_msgs/msg/JointState'),
-          ('/odom', 'nav_msgs/msg/Odometry')]
+TOPICS = [
+    ('/control', 'geometry_msgs/msg/WrenchStamped'),
+    ('/attitude_setpoint', 'sensor_msgs/msg/JointState'),
+    ('/odom', 'nav_msgs/msg/Odometry'),
+]
 
 
 def _wrench(k: int) -> WrenchStamped:
@@ -57,8 +61,12 @@ def recorded(tmp_path_factory):
     """A bag of known messages: 200 WrenchStamped at 200 Hz, 50 JointState, 100 Odometry."""
     out = tmp_path_factory.mktemp('rec') / 'known'
     with ros_domain() as (dom, node):
-        pubs = {t: node.create_publisher(type(MAKERS[t](0)), t, interfaces.COMMAND_QOS if t != '/odom' else interfaces.STATE_QOS)
-                for t, _ in TOPICS}
+        pubs = {
+            t: node.create_publisher(
+                type(MAKERS[t](0)), t, interfaces.COMMAND_QOS if t != '/odom' else interfaces.STATE_QOS
+            )
+            for t, _ in TOPICS
+        }
         rec = start(dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'topics': [t for t, _ in TOPICS]})
         wait_subscribed(node, [t for t, _ in TOPICS], 'recorder', rec)
         sent = {t: [] for t in MAKERS}
@@ -85,6 +93,7 @@ def test_sigint_finishes_the_bag(recorded):
 
 def test_rosbags_reads_every_message_equal_to_what_was_published(recorded):
     from rosbags.highlevel import AnyReader
+
     out, sent, _, _ = recorded
     for path in (out, out / 'known_0.mcap'):
         got = {t: [] for t in MAKERS}
@@ -96,8 +105,12 @@ def test_rosbags_reads_every_message_equal_to_what_was_published(recorded):
         for a, b in zip(got['/control'], sent['/control']):
             assert (a.header.stamp.sec, a.header.stamp.nanosec) == (b.header.stamp.sec, b.header.stamp.nanosec)
             assert a.header.frame_id == b.header.frame_id
-            assert (a.wrench.force.z, a.wrench.torque.x, a.wrench.torque.y, a.wrench.torque.z) == \
-                (b.wrench.force.z, b.wrench.torque.x, b.wrench.torque.y, b.wrench.torque.z)
+            assert (a.wrench.force.z, a.wrench.torque.x, a.wrench.torque.y, a.wrench.torque.z) == (
+                b.wrench.force.z,
+                b.wrench.torque.x,
+                b.wrench.torque.y,
+                b.wrench.torque.z,
+            )
         for a, b in zip(got['/attitude_setpoint'], sent['/attitude_setpoint']):
             assert list(a.name) == list(b.name) and list(a.position) == list(b.position)
         for a, b in zip(got['/odom'], sent['/odom']):
@@ -109,6 +122,7 @@ def test_rosbags_reads_every_message_equal_to_what_was_published(recorded):
 def test_mcap_ros2_support_decodes_every_message(recorded):
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
+
     out, sent, _, _ = recorded
     got = {t: [] for t in MAKERS}
     with open(out / 'known_0.mcap', 'rb') as fh:
@@ -118,16 +132,29 @@ def test_mcap_ros2_support_decodes_every_message(recorded):
         stats = reader.get_summary().statistics
     assert stats.message_count == sum(COUNTS.values())
     assert [m.wrench.torque.z for m in got['/control']] == [m.wrench.torque.z for m in sent['/control']]
-    assert [list(m.position) for m in got['/attitude_setpoint']] == [list(m.position) for m in sent['/attitude_setpoint']]
+    assert [list(m.position) for m in got['/attitude_setpoint']] == [
+        list(m.position) for m in sent['/attitude_setpoint']
+    ]
     assert [m.pose.covariance[0] for m in got['/odom']] == [m.pose.covariance[0] for m in sent['/odom']]
 
 
 def test_metadata_has_every_version_9_key_and_the_channels_qos(recorded):
     out, _, _, _ = recorded
     info = yaml.safe_load((out / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
-    for key in ('version', 'storage_identifier', 'duration', 'starting_time', 'message_count',
-                'topics_with_message_count', 'compression_format', 'compression_mode',
-                'relative_file_paths', 'files', 'custom_data', 'ros_distro'):
+    for key in (
+        'version',
+        'storage_identifier',
+        'duration',
+        'starting_time',
+        'message_count',
+        'topics_with_message_count',
+        'compression_format',
+        'compression_mode',
+        'relative_file_paths',
+        'files',
+        'custom_data',
+        'ros_distro',
+    ):
         assert key in info
     assert info['version'] == 9 and info['storage_identifier'] == 'mcap'
     assert info['message_count'] == sum(COUNTS.values())
@@ -148,8 +175,9 @@ def test_player_publishes_every_message_in_order_with_the_recorded_timing(record
     rec = [m for m in bag.messages if m.topic == '/control']
     with ros_domain() as (dom, node):
         got = []
-        node.create_subscription(WrenchStamped, '/control', lambda m: got.append((time.monotonic(), m)),
-                                 interfaces.MONITOR_QOS)
+        node.create_subscription(
+            WrenchStamped, '/control', lambda m: got.append((time.monotonic(), m)), interfaces.MONITOR_QOS
+        )
         player = start(dom, 'quad_msgs_util', 'player', {'bag': str(out), 'topics': ['/control']})
         out_text = spin_until_exit(node, player)
     assert player.returncode == 0, out_text
@@ -180,7 +208,7 @@ def test_a_1_khz_topic_recorded_for_10_s_loses_nothing(tmp_path):
         log = stop(rec)
     assert rec.returncode == 0, log
     bag = read_bag(out)
-    values = [m for m in bag.of('/fast')]
+    values = list(bag.of('/fast'))
     assert len(values) == n, (len(values), log)
     assert elapsed < 10.5  # it really was 1 kHz
 
@@ -189,8 +217,9 @@ def test_sigkill_then_repair_gives_a_finished_copy_with_every_complete_chunk(tmp
     out = tmp_path / 'killed'
     with ros_domain() as (dom, node):
         pub = node.create_publisher(WrenchStamped, '/control', interfaces.COMMAND_QOS)
-        rec = start(dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'topics': ['/control'],
-                                                         'flush_period_s': 0.2})
+        rec = start(
+            dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'topics': ['/control'], 'flush_period_s': 0.2}
+        )
         wait_subscribed(node, ['/control'], 'recorder', rec)
         for k in range(300):
             pub.publish(_wrench(k))
@@ -204,17 +233,20 @@ def test_sigkill_then_repair_gives_a_finished_copy_with_every_complete_chunk(tmp
     assert not broken.complete
     assert len(broken.messages) == 300  # every message was in a flushed chunk
     from conftest import run_quad
+
     info = run_quad('bag', 'info', str(out / 'killed_0.mcap'))
     assert info.returncode == 1 and 'unfinished' in info.stderr and '/control' in info.stdout
     fixed = run_quad('bag', 'repair', str(out), '--json')
     assert fixed.returncode == 0, fixed.stderr
     import json
+
     target = json.loads(fixed.stdout)['repaired']
     repaired = read_bag(target, allow_incomplete=False)
     assert len(repaired.messages) == 300
     from pathlib import Path
 
     from rosbags.highlevel import AnyReader
+
     with AnyReader([Path(target)]) as reader:
         assert sum(1 for _ in reader.messages()) == 300
     assert hashlib.sha256(mcap.read_bytes()).hexdigest() == digest  # the original is untouched

@@ -1,4 +1,5 @@
 """The quad command: help, sim JSON keys, clear errors."""
+
 import json
 
 from conftest import run_quad

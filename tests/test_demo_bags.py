@@ -1,4 +1,5 @@
 """make demo's comparison comes from two bags that rosbags reads completely."""
+
 import json
 from pathlib import Path
 

@@ -1,5 +1,6 @@
 """Event mode over the headless lockstep: far fewer messages at bounded cost, deterministic
 for a seed (docs/triggers.md)."""
+
 import numpy as np
 import pytest
 

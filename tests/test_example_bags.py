@@ -1,5 +1,6 @@
 """The example bags in bags/, and the tools a user points at them: compare, plot, replay; and the
 recorder's record-everything mode with a best-effort publisher."""
+
 from __future__ import annotations
 
 import json
@@ -43,9 +44,21 @@ def test_plot_writes_the_four_figures(tmp_path):
 
 
 def test_replay_of_a_periodic_flight():
-    periodic = json.loads(run_quad('replay', str(PERIODIC), '--trigger', 'relative', '--trigger-param',
-                                   'margin_thrust=0.0', '--trigger-param', 'margin_torque=0.0',
-                                   '--trigger-param', 'min_inter_event_s=0.0', '--json').stdout)
+    periodic = json.loads(
+        run_quad(
+            'replay',
+            str(PERIODIC),
+            '--trigger',
+            'relative',
+            '--trigger-param',
+            'margin_thrust=0.0',
+            '--trigger-param',
+            'margin_torque=0.0',
+            '--trigger-param',
+            'min_inter_event_s=0.0',
+            '--json',
+        ).stdout
+    )
     # Zero thresholds send at every sample (the first always; then any change fires).
     assert periodic['would_send']['sent'] >= 0.95 * periodic['samples']
     # Same controller, same inputs: the replayed commands track the recorded ones. (Open loop
@@ -62,13 +75,14 @@ def test_replay_of_a_periodic_flight():
 def test_recorder_records_every_topic_as_it_appears_with_the_offered_qos(tmp_path):
     from geometry_msgs.msg import WrenchStamped
     from rclpy.qos import qos_profile_sensor_data
+
     out = tmp_path / 'all'
     with ros_domain() as (dom, node):
         rec = start(dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'discovery_period_s': 0.1})
         time.sleep(1.5)
         pub = node.create_publisher(WrenchStamped, '/late_best_effort', qos_profile_sensor_data)
         wait_subscribed(node, ['/late_best_effort'], 'recorder', rec)
-        for k in range(50):
+        for _k in range(50):
             pub.publish(WrenchStamped())
             time.sleep(0.01)
         time.sleep(0.5)

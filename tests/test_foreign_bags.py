@@ -1,6 +1,7 @@
 """Bags written by another rosbag2 implementation (rosbags' rosbag2 writer, MCAP storage,
 metadata version 9 -- the format `ros2 bag record` writes): the bag tools and the player read
 them like our own."""
+
 from __future__ import annotations
 
 import json
@@ -16,6 +17,7 @@ from quad_msgs_util import interfaces
 def foreign_bag(tmp_path_factory):
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
+
     ts = get_typestore(Stores.ROS2_JAZZY)
     Wrench = ts.types['geometry_msgs/msg/WrenchStamped']
     Header = ts.types['std_msgs/msg/Header']
@@ -26,8 +28,9 @@ def foreign_bag(tmp_path_factory):
     with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
         conn = w.add_connection('/control', Wrench.__msgtype__, typestore=ts)
         for k in range(100):
-            msg = Wrench(Header(Time(k, 0), 'base_link'),
-                         WrenchT(Vector3(0.0, 0.0, 10.0 + k), Vector3(0.001 * k, 0.0, 0.0)))
+            msg = Wrench(
+                Header(Time(k, 0), 'base_link'), WrenchT(Vector3(0.0, 0.0, 10.0 + k), Vector3(0.001 * k, 0.0, 0.0))
+            )
             w.write(conn, 10**9 + k * 10_000_000, ts.serialize_cdr(msg, Wrench.__msgtype__))
     return path
 
@@ -45,9 +48,12 @@ def test_bag_tools_read_a_foreign_bag(foreign_bag):
 @pytest.mark.graph
 def test_player_plays_a_foreign_bag(foreign_bag):
     from geometry_msgs.msg import WrenchStamped
+
     with ros_domain() as (dom, node):
         got = []
-        node.create_subscription(WrenchStamped, '/control', lambda m: got.append(m.wrench.force.z), interfaces.MONITOR_QOS)
+        node.create_subscription(
+            WrenchStamped, '/control', lambda m: got.append(m.wrench.force.z), interfaces.MONITOR_QOS
+        )
         player = start(dom, 'quad_msgs_util', 'player', {'bag': str(foreign_bag), 'rate': 4.0})
         log = spin_until_exit(node, player)
     assert player.returncode == 0, log

@@ -12,6 +12,7 @@ Bounds, and why:
   event-mode control rates within 40 % of each other (the trigger sees different noise and
   timing).
 """
+
 import json
 import math
 
@@ -44,10 +45,15 @@ def headless():
 
 def diagnosis(flight) -> str:
     """What a failing assertion shows: the report and the end of every node's log."""
-    logs = '\n'.join(f'--- {p.name}\n' + '\n'.join(p.read_text(errors='replace').splitlines()[-15:])
-                     for p in sorted(flight.workdir.glob('*.log')))
-    return json.dumps({k: flight.report[k] for k in ('exit_codes', 'rtf', 'topics', 'control', 'timings')},
-                      default=str) + '\n' + logs
+    logs = '\n'.join(
+        f'--- {p.name}\n' + '\n'.join(p.read_text(errors='replace').splitlines()[-15:])
+        for p in sorted(flight.workdir.glob('*.log'))
+    )
+    return (
+        json.dumps({k: flight.report[k] for k in ('exit_codes', 'rtf', 'topics', 'control', 'timings')}, default=str)
+        + '\n'
+        + logs
+    )
 
 
 @pytest.mark.parametrize('mode', ['periodic', 'event'])

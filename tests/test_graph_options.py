@@ -1,5 +1,6 @@
 """Graph options and bad input on the wire: simulated time with /clock, a namespace that moves
 the whole vehicle, malformed messages dropped and counted (never integrated)."""
+
 import json
 import math
 import signal
@@ -39,8 +40,13 @@ def test_a_namespace_moves_the_whole_vehicle(tmp_path):
 
 def _publish_and_stop(exe_pkg, exe, stats, publish):
     with domain_lease() as dom:
-        proc = subprocess.Popen([executable(exe_pkg, exe), '--ros-args', '-p', f'stats_path:={stats}'],
-                                env=graph_env(dom), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        proc = subprocess.Popen(
+            [executable(exe_pkg, exe), '--ros-args', '-p', f'stats_path:={stats}'],
+            env=graph_env(dom),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
         ctx = rclpy.Context()
         rclpy.init(context=ctx, domain_id=dom)
         node = rclpy.create_node('bad_input_source', context=ctx)
@@ -101,6 +107,6 @@ def test_plant_drops_malformed_commands_and_stays_held(tmp_path):
             time.sleep(0.1)
         time.sleep(0.3)
 
-    stats, out = _publish_and_stop('quad_plant', 'plant', tmp_path / 'p.json', publish)
+    stats, _out = _publish_and_stop('quad_plant', 'plant', tmp_path / 'p.json', publish)
     assert stats['control_dropped'] == 3 and stats['control_received'] == 0, stats
     assert stats['sim_time_s'] == 0.0  # never started integrating

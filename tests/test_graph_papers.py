@@ -2,6 +2,7 @@
 simulated time at the scenario's real-time factor (0.25): 4 simulated seconds each, about 25 s of
 wall time. Paper 003's event-triggered attitude loop sends only at events, so the saving is real
 ``control`` traffic; papers 000 and 001 fly periodic and must match their headless runs."""
+
 import math
 
 import pytest
@@ -35,7 +36,7 @@ def test_paper001_graph_flight_matches_headless(tmp_path):
     # The monitor sees noisy odometry (0.01 m per axis); the headless run is scored on the truth.
     # Bound as tests/test_graph.py: within 0.012 m or 40 % of the headless RMS with that noise.
     headless = simulate(s, duration_s=4.0).report()['tracking']['rms_m']
-    seen = math.sqrt(headless ** 2 + sum(v * v for v in s.noise['position_std']))
+    seen = math.sqrt(headless**2 + sum(v * v for v in s.noise['position_std']))
     graph = f.report['tracking']['rms_m']
     assert abs(graph - seen) < max(0.012, 0.4 * seen), (graph, seen)
 

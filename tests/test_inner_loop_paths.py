@@ -1,6 +1,7 @@
 """One inner-loop step everywhere (docs/architecture.md): the sequence of measurements and
 setpoints the headless lockstep feeds its inner loop, run again through a node-free InnerLoop and
 through the attitude node itself, gives the same sends and the same commands."""
+
 import json
 import pickle
 import subprocess
@@ -53,8 +54,9 @@ def test_node_free_loop_sends_what_the_lockstep_sent(recorded):
     s, calls = recorded
     trigger, values = s.trigger_for('event')
     period = 1.0 / s.inner_rate_hz
-    loop = InnerLoop(make_inner(s.inner, get_vehicle(s.vehicle), s.inner_params, period),
-                     make_trigger(trigger, values, period))
+    loop = InnerLoop(
+        make_inner(s.inner, get_vehicle(s.vehicle), s.inner_params, period), make_trigger(trigger, values, period)
+    )
     loop.reset(*calls['reset'])
     for t, meas, sp, reason, held in calls['steps']:
         assert np.array_equal(loop.step(t, meas, sp), reason)
@@ -62,7 +64,7 @@ def test_node_free_loop_sends_what_the_lockstep_sent(recorded):
     assert loop.counters()['sent'] == sum(int(r[0] != NONE) for _, _, _, r, _ in calls['steps'])
 
 
-NODE_SCRIPT = r'''
+NODE_SCRIPT = r"""
 import json, pickle, sys
 import rclpy
 from quad_attitude_ctl.attitude_node import AttitudeNode
@@ -91,7 +93,7 @@ for t, meas, sp, _reason, _held in calls['steps']:
 print(json.dumps({'sends': out, 'counters': node.all_counters()}))
 node.destroy_node()
 rclpy.shutdown()
-'''
+"""
 
 
 @pytest.mark.graph
@@ -101,8 +103,13 @@ def test_attitude_node_sends_what_the_lockstep_sent(recorded, tmp_path):
     path.write_bytes(pickle.dumps(calls))
     params = node_parameters(s, 'event')['attitude_controller']
     with domain_lease() as domain:
-        out = subprocess.run([sys.executable, '-c', NODE_SCRIPT, json.dumps(params), str(path)],
-                             capture_output=True, text=True, timeout=120, env=graph_env(domain))
+        out = subprocess.run(
+            [sys.executable, '-c', NODE_SCRIPT, json.dumps(params), str(path)],
+            capture_output=True,
+            text=True,
+            timeout=120,
+            env=graph_env(domain),
+        )
     assert out.returncode == 0, out.stderr
     node = json.loads(out.stdout.strip().splitlines()[-1])
     for (t, _m, _s, reason, held), command in zip(calls['steps'], node['sends'], strict=True):

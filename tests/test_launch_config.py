@@ -1,4 +1,5 @@
 """The launch file and shipped parameter files, for normal ROS 2 installs (ros2 launch / ros2 run)."""
+
 import ast
 import os
 import signal
@@ -29,8 +30,11 @@ def test_launch_file_starts_the_three_executables():
     tree = ast.parse(source)
     calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call) and getattr(n.func, 'id', '') == 'Node']
     found = {(kw_value(c, 'package'), kw_value(c, 'executable')) for c in calls}
-    assert found == {('quad_plant', 'plant'), ('quad_position_ctl', 'position_controller'),
-                     ('quad_attitude_ctl', 'attitude_controller')}
+    assert found == {
+        ('quad_plant', 'plant'),
+        ('quad_position_ctl', 'position_controller'),
+        ('quad_attitude_ctl', 'attitude_controller'),
+    }
     for pkg, exe in found:
         assert os.access(executable(pkg, exe), os.X_OK)
 
@@ -42,8 +46,14 @@ def kw_value(call, name):
 @pytest.mark.graph
 def test_parameter_file_applies_under_any_namespace():
     with domain_lease() as dom:
-        cmd = [executable('quad_attitude_ctl', 'attitude_controller'), '--ros-args', '--params-file',
-               str(SHARE / 'config' / 'demo_event.yaml'), '-r', '__ns:=/fleet/uav3']
+        cmd = [
+            executable('quad_attitude_ctl', 'attitude_controller'),
+            '--ros-args',
+            '--params-file',
+            str(SHARE / 'config' / 'demo_event.yaml'),
+            '-r',
+            '__ns:=/fleet/uav3',
+        ]
         p = subprocess.Popen(cmd, env=graph_env(dom), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         time.sleep(2.5)
         p.send_signal(signal.SIGINT)

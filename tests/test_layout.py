@@ -1,6 +1,7 @@
 """The package layout a maintainer relies on (docs/architecture.md): every ``core`` and all of
 quad_core are pure numpy, the controllers do not depend on the plant, quad_core installs alone,
 and nothing cites a file that is not in the repository."""
+
 import ast
 import re
 import shutil
@@ -48,10 +49,12 @@ def test_importing_every_pure_module_loads_no_rclpy():
         pkg_root = path.parents[len(path.relative_to(ROOT / 'src').parts) - 2]
         dotted = '.'.join(path.relative_to(pkg_root).with_suffix('').parts)
         modules.append(dotted.removesuffix('.__init__'))
-    code = ('import importlib, sys\n'
-            f'for m in {modules!r}: importlib.import_module(m)\n'
-            'bad = sorted(m for m in sys.modules if m.split(".")[0] == "rclpy" or m.endswith("_msgs"))\n'
-            'print(",".join(bad))')
+    code = (
+        'import importlib, sys\n'
+        f'for m in {modules!r}: importlib.import_module(m)\n'
+        'bad = sorted(m for m in sys.modules if m.split(".")[0] == "rclpy" or m.endswith("_msgs"))\n'
+        'print(",".join(bad))'
+    )
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == '', out.stdout
     assert 'quad_core.rotations' in modules and 'quad_plant.core.dynamics' in modules
@@ -86,16 +89,19 @@ def test_quad_core_installs_with_pip_beside_numpy_alone(tmp_path):
     venv = tmp_path / 'venv'
     subprocess.run([sys.executable, '-m', 'venv', str(venv)], check=True)
     py = venv / 'bin' / 'python'
-    numpy_pin = next(line for line in (ROOT / 'requirements.txt').read_text().splitlines()
-                     if line.startswith('numpy=='))
+    numpy_pin = next(
+        line for line in (ROOT / 'requirements.txt').read_text().splitlines() if line.startswith('numpy==')
+    )
     pip = [str(py), '-m', 'pip', 'install', '-q', '--disable-pip-version-check']
     # A copy: setuptools builds inside the source folder it is given.
     source = tmp_path / 'quad_core'
     shutil.copytree(ROOT / 'src/quad_core', source, ignore=shutil.ignore_patterns('test', '__pycache__'))
     subprocess.run(pip + [numpy_pin, str(source)], check=True, timeout=600)
-    code = ('import importlib, pkgutil, sys, quad_core\n'
-            'for m in pkgutil.iter_modules(quad_core.__path__): importlib.import_module("quad_core." + m.name)\n'
-            'print(sorted(k for k in sys.modules if k.split(".")[0] not in sys.stdlib_module_names '
-            'and not k.startswith("_") and k.split(".")[0] not in ("numpy", "quad_core")))')
+    code = (
+        'import importlib, pkgutil, sys, quad_core\n'
+        'for m in pkgutil.iter_modules(quad_core.__path__): importlib.import_module("quad_core." + m.name)\n'
+        'print(sorted(k for k in sys.modules if k.split(".")[0] not in sys.stdlib_module_names '
+        'and not k.startswith("_") and k.split(".")[0] not in ("numpy", "quad_core")))'
+    )
     out = subprocess.run([str(py), '-c', code], capture_output=True, text=True, check=True, cwd=tmp_path)
     assert out.stdout.strip() == '[]', out.stdout

@@ -2,6 +2,7 @@
 streaming metrics, and the comparison. The 1000-run figures and the time bound are measured by
 ``bench/montecarlo.py`` and ``./quad reproduce 001`` (README); here 4 runs of the full 65 s
 mission per cascade (about 1 min), and shortened runs for the mechanics."""
+
 import json
 
 import numpy as np
@@ -20,8 +21,8 @@ def test_draws_are_uniform_within_50_percent_and_reproducible():
     d = mc.draw(2000, 7)
     for f in (d.mass, d.inertia, d.drag_linear, d.drag_angular):
         assert 0.5 <= f.min() < 0.52 and 1.48 < f.max() <= 1.5
-    assert 0.1 <= np.abs(d.step_force).min() and np.abs(d.step_force).max() <= 0.5
-    assert 5.0 <= d.step_force_time.min() and d.step_torque_time.max() <= 50.0
+    assert np.abs(d.step_force).min() >= 0.1 and np.abs(d.step_force).max() <= 0.5
+    assert d.step_force_time.min() >= 5.0 and d.step_torque_time.max() <= 50.0
     assert np.array_equal(mc.draw(2000, 7).mass, d.mass) and not np.array_equal(mc.draw(2000, 8).mass, d.mass)
 
 
@@ -29,8 +30,12 @@ def test_streaming_metrics_equal_the_full_log_of_the_same_run():
     s = get_scenario('paper001')
     d = mc.draw(1, 3)
     arrays = mc.run_chunk(s, 'hinf001', 'hinf001', d, 3, 0, duration_s=4.0)
-    v = get_vehicle('paper001').scaled(mass=float(d.mass[0]), inertia=tuple(d.inertia[0]),
-                                       drag_linear=tuple(d.drag_linear[0]), drag_angular=tuple(d.drag_angular[0]))
+    v = get_vehicle('paper001').scaled(
+        mass=float(d.mass[0]),
+        inertia=tuple(d.inertia[0]),
+        drag_linear=tuple(d.drag_linear[0]),
+        drag_angular=tuple(d.drag_angular[0]),
+    )
     overrides = {k: getattr(d, k) for k in ('step_force', 'step_force_time', 'step_torque', 'step_torque_time')}
     r = simulate(s, seed=mc.chunk_seed(3, 0), duration_s=4.0, vehicles=[v], disturbance_overrides=overrides)
     report = r.report()
@@ -47,7 +52,7 @@ def test_results_do_not_depend_on_how_chunks_are_spread(monkeypatch):
     two = mc_runner.run(s, mc.parse_controllers('hinf001', s), 6, 5, duration_s=1.0, workers=2, progress=False)
     for key in ('ise', 'iadu'):
         assert np.array_equal(one['_per_run']['hinf001'][key], two['_per_run']['hinf001'][key])
-    assert one['controllers']['hinf001']['share_within_spec'] is None   # 1 s ends before the steady window
+    assert one['controllers']['hinf001']['share_within_spec'] is None  # 1 s ends before the steady window
 
 
 @pytest.fixture(scope='module')
@@ -72,8 +77,18 @@ def test_cascade_hinf_has_lower_mean_ise_than_the_002_and_pd_cascades_on_the_sam
 
 
 def test_cli_json_and_bad_arguments(tmp_path):
-    out = run_quad('montecarlo', '--scenario', '001', '--runs', '3', '--duration', '0.5', '--json',
-                   '--plot', str(tmp_path / 'box.png'))
+    out = run_quad(
+        'montecarlo',
+        '--scenario',
+        '001',
+        '--runs',
+        '3',
+        '--duration',
+        '0.5',
+        '--json',
+        '--plot',
+        str(tmp_path / 'box.png'),
+    )
     assert out.returncode == 0, out.stderr
     result = json.loads(out.stdout)
     assert result['runs'] == 3 and set(result['controllers']) == {'hinf001'}

@@ -1,5 +1,6 @@
 """Bad parameters stop a node at start with one readable line and a non-zero exit
 (docs/parameters.md); good ones start it and SIGINT ends it with 0."""
+
 import os
 import signal
 import subprocess
@@ -21,22 +22,30 @@ NODES = {
 def _run(node: str, *params: str, timeout: float = 30) -> subprocess.CompletedProcess:
     pkg, exe = NODES[node]
     with domain_lease() as dom:
-        return subprocess.run([executable(pkg, exe), '--ros-args', *sum((['-p', p] for p in params), [])],
-                              env=graph_env(dom), capture_output=True, text=True, timeout=timeout)
+        return subprocess.run(
+            [executable(pkg, exe), '--ros-args', *[a for p in params for a in ('-p', p)]],
+            env=graph_env(dom),
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+        )
 
 
-@pytest.mark.parametrize('node,param,needle', [
-    ('position_controller', 'pd.kp_xy:=-1.0', 'pd.kp_xy'),
-    ('position_controller', 'rct002.k1:=[-0.05, 0.05, 2.5]', 'rct002.k1'),
-    ('attitude_controller', 'pd.kd_rp:=-3.0', 'pd.kd_rp'),
-    ('attitude_controller', 'rate_hz:=0.0', 'rate_hz'),
-    ('position_controller', 'rate_hz:=0.0', 'rate_hz'),
-    ('plant', 'odom_rate_hz:=0.0', 'odom_rate_hz'),
-    ('attitude_controller', 'controller:=nope', 'controller'),
-    ('attitude_controller', 'mode:=sometimes', 'mode'),
-    ('plant', 'vehicle:=nope', 'vehicle'),
-    ('plant', 'noise.angle_std:=-0.1', 'noise.angle_std'),
-])
+@pytest.mark.parametrize(
+    'node,param,needle',
+    [
+        ('position_controller', 'pd.kp_xy:=-1.0', 'pd.kp_xy'),
+        ('position_controller', 'rct002.k1:=[-0.05, 0.05, 2.5]', 'rct002.k1'),
+        ('attitude_controller', 'pd.kd_rp:=-3.0', 'pd.kd_rp'),
+        ('attitude_controller', 'rate_hz:=0.0', 'rate_hz'),
+        ('position_controller', 'rate_hz:=0.0', 'rate_hz'),
+        ('plant', 'odom_rate_hz:=0.0', 'odom_rate_hz'),
+        ('attitude_controller', 'controller:=nope', 'controller'),
+        ('attitude_controller', 'mode:=sometimes', 'mode'),
+        ('plant', 'vehicle:=nope', 'vehicle'),
+        ('plant', 'noise.angle_std:=-0.1', 'noise.angle_std'),
+    ],
+)
 def test_bad_parameter_exits_nonzero_with_one_line(node, param, needle):
     extra = ('controller:=pd',) if param.startswith('pd.') else ()
     out = _run(node, param, *extra)
@@ -50,8 +59,9 @@ def test_bad_parameter_exits_nonzero_with_one_line(node, param, needle):
 def test_node_starts_and_exits_zero_on_sigint(node):
     pkg, exe = NODES[node]
     with domain_lease() as dom:
-        p = subprocess.Popen([executable(pkg, exe)], env=graph_env(dom), stdout=subprocess.PIPE,
-                             stderr=subprocess.STDOUT, text=True)
+        p = subprocess.Popen(
+            [executable(pkg, exe)], env=graph_env(dom), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+        )
         try:
             time.sleep(2.0)
             assert p.poll() is None, p.stdout.read()

@@ -3,6 +3,7 @@ within the 2 % band in under 2 s without input uncertainty and under 3 s with
 Delta g = diag(0.8, 0.5, 0.7, 0.6), the paper's Gaussian d(t) on; zero steady-state error.
 Reduced to the first 15 s of the 60 s scenario (settling happens in the first 3 s; the steady
 state is checked from 10 s), about 8 s per case here."""
+
 import numpy as np
 import pytest
 
@@ -37,7 +38,7 @@ def test_steady_state_error_is_about_zero(runs, name):
 
 def test_the_thrust_stays_within_the_qball_limit(runs):
     for r in runs.values():
-        assert 0.0 <= np.min(r.command[:, 0, 0]) and np.max(r.command[:, 0, 0]) <= 125.0 + 1e-9
+        assert np.min(r.command[:, 0, 0]) >= 0.0 and np.max(r.command[:, 0, 0]) <= 125.0 + 1e-9
 
 
 def test_uncertainty_case_needs_more_thrust_in_steady_state(runs):
@@ -55,7 +56,7 @@ def test_tuner_gives_the_rule_table_at_the_corners():
             assert k == levels_k[RULES_K[i, j]] and beta == levels_b[RULES_BETA[i, j]]
     # Between the corners the output is a weighted average: smooth, within the singletons.
     k, beta = fuzzy_gains(np.linspace(-2, 2, 41), np.linspace(2, -2, 41), levels_k, levels_b)
-    assert np.all((5.0 <= k) & (k <= 20.0)) and np.all((0.5 <= beta) & (beta <= 2.0))
+    assert np.all((k >= 5.0) & (k <= 20.0)) and np.all((beta >= 0.5) & (beta <= 2.0))
 
 
 def test_symmetric_reading_depends_on_magnitudes_only():
@@ -69,8 +70,8 @@ def test_anti_windup_freezes_the_integral_only_into_saturation():
     rise = RiseChannels([3.0], [5.0], [1.0], [1.0], [[10, 20, 40]], [[0.5, 1, 2]], 0.001)
     rise.reset(np.array([[-1.0]]), np.array([[0.0]]), np.array([[9.81]]))
     rise.update(np.array([[-1.0]]), np.array([[0.0]]))
-    assert rise.nu_rate[0, 0] > 0                           # below the reference: nu pushes up
+    assert rise.nu_rate[0, 0] > 0  # below the reference: nu pushes up
     rise.saturated(np.array([[True]]), np.array([[False]]))
-    assert rise.nu[0, 0] == 0.0                              # at the high limit: frozen
+    assert rise.nu[0, 0] == 0.0  # at the high limit: frozen
     rise.saturated(np.array([[False]]), np.array([[True]]))
-    assert rise.nu[0, 0] > 0.0                               # at the low limit it may leave it
+    assert rise.nu[0, 0] > 0.0  # at the low limit it may leave it

@@ -2,6 +2,7 @@
 H-infinity flies the 65 s mission under random and step disturbances and sensor noise with the
 paper's steady-state spec, position error under 5 cm and attitude error under 2 degrees.
 One deterministic run (the 1000-run Monte Carlo is tests/test_montecarlo.py and bench/); about 25 s here."""
+
 import numpy as np
 import pytest
 
@@ -18,6 +19,7 @@ def run():
 
 def test_gains_come_from_the_weights_as_papers_md_computes_them():
     from quad_position_ctl.core.controllers.hinf001 import hinf_gains
+
     kd, kp, ki = hinf_gains(1.2, 5.0, 2.0, 1.0, 0.74, np.array([0.01, 0.01, 0.01]))
     assert kd == pytest.approx(5.914, abs=1e-3) and kp == pytest.approx(7.876, abs=1e-3)
     assert ki == pytest.approx(2.275, abs=1e-3)
@@ -57,18 +59,25 @@ def coriolis(eta: np.ndarray, eta_dot: np.ndarray, inertia: np.ndarray) -> np.nd
     dphi, dth, dpsi = eta_dot[:, 0], eta_dot[:, 1], eta_dot[:, 2]
     sp, cp, st, ct = np.sin(phi), np.cos(phi), np.sin(theta), np.cos(theta)
     c = np.zeros((len(phi), 3, 3))
-    c[:, 0, 1] = (iyy - izz) * (dth * cp * sp + dpsi * sp ** 2 * ct) + (izz - iyy) * dpsi * cp ** 2 * ct \
-        - ixx * dpsi * ct
-    c[:, 0, 2] = (izz - iyy) * dpsi * cp * sp * ct ** 2
-    c[:, 1, 0] = (izz - iyy) * (dth * cp * sp + dpsi * sp ** 2 * ct) + (iyy - izz) * dpsi * cp ** 2 * ct \
-        + ixx * dpsi * ct
+    c[:, 0, 1] = (iyy - izz) * (dth * cp * sp + dpsi * sp**2 * ct) + (izz - iyy) * dpsi * cp**2 * ct - ixx * dpsi * ct
+    c[:, 0, 2] = (izz - iyy) * dpsi * cp * sp * ct**2
+    c[:, 1, 0] = (izz - iyy) * (dth * cp * sp + dpsi * sp**2 * ct) + (iyy - izz) * dpsi * cp**2 * ct + ixx * dpsi * ct
     c[:, 1, 1] = (izz - iyy) * dphi * cp * sp
-    c[:, 1, 2] = -ixx * dpsi * st * ct + iyy * dpsi * sp ** 2 * st * ct + izz * dpsi * cp ** 2 * st * ct
-    c[:, 2, 0] = (iyy - izz) * dpsi * ct ** 2 * sp * cp - ixx * dth * ct
-    c[:, 2, 1] = (izz - iyy) * (dth * cp * sp * st + dphi * sp ** 2 * ct) + (iyy - izz) * dphi * cp ** 2 * ct \
-        + ixx * dpsi * st * ct - iyy * dpsi * sp ** 2 * st * ct - izz * dpsi * cp ** 2 * st * ct
-    c[:, 2, 2] = (iyy - izz) * dphi * cp * sp * ct ** 2 - iyy * dth * sp ** 2 * ct * st \
-        - izz * dth * cp ** 2 * ct * st + ixx * dth * ct * st
+    c[:, 1, 2] = -ixx * dpsi * st * ct + iyy * dpsi * sp**2 * st * ct + izz * dpsi * cp**2 * st * ct
+    c[:, 2, 0] = (iyy - izz) * dpsi * ct**2 * sp * cp - ixx * dth * ct
+    c[:, 2, 1] = (
+        (izz - iyy) * (dth * cp * sp * st + dphi * sp**2 * ct)
+        + (iyy - izz) * dphi * cp**2 * ct
+        + ixx * dpsi * st * ct
+        - iyy * dpsi * sp**2 * st * ct
+        - izz * dpsi * cp**2 * st * ct
+    )
+    c[:, 2, 2] = (
+        (iyy - izz) * dphi * cp * sp * ct**2
+        - iyy * dth * sp**2 * ct * st
+        - izz * dth * cp**2 * ct * st
+        + ixx * dth * ct * st
+    )
     return c
 
 
@@ -79,6 +88,7 @@ def test_inner_law_without_matrices_equals_the_matrix_forms():
         euler_inertia_times,
         euler_torque_to_body,
     )
+
     rng = np.random.default_rng(4)
     eta, eta_dot, v = rng.uniform(-0.6, 0.6, (50, 3)), rng.normal(0, 2, (50, 3)), rng.normal(0, 1, (50, 3))
     trig = angle_trig(eta)
@@ -86,7 +96,11 @@ def test_inner_law_without_matrices_equals_the_matrix_forms():
     w = rate_matrix(eta)
     j = np.transpose(w, (0, 2, 1)) @ (inertia[:, None] * w)
     assert np.allclose(euler_inertia_times(trig, inertia, v), np.einsum('bij,bj->bi', j, v), rtol=1e-12, atol=1e-15)
-    assert np.allclose(coriolis_times(trig, eta_dot, inertia, v),
-                       np.einsum('bij,bj->bi', coriolis(eta, eta_dot, inertia), v), rtol=1e-10, atol=1e-15)
+    assert np.allclose(
+        coriolis_times(trig, eta_dot, inertia, v),
+        np.einsum('bij,bj->bi', coriolis(eta, eta_dot, inertia), v),
+        rtol=1e-10,
+        atol=1e-15,
+    )
     body = np.linalg.solve(np.transpose(w, (0, 2, 1)), v[:, :, None])[:, :, 0]
     assert np.allclose(euler_torque_to_body(trig, v), body, rtol=1e-10, atol=1e-12)

@@ -2,6 +2,7 @@
 paper-002 reference under the gain errors, 0.5 N steps and sensor noise of the scenario with
 steady-state errors within the paper's 0.2 m, 0.3 m and 0.04 m, and beats nominal-only.
 Full 200 s scenario (about 12 s per run here)."""
+
 import numpy as np
 import pytest
 

@@ -2,6 +2,7 @@
 attitude controller updates at most 778 times per 10,000 samples (the paper's count), position
 errors stay under 0.03 m after the transient, and the minimum inter-event time is at least one
 sample. Full 10 s scenario (10,000 samples at 1 kHz), about 4 s per run here."""
+
 import numpy as np
 import pytest
 
@@ -20,7 +21,7 @@ def runs():
 
 
 def test_event_triggered_loop_updates_at_most_778_times_per_10000(runs):
-    s, periodic, event = runs
+    _s, periodic, event = runs
     assert periodic.report()['control']['sent'] == 10001
     sent = event.report()['control']['sent']
     assert sent <= 778 * (len(event.t) - 1) / 10000, sent
@@ -49,8 +50,8 @@ def test_weights_and_command_change_only_at_events():
     ctl.update(meas, sp)
     ctl.applied(np.zeros((batch, 4)), np.array([True, False]))
     first = ctl.weights.copy()
-    assert np.any(first[0] != 0) and np.all(first[1] == 0)      # row 0 jumped, row 1 held
-    for _ in range(5):                                         # no events: nothing moves
+    assert np.any(first[0] != 0) and np.all(first[1] == 0)  # row 0 jumped, row 1 held
+    for _ in range(5):  # no events: nothing moves
         ctl.update(perturbed_measurement(batch, seed=1), sp)
         ctl.applied(np.zeros((batch, 4)), np.array([False, False]))
     assert np.array_equal(ctl.weights, first)

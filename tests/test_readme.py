@@ -1,4 +1,5 @@
 """The README stays true: its first commands, and the parameter tables generated from the code."""
+
 import re
 
 from conftest import ROOT, run_quad

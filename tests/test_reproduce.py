@@ -1,6 +1,7 @@
 """``./quad reproduce``: one row per target with the paper's figure, ours and whether
 we meet it, and the figures. Papers 002 and 003 here (about 30 s); 000's targets are
 tests/test_paper000.py, 001's tests/test_montecarlo.py (the full runs take minutes)."""
+
 import json
 
 import pytest

@@ -14,11 +14,9 @@ setup(
     zip_safe=True,
     maintainer='quad-cascade maintainers',
     maintainer_email='dev@quad-cascade.local',
-    description='Inner-loop (attitude) controllers and event triggers (pure numpy core) and the attitude_controller node.',
+    description='Inner-loop (attitude) controllers, event triggers and the attitude_controller node.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [
-            'attitude_controller = quad_attitude_ctl.attitude_node:main'
-        ],
+        'console_scripts': ['attitude_controller = quad_attitude_ctl.attitude_node:main'],
     },
 )

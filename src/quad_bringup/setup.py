@@ -19,11 +19,9 @@ setup(
     zip_safe=True,
     maintainer='quad-cascade maintainers',
     maintainer_email='dev@quad-cascade.local',
-    description='Composition root of quad-cascade: scenarios, lockstep simulator, graph runner, monitor, launch files and the quad command.',
+    description='Composition root of quad-cascade: scenarios, lockstep, Monte Carlo, graph runner, launch, quad CLI.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [
-            'quad = quad_bringup.cli:main'
-        ],
+        'console_scripts': ['quad = quad_bringup.cli:main'],
     },
 )

@@ -15,7 +15,7 @@ setup(
     maintainer='quad-cascade maintainers',
     maintainer_email='dev@quad-cascade.local',
     description='ROS-free numpy core of quad-cascade: rotations, state types, parameter schemas, '
-                'metrics, vehicles and reusable control blocks.',
+    'metrics, vehicles and reusable control blocks.',
     license='Apache-2.0',
     tests_require=['pytest'],
 )

@@ -14,7 +14,7 @@ setup(
     zip_safe=True,
     maintainer='quad-cascade maintainers',
     maintainer_email='dev@quad-cascade.local',
-    description='The ROS side every quad-cascade node shares: topic names, QoS profiles, message conversions, node support, the MCAP bag library, recorder and player.',
+    description='Topic names, QoS, message conversions, node support, MCAP bags, recorder and player.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

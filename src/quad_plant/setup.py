@@ -17,8 +17,6 @@ setup(
     description='6-DOF quadrotor rigid-body simulator (pure numpy core) and its ROS 2 plant node.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [
-            'plant = quad_plant.plant_node:main'
-        ],
+        'console_scripts': ['plant = quad_plant.plant_node:main'],
     },
 )

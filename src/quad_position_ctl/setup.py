@@ -17,8 +17,6 @@ setup(
     description='Outer-loop (position) controllers and references (pure numpy core) and the position_controller node.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [
-            'position_controller = quad_position_ctl.position_node:main'
-        ],
+        'console_scripts': ['position_controller = quad_position_ctl.position_node:main'],
     },
 )

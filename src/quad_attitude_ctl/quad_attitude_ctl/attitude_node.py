@@ -7,6 +7,7 @@ or its heartbeat is due. Counts what it sent and why, publishes the counters on
 sampling instant (``command_stamp:=odom``: the stamp of the odometry it was computed from,
 so the plant measures the end-to-end latency).
 """
+
 from __future__ import annotations
 
 import json
@@ -15,10 +16,10 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
 
-from quad_msgs_util import interfaces
 from quad_core.params import ParameterError
-from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 from quad_core.vehicles import VEHICLES, get_vehicle
+from quad_msgs_util import interfaces
+from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 
 from .core.base import inner_registry
 from .core.inner_loop import InnerLoop
@@ -32,18 +33,23 @@ class AttitudeNode(QuadNode):
         super().__init__('attitude_controller')
         registry = inner_registry()
         name = declare(self, 'controller', 'rct002', 'inner-loop controller', choices=tuple(sorted(registry)))
-        vehicle = declare(self, 'vehicle', 'paper002', 'nominal vehicle the controller assumes',
-                          choices=tuple(sorted(VEHICLES)))
+        vehicle = declare(
+            self, 'vehicle', 'paper002', 'nominal vehicle the controller assumes', choices=tuple(sorted(VEHICLES))
+        )
         self.rate = declare(self, 'rate_hz', 100.0, 'sampling rate of the attitude loop (Hz)', 0.1, 10000.0)
-        self.mode = declare(self, 'mode', 'periodic', 'periodic: send every sample; event: send on trigger',
-                            choices=MODES)
+        self.mode = declare(
+            self, 'mode', 'periodic', 'periodic: send every sample; event: send on trigger', choices=MODES
+        )
         event_triggers = tuple(sorted(n for n in TRIGGERS if n != 'periodic'))
-        trigger_name = declare(self, 'trigger', 'relative', 'event rule used in mode event',
-                               choices=event_triggers)
+        trigger_name = declare(self, 'trigger', 'relative', 'event rule used in mode event', choices=event_triggers)
         self.command_stamp = declare(
-            self, 'command_stamp', 'sample', 'header stamp of control: sample = when the loop sampled and '
+            self,
+            'command_stamp',
+            'sample',
+            'header stamp of control: sample = when the loop sampled and '
             'sent it; odom = stamp of the odometry it was computed from (end-to-end latency at the plant)',
-            choices=('sample', 'odom'))
+            choices=('sample', 'odom'),
+        )
         self.stats_path = declare(self, 'stats_path', '', 'write the transmission counters as JSON here on exit')
         cls = registry.get_class(name)
         params = declare_schema(self, cls.Params, f'{name}.')
@@ -68,8 +74,10 @@ class AttitudeNode(QuadNode):
         self.t_start: float | None = None
         self.create_timer(period, self.on_sample)
         self.create_timer(1.0, self.publish_stats)
-        self.get_logger().info(f'controller {name} at {self.rate:g} Hz, mode {self.mode}'
-                               + (f' (trigger {trigger_name})' if self.mode == 'event' else ''))
+        self.get_logger().info(
+            f'controller {name} at {self.rate:g} Hz, mode {self.mode}'
+            + (f' (trigger {trigger_name})' if self.mode == 'event' else '')
+        )
 
     def on_setpoint(self, msg: JointState) -> None:
         sp = interfaces.setpoint_from_msg(msg)
@@ -79,8 +87,11 @@ class AttitudeNode(QuadNode):
         self.setpoint = sp
 
     def all_counters(self) -> dict[str, int]:
-        return {**self.loop.counters(), 'dropped_odom': self.dropped.get('odom', 0),
-                'dropped_setpoint': self.dropped.get('setpoint', 0)}
+        return {
+            **self.loop.counters(),
+            'dropped_odom': self.dropped.get('odom', 0),
+            'dropped_setpoint': self.dropped.get('setpoint', 0),
+        }
 
     def on_sample(self) -> None:
         if self.meas is None or self.setpoint is None:

@@ -1,5 +1,6 @@
 """Every registered inner controller and trigger through its interface, and the one inner-loop
 step (docs/architecture.md: one interface per kind of part, a contract test runs every part)."""
+
 import dataclasses
 
 import numpy as np
@@ -101,7 +102,7 @@ def test_every_parameter_is_described_and_bounded_gains_refuse_negatives(kind, r
 
 
 def test_unknown_names_fail_with_the_known_ones():
-    with pytest.raises(ParameterError, match='known: .*rct002'):
+    with pytest.raises(ParameterError, match=r'known: .*rct002'):
         make_inner('nope', PAPER002)
     with pytest.raises(ParameterError, match='known'):
         make_trigger('nope')

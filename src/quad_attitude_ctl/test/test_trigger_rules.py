@@ -1,5 +1,6 @@
 """Trigger rules alone: the timing bounds hold and each rule fires exactly at its threshold
 (docs/triggers.md)."""
+
 import numpy as np
 import pytest
 
@@ -15,7 +16,7 @@ def _drive(trigger, signal: np.ndarray, states: np.ndarray | None = None) -> np.
     reasons = []
     held = np.zeros((1, 4))
     for k, u in enumerate(signal):
-        omega = zero if states is None else states[k:k + 1]
+        omega = zero if states is None else states[k : k + 1]
         meas = Measurement(k * PERIOD, zero, zero, quat, omega)
         reason = trigger.decide(k * PERIOD, u[None, :], held, meas, np.array([[0.0, 0.0, 0.0, 15.0]]))[0]
         if reason:
@@ -24,10 +25,13 @@ def _drive(trigger, signal: np.ndarray, states: np.ndarray | None = None) -> np.
     return np.array(reasons)
 
 
-@pytest.mark.parametrize('name,values', [
-    ('relative', {'delta': 0.0, 'margin_thrust': 0.01, 'margin_torque': 1e-4}),
-    ('state_error', {'sigma0': 1e-6}),
-])
+@pytest.mark.parametrize(
+    'name,values',
+    [
+        ('relative', {'delta': 0.0, 'margin_thrust': 0.01, 'margin_torque': 1e-4}),
+        ('state_error', {'sigma0': 1e-6}),
+    ],
+)
 def test_minimum_inter_event_time_holds_under_a_signal_that_always_fires(name, values):
     rng = np.random.default_rng(0)
     signal = np.c_[15 + rng.normal(0, 1, 1000), rng.normal(0, 0.1, (1000, 3))]
@@ -52,16 +56,20 @@ def test_maximum_silence_sends_heartbeats_when_nothing_changes(name):
     assert np.min(np.diff(times)) >= 0.25 - PERIOD
 
 
-@pytest.mark.parametrize('change,fires', [
-    ([2.0, 0, 0, 0], False),     # |17 - 15| = 2.0 < 0.1 * 17 + 0.5 = 2.2
-    ([2.5, 0, 0, 0], True),      # 2.5 >= 0.1 * 17.5 + 0.5 = 2.25
-    ([0, 0.022, 0, 0], False),   # 0.022 < 0.1 * 0.022 + 0.02 = 0.0222
-    ([0, 0, -0.025, 0], True),   # 0.025 >= 0.0225
-    ([0, 0, 0, 0.03], True),
-])
+@pytest.mark.parametrize(
+    'change,fires',
+    [
+        ([2.0, 0, 0, 0], False),  # |17 - 15| = 2.0 < 0.1 * 17 + 0.5 = 2.2
+        ([2.5, 0, 0, 0], True),  # 2.5 >= 0.1 * 17.5 + 0.5 = 2.25
+        ([0, 0.022, 0, 0], False),  # 0.022 < 0.1 * 0.022 + 0.02 = 0.0222
+        ([0, 0, -0.025, 0], True),  # 0.025 >= 0.0225
+        ([0, 0, 0, 0.03], True),
+    ],
+)
 def test_relative_rule_fires_exactly_at_its_threshold(change, fires):
-    trig = make_trigger('relative', {'delta': 0.1, 'margin_thrust': 0.5, 'margin_torque': 0.02,
-                                     'max_silence_s': 0.0}, PERIOD)
+    trig = make_trigger(
+        'relative', {'delta': 0.1, 'margin_thrust': 0.5, 'margin_torque': 0.02, 'max_silence_s': 0.0}, PERIOD
+    )
     base = np.array([15.0, 0.0, 0.0, 0.0])
     reasons = _drive(trig, np.array([base, base + change]))
     assert reasons.tolist() == [EVENT, EVENT if fires else 0]

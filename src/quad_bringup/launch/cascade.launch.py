@@ -8,6 +8,7 @@ The parameter files in share/quad_bringup/config are ``./quad params --scenario 
 (This workspace's own runner, ``./quad fly``, starts the same executables without launch,
 which is not on PyPI.)
 """
+
 import os
 
 from ament_index_python.packages import get_package_share_directory
@@ -25,18 +26,44 @@ def generate_launch_description() -> LaunchDescription:
     use_sim_time = LaunchConfiguration('use_sim_time')
     default_params = PythonExpression(["'", config, "/demo_' + '", mode, "' + '.yaml'"])
     common = [params_file, {'use_sim_time': use_sim_time}]
-    return LaunchDescription([
-        DeclareLaunchArgument('mode', default_value='periodic', choices=['periodic', 'event'],
-                              description='attitude-loop transmissions: every sample or on events'),
-        DeclareLaunchArgument('params_file', default_value=default_params,
-                              description='ROS 2 parameter file for the three nodes'),
-        DeclareLaunchArgument('namespace', default_value='', description='namespace of the vehicle'),
-        DeclareLaunchArgument('use_sim_time', default_value='false',
-                              description='run on /clock published by the plant'),
-        Node(package='quad_plant', executable='plant', name='plant', namespace=namespace,
-             parameters=common, output='screen'),
-        Node(package='quad_position_ctl', executable='position_controller', name='position_controller',
-             namespace=namespace, parameters=common, output='screen'),
-        Node(package='quad_attitude_ctl', executable='attitude_controller', name='attitude_controller',
-             namespace=namespace, parameters=common + [{'mode': mode}], output='screen'),
-    ])
+    return LaunchDescription(
+        [
+            DeclareLaunchArgument(
+                'mode',
+                default_value='periodic',
+                choices=['periodic', 'event'],
+                description='attitude-loop transmissions: every sample or on events',
+            ),
+            DeclareLaunchArgument(
+                'params_file', default_value=default_params, description='ROS 2 parameter file for the three nodes'
+            ),
+            DeclareLaunchArgument('namespace', default_value='', description='namespace of the vehicle'),
+            DeclareLaunchArgument(
+                'use_sim_time', default_value='false', description='run on /clock published by the plant'
+            ),
+            Node(
+                package='quad_plant',
+                executable='plant',
+                name='plant',
+                namespace=namespace,
+                parameters=common,
+                output='screen',
+            ),
+            Node(
+                package='quad_position_ctl',
+                executable='position_controller',
+                name='position_controller',
+                namespace=namespace,
+                parameters=common,
+                output='screen',
+            ),
+            Node(
+                package='quad_attitude_ctl',
+                executable='attitude_controller',
+                name='attitude_controller',
+                namespace=namespace,
+                parameters=common + [{'mode': mode}],
+                output='screen',
+            ),
+        ]
+    )

@@ -1,1 +1,1 @@
-"""Composition root of quad-cascade: scenarios, lockstep simulator, graph runner, monitor, launch files and the quad command."""
+"""Composition root of quad-cascade: scenarios, lockstep, Monte Carlo, graph runner, launch, the quad command."""

@@ -1,6 +1,7 @@
 """Parameter tables generated from the nodes and the core schemas (``./quad describe``).
 
 The README's parameter section is this output; a test keeps the two equal."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -18,8 +19,17 @@ NODE_CLASSES = (
 # Shown as defaults in the table instead of what the describe run had to pass to build the node.
 SHOWN = {('recorder', 'output'): '', ('player', 'bag'): ''}
 # Declared per selected controller/trigger/reference (tabulated from the schemas instead).
-SCHEMA_PREFIXES = ('pd.', 'rct002.', 'rct002_nominal.', 'relative.', 'state_error.', 'hover.', 'helix.',
-                   'step.', 'paper002.')
+SCHEMA_PREFIXES = (
+    'pd.',
+    'rct002.',
+    'rct002_nominal.',
+    'relative.',
+    'state_error.',
+    'hover.',
+    'helix.',
+    'step.',
+    'paper002.',
+)
 
 
 def _fmt_value(v: Any) -> str:
@@ -45,23 +55,23 @@ def _range(lo: Any, hi: Any, choices: Any) -> str:
 def node_tables() -> str:
     """Each node's own parameters, read from a running instance of it (defaults, descriptors)."""
     import importlib
-
-    import rclpy
-
-    from .graph import domain_lease
-
     import tempfile
     from pathlib import Path
 
+    import rclpy
     from rclpy.parameter import Parameter
 
     from quad_msgs_util.bag.store import BagWriter
 
+    from .graph import domain_lease
+
     scratch = Path(tempfile.mkdtemp(prefix='quad-describe-'))
     tiny = BagWriter(scratch / 'tiny')
     tiny.close()
-    overrides = {'recorder': [Parameter('output', Parameter.Type.STRING, str(scratch / 'rec'))],
-                 'player': [Parameter('bag', Parameter.Type.STRING, str(scratch / 'tiny'))]}
+    overrides = {
+        'recorder': [Parameter('output', Parameter.Type.STRING, str(scratch / 'rec'))],
+        'player': [Parameter('bag', Parameter.Type.STRING, str(scratch / 'tiny'))],
+    }
     out = []
     with domain_lease() as dom:
         ctx = rclpy.Context()
@@ -71,10 +81,11 @@ def node_tables() -> str:
                 cls = getattr(importlib.import_module(module), cls_name)
                 original = rclpy.node.Node.__init__
 
-                def init(self, name, *a, _orig=original, _extra=overrides.get(node_name, []), **kw):
+                def init(self, name, *a, _orig=original, _extra=overrides.get(node_name, []), **kw):  # noqa: B008 -- bound per node
                     kw['context'] = ctx
                     kw['parameter_overrides'] = list(kw.get('parameter_overrides') or []) + _extra
                     _orig(self, name, *a, **kw)
+
                 rclpy.node.Node.__init__ = init
                 try:
                     node = cls()
@@ -105,6 +116,7 @@ def node_tables() -> str:
         finally:
             rclpy.try_shutdown(context=ctx)
             import shutil
+
             shutil.rmtree(scratch, ignore_errors=True)
     return '\n'.join(out)
 
@@ -118,8 +130,10 @@ def schema_tables() -> str:
     groups = (
         ('Outer controllers (`position_controller`, parameter prefix `<controller>.`)', outer_registry()),
         ('Inner controllers (`attitude_controller`, prefix `<controller>.`)', inner_registry()),
-        ('Triggers (`attitude_controller` in `mode:=event`, prefix `<trigger>.`)',
-         {k: v for k, v in TRIGGERS.items() if k != 'periodic'}),
+        (
+            'Triggers (`attitude_controller` in `mode:=event`, prefix `<trigger>.`)',
+            {k: v for k, v in TRIGGERS.items() if k != 'periodic'},
+        ),
         ('References (`position_controller`, prefix `<reference>.`)', REFERENCES),
     )
     out = []

@@ -5,6 +5,7 @@ of each package in the ament index), each started with ``--ros-args --params-fil
 gets its own ROS_DOMAIN_ID (a lock file per id keeps parallel flights apart) and localhost-only
 discovery; every process is stopped by its own pid with SIGINT, and killed if it does not exit.
 """
+
 from __future__ import annotations
 
 import fcntl
@@ -15,10 +16,11 @@ import subprocess
 import tempfile
 import threading
 import time
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import yaml
 
@@ -52,6 +54,7 @@ class GraphError(RuntimeError):
 def executable(package: str, name: str) -> str:
     """The path ``ros2 run package name`` would execute."""
     from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+
     try:
         prefix = get_package_prefix(package)
     except PackageNotFoundError:
@@ -71,7 +74,7 @@ def domain_lease(preferred: int | None = None) -> Iterator[int]:
         start = (os.getpid() * 7) % len(candidates)
         candidates = candidates[start:] + candidates[:start]
     for domain in candidates:
-        fh = open(LOCK_DIR / f'{domain}.lock', 'w')
+        fh = open(LOCK_DIR / f'{domain}.lock', 'w')  # noqa: SIM115 -- the lock is held across the yield
         try:
             fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
@@ -142,10 +145,18 @@ class Flight:
     workdir: Path
 
 
-def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
-        connect_timeout_s: float = 60.0, domain: int | None = None, namespace: str = '',
-        extra_params: dict[str, dict[str, Any]] | None = None, rtf: float | None = None,
-        record: str | os.PathLike | None = None) -> Flight:
+def fly(
+    s: Scenario,
+    mode: str,
+    duration_s: float,
+    workdir: Path | None = None,
+    connect_timeout_s: float = 60.0,
+    domain: int | None = None,
+    namespace: str = '',
+    extra_params: dict[str, dict[str, Any]] | None = None,
+    rtf: float | None = None,
+    record: str | os.PathLike | None = None,
+) -> Flight:
     """Fly scenario s over the ROS graph for duration_s seconds of flight (after connection).
 
     rtf: run every node on simulated time, the plant publishing /clock at this real-time
@@ -173,17 +184,27 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
     params_file = workdir / 'params.yaml'
     params_file.write_text(yaml.safe_dump(as_params_file(params, namespace), sort_keys=False))
     ns_args = ['-r', f'__ns:={namespace}'] if namespace else []
-    commands = [(name, [executable(pkg, exe), '--ros-args', '--params-file', str(params_file)] + ns_args)
-                for name, pkg, exe in NODES]
+    commands = [
+        (name, [executable(pkg, exe), '--ros-args', '--params-file', str(params_file)] + ns_args)
+        for name, pkg, exe in NODES
+    ]
     if record is not None:
-        rec = {'output': str(Path(record).resolve()), 'topics': [t for t, _ in RECORDED],
-               'types': [ty for _, ty in RECORDED]}
+        rec = {
+            'output': str(Path(record).resolve()),
+            'topics': [t for t, _ in RECORDED],
+            'types': [ty for _, ty in RECORDED],
+        }
         if rtf is not None:
             rec['use_sim_time'] = True
         rec_file = workdir / 'recorder.yaml'
         rec_file.write_text(yaml.safe_dump(as_params_file({'recorder': rec}, namespace), sort_keys=False))
-        commands.insert(0, ('recorder', [executable('quad_msgs_util', 'recorder'), '--ros-args',
-                                         '--params-file', str(rec_file)] + ns_args))
+        commands.insert(
+            0,
+            (
+                'recorder',
+                [executable('quad_msgs_util', 'recorder'), '--ros-args', '--params-file', str(rec_file)] + ns_args,
+            ),
+        )
 
     with domain_lease(domain) as dom:
         env = graph_env(dom)
@@ -213,8 +234,10 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
                 while not done():
                     for p in procs:
                         if p.popen.poll() is not None:
-                            raise GraphError(f'{p.name} exited with code {p.popen.returncode} before the '
-                                             f'flight started:\n{p.log_tail()}')
+                            raise GraphError(
+                                f'{p.name} exited with code {p.popen.returncode} before the '
+                                f'flight started:\n{p.log_tail()}'
+                            )
                     if time.monotonic() > deadline:
                         raise GraphError(f'{what} within {connect_timeout_s:g} s; logs in {workdir}')
                     time.sleep(0.02)
@@ -226,20 +249,36 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
                     # Nothing moves before the first setpoint reaches the attitude loop; by then
                     # the monitor must hear the plant and the attitude loop's publisher, or it
                     # would miss the first commands.
-                    wait_for(lambda: monitor.count(interfaces.ODOM) > 0 and monitor.count_publishers(interfaces.CONTROL) > 0,
-                             'plant and attitude loop not discovered')
+                    wait_for(
+                        lambda: monitor.count(interfaces.ODOM) > 0 and monitor.count_publishers(interfaces.CONTROL) > 0,
+                        'plant and attitude loop not discovered',
+                    )
                 log_path = workdir / f'{name}.log'
                 with open(log_path, 'w') as log:
-                    popen = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT,
-                                             stdin=subprocess.DEVNULL, start_new_session=True)
+                    popen = subprocess.Popen(
+                        cmd,
+                        env=env,
+                        stdout=log,
+                        stderr=subprocess.STDOUT,
+                        stdin=subprocess.DEVNULL,
+                        start_new_session=True,
+                    )
                 procs.append(Proc(name, popen, log_path))
             # The flight window opens once the monitor receives every topic: the position loop
             # starts last, and a new participant can take a second or two to be discovered.
-            wait_for(lambda: all(monitor.count(t) > 0 for t in (interfaces.CONTROL, interfaces.ODOM, interfaces.REFERENCE,
-                                                                interfaces.ATTITUDE_SETPOINT)), 'not every topic heard')
+            wait_for(
+                lambda: all(
+                    monitor.count(t) > 0
+                    for t in (interfaces.CONTROL, interfaces.ODOM, interfaces.REFERENCE, interfaces.ATTITUDE_SETPOINT)
+                ),
+                'not every topic heard',
+            )
             timings['connected_s'] = time.monotonic() - t_launch
             snap = monitor.snapshot()
-            t_start = max(snap[t][0][0] for t in (interfaces.CONTROL, interfaces.ODOM, interfaces.REFERENCE, interfaces.ATTITUDE_SETPOINT))
+            t_start = max(
+                snap[t][0][0]
+                for t in (interfaces.CONTROL, interfaces.ODOM, interfaces.REFERENCE, interfaces.ATTITUDE_SETPOINT)
+            )
             timings['flight_started_before_window_s'] = t_start - snap[interfaces.CONTROL][0][0]
             cpu0 = {p.name: cpu_seconds(p.popen.pid) for p in procs}
             cpu0['monitor'] = time.process_time()
@@ -252,14 +291,17 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
                     raise GraphError(f'the flight did not reach {duration_s:g} s of simulated time')
                 for p in procs:
                     if p.popen.poll() is not None:
-                        raise GraphError(f'{p.name} exited with code {p.popen.returncode} during the '
-                                         f'flight:\n{p.log_tail()}')
+                        raise GraphError(
+                            f'{p.name} exited with code {p.popen.returncode} during the flight:\n{p.log_tail()}'
+                        )
                 time.sleep(0.05)
             wall = time.monotonic() - wall0
             cpu1 = {p.name: cpu_seconds(p.popen.pid) for p in procs}
             cpu1['monitor'] = time.process_time()
-            timings['cpu_pct'] = {k: (100.0 * (cpu1[k] - cpu0[k]) / wall if cpu1[k] is not None and cpu0[k] is not None
-                                      else None) for k in cpu0}
+            timings['cpu_pct'] = {
+                k: (100.0 * (cpu1[k] - cpu0[k]) / wall if cpu1[k] is not None and cpu0[k] is not None else None)
+                for k in cpu0
+            }
             # The attitude loop first (no command after the end), the plant last.
             by_name = {p.name: p for p in procs}
             t_stop = time.monotonic()
@@ -278,7 +320,10 @@ def fly(s: Scenario, mode: str, duration_s: float, workdir: Path | None = None,
         transmissions = dict(monitor.transmissions)
 
     stats = {}
-    for name, path in (('plant', workdir / 'plant_stats.json'), ('attitude_controller', workdir / 'attitude_stats.json')):
+    for name, path in (
+        ('plant', workdir / 'plant_stats.json'),
+        ('attitude_controller', workdir / 'attitude_stats.json'),
+    ):
         try:
             stats[name] = json.loads(path.read_text())
         except (OSError, ValueError):

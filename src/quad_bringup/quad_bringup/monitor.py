@@ -2,6 +2,7 @@
 
 It runs inside ``./quad fly`` (and the tests); ``quad_msgs_util.flight_report`` turns what it
 received into the same metrics as the headless simulator, from the topics alone."""
+
 from __future__ import annotations
 
 import threading
@@ -20,20 +21,28 @@ from quad_msgs_util import interfaces
 from quad_msgs_util.flight_report import TOPICS, TRANSMISSIONS_TOPIC, message_row, transmissions_counters
 
 
-
 class Monitor(Node):
     """Records (arrival time, stamp, values) per topic; thread-safe snapshot()."""
 
     def __init__(self, namespace: str = '', context: Any = None, use_sim_time: bool = False) -> None:
         from rclpy.parameter import Parameter
-        super().__init__('quad_monitor', namespace=namespace or '', context=context,
-                         parameter_overrides=[Parameter('use_sim_time', Parameter.Type.BOOL, use_sim_time)])
+
+        super().__init__(
+            'quad_monitor',
+            namespace=namespace or '',
+            context=context,
+            parameter_overrides=[Parameter('use_sim_time', Parameter.Type.BOOL, use_sim_time)],
+        )
         self.lock = threading.Lock()
         self.rows: dict[str, list] = {t: [] for t in TOPICS}
         self.transmissions: dict[str, int] = {}
         qos = interfaces.MONITOR_QOS
-        for topic, cls in ((interfaces.ODOM, Odometry), (interfaces.REFERENCE, MultiDOFJointTrajectory),
-                           (interfaces.ATTITUDE_SETPOINT, JointState), (interfaces.CONTROL, WrenchStamped)):
+        for topic, cls in (
+            (interfaces.ODOM, Odometry),
+            (interfaces.REFERENCE, MultiDOFJointTrajectory),
+            (interfaces.ATTITUDE_SETPOINT, JointState),
+            (interfaces.CONTROL, WrenchStamped),
+        ):
             self.create_subscription(cls, topic, lambda m, t=topic: self._on(t, m), qos)
         self.create_subscription(DiagnosticStatus, TRANSMISSIONS_TOPIC, lambda m: self._stats(m), qos)
 

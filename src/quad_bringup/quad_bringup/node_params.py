@@ -1,5 +1,6 @@
 """A scenario as the ROS parameters of each node: what ``./quad fly`` passes and what a launch
 file or a user's ``--ros-args`` would set to get the same flight."""
+
 from __future__ import annotations
 
 from typing import Any
@@ -32,8 +33,11 @@ def node_parameters(s: Scenario, mode: str) -> dict[str, dict[str, Any]]:
     """{node name: {parameter: value}} for plant, position_controller and attitude_controller."""
     trigger, trigger_values = s.trigger_for(mode)
     plant: dict[str, Any] = {
-        'vehicle': s.vehicle, 'physics_dt': float(s.physics_dt), 'odom_rate_hz': float(s.odom_rate_hz),
-        'initial_position': [float(v) for v in s.initial_position], 'initial_yaw': float(s.initial_yaw),
+        'vehicle': s.vehicle,
+        'physics_dt': float(s.physics_dt),
+        'odom_rate_hz': float(s.odom_rate_hz),
+        'initial_position': [float(v) for v in s.initial_position],
+        'initial_yaw': float(s.initial_yaw),
         'seed': int(s.seed),
     }
     plant.update({f'scale.{k}': float(v) for k, v in s.uncertainty.items()})
@@ -41,14 +45,19 @@ def node_parameters(s: Scenario, mode: str) -> dict[str, dict[str, Any]]:
     plant.update(_typed(NoiseParams, s.noise, 'noise.'))
     outer_cls = outer_registry().get_class(s.outer)
     position: dict[str, Any] = {
-        'controller': s.outer, 'vehicle': s.vehicle, 'rate_hz': float(s.outer_rate_hz),
+        'controller': s.outer,
+        'vehicle': s.vehicle,
+        'rate_hz': float(s.outer_rate_hz),
         'reference': s.reference,
     }
     position.update(_typed(REFERENCES.get_class(s.reference).Params, s.reference_params, f'{s.reference}.'))
     position.update(_typed(outer_cls.Params, s.outer_params, f'{s.outer}.'))
     inner_cls = inner_registry().get_class(s.inner)
     attitude: dict[str, Any] = {
-        'controller': s.inner, 'vehicle': s.vehicle, 'rate_hz': float(s.inner_rate_hz), 'mode': mode,
+        'controller': s.inner,
+        'vehicle': s.vehicle,
+        'rate_hz': float(s.inner_rate_hz),
+        'mode': mode,
     }
     if mode == 'event':
         attitude['trigger'] = trigger
@@ -62,5 +71,3 @@ def as_params_file(params: dict[str, dict[str, Any]], namespace: str = '') -> di
     keys are the fully qualified node names, as ROS matches them."""
     ns = '/' + namespace.strip('/') if namespace.strip('/') else ''
     return {(f'{ns}/{node}' if ns else node): {'ros__parameters': values} for node, values in params.items()}
-
-

@@ -7,6 +7,7 @@ threshold is tuned on one periodic flight without flying again (open loop: the v
 react to the replayed commands, so it shows the trigger's cost in command error, not in
 tracking).
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -16,12 +17,12 @@ import numpy as np
 from quad_attitude_ctl.core.base import make_inner
 from quad_attitude_ctl.core.inner_loop import InnerLoop
 from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, make_trigger
-from quad_msgs_util import interfaces
-from quad_msgs_util.bag.report import find_topic
-from quad_msgs_util.bag.store import Bag, BagError, iter_decoded
 from quad_core import metrics
 from quad_core.state import Measurement
 from quad_core.vehicles import get_vehicle
+from quad_msgs_util import interfaces
+from quad_msgs_util.bag.report import find_topic
+from quad_msgs_util.bag.store import Bag, BagError, iter_decoded
 
 
 def _series(bag: Bag, rel: str, convert: Any) -> tuple[np.ndarray, list]:
@@ -37,16 +38,25 @@ def _series(bag: Bag, rel: str, convert: Any) -> tuple[np.ndarray, list]:
     return np.array(t), rows
 
 
-def replay(bag: Bag, controller: str, trigger: str, vehicle: str = 'paper002', rate_hz: float = 100.0,
-           controller_params: dict | None = None, trigger_params: dict | None = None) -> dict[str, Any]:
+def replay(
+    bag: Bag,
+    controller: str,
+    trigger: str,
+    vehicle: str = 'paper002',
+    rate_hz: float = 100.0,
+    controller_params: dict | None = None,
+    trigger_params: dict | None = None,
+) -> dict[str, Any]:
     odom_t, odom = _series(bag, interfaces.ODOM, interfaces.odom_from_msg)
     sp_t, sps = _series(bag, interfaces.ATTITUDE_SETPOINT, interfaces.setpoint_from_msg)
     ctl_t, ctls = _series(bag, interfaces.CONTROL, interfaces.wrench_from_msg)
     if not len(odom_t) or not len(sp_t) or not len(ctl_t):
         raise BagError(f'{bag.path}: odom, attitude_setpoint and control must all hold messages')
     period = 1.0 / rate_hz
-    loop = InnerLoop(make_inner(controller, get_vehicle(vehicle), controller_params, period),
-                     make_trigger(trigger, trigger_params, period))
+    loop = InnerLoop(
+        make_inner(controller, get_vehicle(vehicle), controller_params, period),
+        make_trigger(trigger, trigger_params, period),
+    )
     recorded = np.vstack(ctls)
     # Sample times relative to the first command: epoch seconds in float64 would round the
     # inter-event times at the 1e-7 s level.
@@ -72,14 +82,18 @@ def replay(bag: Bag, controller: str, trigger: str, vehicle: str = 'paper002', r
     diff = held_replay - held_recorded
     recorded_gaps = metrics.transmission_metrics(ctl_t)
     return {
-        'bag': str(bag.path), 'controller': controller, 'trigger': trigger, 'rate_hz': rate_hz,
+        'bag': str(bag.path),
+        'controller': controller,
+        'trigger': trigger,
+        'rate_hz': rate_hz,
         'samples': int(len(samples)),
-        'would_send': metrics.transmission_metrics(sends, heartbeats=int(np.sum(reasons == HEARTBEAT)),
-                                                   events=int(np.sum(reasons == EVENT))),
+        'would_send': metrics.transmission_metrics(
+            sends, heartbeats=int(np.sum(reasons == HEARTBEAT)), events=int(np.sum(reasons == EVENT))
+        ),
         'recorded': {'sent': int(len(ctl_t)), 'mean_inter_event_s': recorded_gaps['mean_inter_event_s']},
         'send_times_s': [float(v) for v in sends],
         'command_difference': {
-            'rms': dict(zip(metrics.INPUTS, (float(v) for v in np.sqrt(np.mean(diff ** 2, axis=0))))),
+            'rms': dict(zip(metrics.INPUTS, (float(v) for v in np.sqrt(np.mean(diff**2, axis=0))))),
             'max': dict(zip(metrics.INPUTS, (float(v) for v in np.max(np.abs(diff), axis=0)))),
         },
     }

@@ -1,10 +1,12 @@
 """``./quad reproduce``: each paper's scenario, its headline figure next to ours, and PNG figures
 like the paper's. The targets are the table of docs/papers.md §7 (how ./quad reproduce checks each paper)."""
+
 from __future__ import annotations
 
 import os
 import time
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -24,8 +26,10 @@ def _row(paper: str, metric: str, paper_value: Any, ours: Any, met: bool, **extr
 
 def _plt():
     import matplotlib
+
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
+
     return plt
 
 
@@ -73,53 +77,79 @@ def _figure_000(results: dict[str, SimResult], path: str) -> None:
 
 
 def reproduce_000(out: str, **_: Any) -> tuple[list[dict], list[str]]:
-    results = {'no uncertainty': simulate(get_scenario('paper000')),
-               'Delta g': simulate(get_scenario('paper000_dg'))}
+    results = {'no uncertainty': simulate(get_scenario('paper000')), 'Delta g': simulate(get_scenario('paper000_dg'))}
     rows = []
     for (label, r), bound, paper_value in zip(results.items(), (2.0, 3.0), ('< 2 s', 'about 1 s longer (< 3 s)')):
         settle = settling_000(r)
         worst = None if any(v is None for v in settle) else max(settle)
-        rows.append(_row('000', f'settling time, 2 % band, worst of z/roll/pitch/yaw ({label}, noise on), s',
-                         paper_value, worst, worst is not None and worst < bound,
-                         detail={'z': settle[0], 'roll': settle[1], 'pitch': settle[2], 'yaw': settle[3]}))
+        rows.append(
+            _row(
+                '000',
+                f'settling time, 2 % band, worst of z/roll/pitch/yaw ({label}, noise on), s',
+                paper_value,
+                worst,
+                worst is not None and worst < bound,
+                detail={'z': settle[0], 'roll': settle[1], 'pitch': settle[2], 'yaw': settle[3]},
+            )
+        )
     for label, r in results.items():
         actual, desired = outputs_000(r)
         late = r.t >= r.scenario.transient_s
         err = np.abs(actual[late] - desired[late])
         mean_err = float(np.max(np.mean(err, axis=0)))
-        rows.append(_row('000', f'steady-state error, largest mean |e| after {r.scenario.transient_s:g} s ({label}), m or rad',
-                         'about 0', mean_err, mean_err < 1e-2))
+        rows.append(
+            _row(
+                '000',
+                f'steady-state error, largest mean |e| after {r.scenario.transient_s:g} s ({label}), m or rad',
+                'about 0',
+                mean_err,
+                mean_err < 1e-2,
+            )
+        )
     path = os.path.join(out, 'paper000.png')
     _figure_000(results, path)
     return rows, [path]
 
 
-def reproduce_001(out: str, runs: int = 1000, workers: int | None = None, progress: bool = False,
-                  **_: Any) -> tuple[list[dict], list[str]]:
+def reproduce_001(
+    out: str, runs: int = 1000, workers: int | None = None, progress: bool = False, **_: Any
+) -> tuple[list[dict], list[str]]:
     from . import mc_runner
     from .core.montecarlo import STATES, parse_controllers
+
     s = get_scenario('paper001')
-    result = mc_runner.run(s, parse_controllers(MC_CONTROLLERS, s), runs, seed=1, workers=workers,
-                           progress=progress)
+    result = mc_runner.run(s, parse_controllers(MC_CONTROLLERS, s), runs, seed=1, workers=workers, progress=progress)
     path = os.path.join(out, 'paper001_montecarlo.png')
     mc_runner.box_plots(result, path)
     result.pop('_per_run')
     c = result['controllers']
     share = c['hinf001']['share_within_spec']
-    rows = [_row('001', f'share of {runs} Monte Carlo runs with steady-state position error < 5 cm and '
-                 'attitude error < 2 deg (cascade NL H-infinity)', 'met on the mean of 1000 runs',
-                 share, share is not None and share >= 0.99, wall_s=result['wall_s'])]
-    for group, states in (('position', STATES[:3]), ('attitude', STATES[3:])):
+    rows = [
+        _row(
+            '001',
+            f'share of {runs} Monte Carlo runs with steady-state position error < 5 cm and '
+            'attitude error < 2 deg (cascade NL H-infinity)',
+            'met on the mean of 1000 runs',
+            share,
+            share is not None and share >= 0.99,
+            wall_s=result['wall_s'],
+        )
+    ]
+    for _group, states in (('position', STATES[:3]), ('attitude', STATES[3:])):
         ise = {name: sum(c[name]['ise'][st]['mean'] for st in states) for name in c}
-        rows.append(_row('001', f'mean ISE summed over {"/".join(states)}: hinf001 vs rct002 vs pd (same draws)',
-                         'cascade far below the compared methods',
-                         {k: round(v, 6) for k, v in ise.items()},
-                         ise['hinf001'] < ise['rct002'] and ise['hinf001'] < ise['pd']))
+        rows.append(
+            _row(
+                '001',
+                f'mean ISE summed over {"/".join(states)}: hinf001 vs rct002 vs pd (same draws)',
+                'cascade far below the compared methods',
+                {k: round(v, 6) for k, v in ise.items()},
+                ise['hinf001'] < ise['rct002'] and ise['hinf001'] < ise['pd'],
+            )
+        )
     return rows, [path]
 
 
-def _figure_tracking(results: dict[str, SimResult], path: str, title: str,
-                     events: SimResult | None = None) -> None:
+def _figure_tracking(results: dict[str, SimResult], path: str, title: str, events: SimResult | None = None) -> None:
     plt = _plt()
     panels = 4 if events is not None else 3
     fig, axes = plt.subplots(panels, 3, figsize=(15, 3.2 * panels))
@@ -159,14 +189,26 @@ def reproduce_002(out: str, **_: Any) -> tuple[list[dict], list[str]]:
     nominal = simulate(s.with_changes(outer='rct002_nominal', inner='rct002_nominal'))
     rb, nm = (r.report()['tracking']['steady_state_xyz_m'] for r in (robust, nominal))
     paper = (0.2, 0.3, 0.04)
-    rows = [_row('002', 'steady-state error x / y / z (mean |e| after 50 s), m', list(paper),
-                 [round(v, 4) for v in rb], all(o <= p for o, p in zip(rb, paper))),
-            _row('002', 'robust better than nominal-only: steady-state x / y / z, m', 'robust better',
-                 {'robust': [round(v, 4) for v in rb], 'nominal': [round(v, 4) for v in nm]},
-                 all(a < b for a, b in zip(rb, nm)))]
+    rows = [
+        _row(
+            '002',
+            'steady-state error x / y / z (mean |e| after 50 s), m',
+            list(paper),
+            [round(v, 4) for v in rb],
+            all(o <= p for o, p in zip(rb, paper)),
+        ),
+        _row(
+            '002',
+            'robust better than nominal-only: steady-state x / y / z, m',
+            'robust better',
+            {'robust': [round(v, 4) for v in rb], 'nominal': [round(v, 4) for v in nm]},
+            all(a < b for a, b in zip(rb, nm)),
+        ),
+    ]
     path = os.path.join(out, 'paper002.png')
-    _figure_tracking({'robust (RCT)': robust, 'nominal only': nominal}, path,
-                     'paper 002: robust compensation vs nominal PD')
+    _figure_tracking(
+        {'robust (RCT)': robust, 'nominal only': nominal}, path, 'paper 002: robust compensation vs nominal PD'
+    )
     return rows, [path]
 
 
@@ -175,32 +217,59 @@ def reproduce_003(out: str, **_: Any) -> tuple[list[dict], list[str]]:
     periodic = simulate(s, 'periodic')
     event = simulate(s, 'event')
     rep = event.report()
-    samples = len(event.t) - 1                          # 10,000 sampling periods
+    samples = len(event.t) - 1  # 10,000 sampling periods
     sends = rep['control']['sent']
     per_10k = sends * 10000.0 / samples
     late = event.t >= s.transient_s
     worst = float(np.max(np.abs(event.position[late, 0] - event.reference[late])))
     min_gap = rep['control']['min_inter_event_s']
     sample = 1.0 / s.inner_rate_hz
-    rows = [_row('003', 'attitude-loop updates (transmissions) per 10,000 samples, event-triggered', 778,
-                 round(per_10k, 1), per_10k <= 778, periodic=periodic.report()['control']['sent'],
-                 heartbeats=rep['control']['heartbeats']),
-            _row('003', f'largest position error after the transient (t >= {s.transient_s:g} s), m', '< 0.03',
-                 round(worst, 5), worst < 0.03),
-            _row('003', 'minimum inter-event time (no Zeno behaviour), s', '> 0 (Theorem 5.4)', min_gap,
-                 min_gap is not None and min_gap >= sample - 1e-9)]
+    rows = [
+        _row(
+            '003',
+            'attitude-loop updates (transmissions) per 10,000 samples, event-triggered',
+            778,
+            round(per_10k, 1),
+            per_10k <= 778,
+            periodic=periodic.report()['control']['sent'],
+            heartbeats=rep['control']['heartbeats'],
+        ),
+        _row(
+            '003',
+            f'largest position error after the transient (t >= {s.transient_s:g} s), m',
+            '< 0.03',
+            round(worst, 5),
+            worst < 0.03,
+        ),
+        _row(
+            '003',
+            'minimum inter-event time (no Zeno behaviour), s',
+            '> 0 (Theorem 5.4)',
+            min_gap,
+            min_gap is not None and min_gap >= sample - 1e-9,
+        ),
+    ]
     path = os.path.join(out, 'paper003.png')
-    _figure_tracking({'time-triggered': periodic, 'event-triggered': event}, path,
-                     'paper 003: event-triggered adaptive fuzzy control', events=event)
+    _figure_tracking(
+        {'time-triggered': periodic, 'event-triggered': event},
+        path,
+        'paper 003: event-triggered adaptive fuzzy control',
+        events=event,
+    )
     return rows, [path]
 
 
 REPRODUCERS: dict[str, Callable[..., tuple[list[dict], list[str]]]] = {
-    '000': reproduce_000, '001': reproduce_001, '002': reproduce_002, '003': reproduce_003}
+    '000': reproduce_000,
+    '001': reproduce_001,
+    '002': reproduce_002,
+    '003': reproduce_003,
+}
 
 
-def reproduce(papers: list[str], out: str, runs: int = 1000, workers: int | None = None,
-              progress: bool = False) -> dict[str, Any]:
+def reproduce(
+    papers: list[str], out: str, runs: int = 1000, workers: int | None = None, progress: bool = False
+) -> dict[str, Any]:
     os.makedirs(out, exist_ok=True)
     rows: list[dict] = []
     figures: list[str] = []
@@ -226,6 +295,8 @@ def table(result: dict[str, Any]) -> str:
 
     lines = ['| paper | metric | paper | ours | met |', '|---|---|---|---|---|']
     for r in result['rows']:
-        lines.append(f"| {r['paper']} | {r['metric']} | {show(r['paper_value'])} | {show(r['ours'])} | "
-                     f"{'yes' if r['met'] else 'NO'} |")
+        lines.append(
+            f'| {r["paper"]} | {r["metric"]} | {show(r["paper_value"])} | {show(r["ours"])} | '
+            f'{"yes" if r["met"] else "NO"} |'
+        )
     return '\n'.join(lines)

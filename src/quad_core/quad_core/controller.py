@@ -1,4 +1,5 @@
 """What every loop controller shares, outer or inner: a name, a Params schema, a fixed period."""
+
 from __future__ import annotations
 
 from typing import Any, ClassVar

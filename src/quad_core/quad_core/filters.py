@@ -4,6 +4,7 @@ for loops that track a smoothed reference.
 
 Each works on (B, n) rows, one row per vehicle of a batch.
 """
+
 from __future__ import annotations
 
 import numpy as np

@@ -5,6 +5,7 @@ Singleton fuzzifier, product inference, centre-average defuzzifier:
 with one rule per centre c_l, the same index l for every input (diagonal rule base). S is
 Lipschitz (the paper's Assumption 2.2), which its event-triggered proof needs.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -12,12 +13,12 @@ import numpy as np
 DEFAULT_CENTRES = (-2.0, -1.0, 0.0, 1.0, 2.0)
 
 
-def fuzzy_basis(z: np.ndarray, centres: np.ndarray = np.array(DEFAULT_CENTRES),
-                width: float = 1.0) -> np.ndarray:
+def fuzzy_basis(z: np.ndarray, centres: np.ndarray | None = None, width: float = 1.0) -> np.ndarray:
     """S(Z) for inputs z (..., n_inputs): (..., n_rules), rows summing to 1."""
     z = np.asarray(z, float)
-    d = z[..., None, :] - np.asarray(centres, float)[:, None]         # (..., rules, inputs)
+    centres = np.array(DEFAULT_CENTRES) if centres is None else centres
+    d = z[..., None, :] - np.asarray(centres, float)[:, None]  # (..., rules, inputs)
     log_mu = -0.5 * np.sum(d * d, axis=-1) / (width * width)
-    log_mu -= np.max(log_mu, axis=-1, keepdims=True)                   # no underflow far out
+    log_mu -= np.max(log_mu, axis=-1, keepdims=True)  # no underflow far out
     mu = np.exp(log_mu)
     return mu / np.sum(mu, axis=-1, keepdims=True)

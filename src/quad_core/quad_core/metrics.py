@@ -4,6 +4,7 @@ Inputs are plain time series, so the same function scores a lockstep run and wha
 received over the topics. Time series may be irregularly sampled (graph arrival times), so
 integrals use the trapezoid rule on the actual stamps.
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -27,8 +28,13 @@ def _integral(t: np.ndarray, y: np.ndarray) -> np.ndarray:
 SETTLING_BAND_M = 0.05
 
 
-def tracking_metrics(t: np.ndarray, position: np.ndarray, reference: np.ndarray,
-                     transient_s: float, settling_band_m: float = SETTLING_BAND_M) -> dict[str, Any]:
+def tracking_metrics(
+    t: np.ndarray,
+    position: np.ndarray,
+    reference: np.ndarray,
+    transient_s: float,
+    settling_band_m: float = SETTLING_BAND_M,
+) -> dict[str, Any]:
     """Position tracking: RMS and max of the error norm, per axis RMS/max, ISE per axis,
     ``steady_state_xyz_m`` (the mean absolute error per axis for t >= transient_s, time from the
     start of the series) and ``settling_time_xyz_s`` (when each axis error enters and stays in
@@ -40,13 +46,13 @@ def tracking_metrics(t: np.ndarray, position: np.ndarray, reference: np.ndarray,
     if not np.any(steady):
         steady = np.ones_like(norm, dtype=bool)
     return {
-        'rms_m': float(np.sqrt(np.mean(norm ** 2))),
+        'rms_m': float(np.sqrt(np.mean(norm**2))),
         'max_m': float(np.max(norm)),
-        'rms_xyz_m': [float(v) for v in np.sqrt(np.mean(err ** 2, axis=0))],
+        'rms_xyz_m': [float(v) for v in np.sqrt(np.mean(err**2, axis=0))],
         'max_xyz_m': [float(v) for v in np.max(np.abs(err), axis=0)],
         'steady_state_xyz_m': [float(v) for v in np.mean(np.abs(err[steady]), axis=0)],
         'steady_state_window_s': [float(t[steady][0] - t[0]), float(t[-1] - t[0])],
-        'ise_xyz': [float(v) for v in _integral(t, err ** 2)],
+        'ise_xyz': [float(v) for v in _integral(t, err**2)],
         'settling_band_m': settling_band_m,
         'settling_time_xyz_s': settling_time(t, err, settling_band_m),
         'samples': int(len(t)),
@@ -58,9 +64,9 @@ def attitude_metrics(t: np.ndarray, euler: np.ndarray, euler_setpoint: np.ndarra
     err = np.asarray(euler, float) - np.asarray(euler_setpoint, float)
     err = wrap_angle(err)
     return {
-        'rms_rad': [float(v) for v in np.sqrt(np.mean(err ** 2, axis=0))],
+        'rms_rad': [float(v) for v in np.sqrt(np.mean(err**2, axis=0))],
         'max_rad': [float(v) for v in np.max(np.abs(err), axis=0)],
-        'ise_rpy': [float(v) for v in _integral(np.asarray(t, float), err ** 2)],
+        'ise_rpy': [float(v) for v in _integral(np.asarray(t, float), err**2)],
     }
 
 
@@ -88,8 +94,9 @@ def settling_time(t: np.ndarray, error: np.ndarray, band: float) -> list[float |
     return out
 
 
-def transmission_metrics(send_times: np.ndarray, heartbeats: int | None = None,
-                         events: int | None = None) -> dict[str, Any]:
+def transmission_metrics(
+    send_times: np.ndarray, heartbeats: int | None = None, events: int | None = None
+) -> dict[str, Any]:
     """Counts and inter-event times of the control transmissions.
 
     send_times: when each message was sent (or arrived). events/heartbeats: the split reported by

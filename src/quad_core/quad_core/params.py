@@ -3,12 +3,14 @@
 The ROS nodes turn these into declared parameters with descriptors (and the same ranges); the
 headless tools build the same dataclasses from scenario dictionaries. Validation lives here, once.
 """
+
 from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
-from typing import Any, Mapping, TypeVar
+from collections.abc import Mapping
+from dataclasses import field
+from typing import Any, TypeVar
 
 T = TypeVar('T')
 
@@ -17,8 +19,13 @@ class ParameterError(ValueError):
     """An invalid parameter value; its message is one line a user can act on."""
 
 
-def param(default: Any, description: str, lo: float | None = None, hi: float | None = None,
-          choices: tuple[str, ...] | None = None) -> Any:
+def param(
+    default: Any,
+    description: str,
+    lo: float | None = None,
+    hi: float | None = None,
+    choices: tuple[str, ...] | None = None,
+) -> Any:
     """A dataclass field with the metadata a ROS ParameterDescriptor needs.
 
     lo/hi bound every element of a numeric or list value (inclusive); choices bound a string.
@@ -41,9 +48,9 @@ def validate(obj: Any, prefix: str = '') -> Any:
         lo, hi, choices = f.metadata['lo'], f.metadata['hi'], f.metadata['choices']
         if choices is not None:
             if value not in choices:
-                raise ParameterError(f"{name}={value!r} is not one of {', '.join(choices)}")
+                raise ParameterError(f'{name}={value!r} is not one of {", ".join(choices)}')
             continue
-        if isinstance(value, bool) or isinstance(value, str):
+        if isinstance(value, (bool, str)):
             continue
         values = value if isinstance(value, (list, tuple)) else [value]
         if isinstance(f.default, tuple) or f.default_factory is not dataclasses.MISSING:
@@ -66,12 +73,16 @@ def build(cls: type[T], values: Mapping[str, Any] | None = None, prefix: str = '
     known = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(values) - known)
     if unknown:
-        raise ParameterError(f"unknown parameter {prefix}{unknown[0]} (known: {', '.join(sorted(known))})")
+        raise ParameterError(f'unknown parameter {prefix}{unknown[0]} (known: {", ".join(sorted(known))})')
     for f in dataclasses.fields(cls):
         if f.name in values and isinstance(values[f.name], list):
             values[f.name] = tuple(values[f.name])
-        if f.name in values and isinstance(f.default, float) and isinstance(values[f.name], int) \
-                and not isinstance(values[f.name], bool):
+        if (
+            f.name in values
+            and isinstance(f.default, float)
+            and isinstance(values[f.name], int)
+            and not isinstance(values[f.name], bool)
+        ):
             values[f.name] = float(values[f.name])
     return validate(cls(**values), prefix)
 
@@ -88,10 +99,11 @@ class Registry(dict):
         self.plugins = plugins
         self._loaded = plugins is None
 
-    def load(self) -> 'Registry':
+    def load(self) -> Registry:
         if not self._loaded:
             import importlib
             import pkgutil
+
             self._loaded = True
             package = importlib.import_module(self.plugins)
             for info in pkgutil.iter_modules(package.__path__):
@@ -105,7 +117,7 @@ class Registry(dict):
     def get_class(self, name: str) -> type:
         self.load()
         if name not in self:
-            raise ParameterError(f"unknown {self.kind} {name!r} (known: {', '.join(sorted(self))})")
+            raise ParameterError(f'unknown {self.kind} {name!r} (known: {", ".join(sorted(self))})')
         return self[name]
 
     def __iter__(self):

@@ -21,6 +21,7 @@ the ground start with the paper's noise, docs/papers.md's set settles z in 2.3-2
 1.7 s, every output under 2 s (3 s with Delta g). A larger alpha1 is not the way: the
 deceleration of the 6 m climb is limited by gravity (thrust >= 0), and the overshoot grows.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -41,21 +42,22 @@ def triangles(x: np.ndarray) -> np.ndarray:
     return np.stack([np.clip(-x, 0.0, 1.0), 1.0 - np.abs(x), np.clip(x, 0.0, 1.0)], axis=-1)
 
 
-def fuzzy_gains(e: np.ndarray, e_dot: np.ndarray, k_levels: np.ndarray, beta_levels: np.ndarray,
-                reading: str = 'literal') -> tuple[np.ndarray, np.ndarray]:
+def fuzzy_gains(
+    e: np.ndarray, e_dot: np.ndarray, k_levels: np.ndarray, beta_levels: np.ndarray, reading: str = 'literal'
+) -> tuple[np.ndarray, np.ndarray]:
     """(k, beta) per element of the normalised error e and rate e_dot (Table 1 of paper 000).
 
     k_levels, beta_levels: the singletons (small, medium, big), broadcast against e."""
     if reading == 'symmetric':
         e, e_dot = 2.0 * np.abs(e) - 1.0, 2.0 * np.abs(e_dot) - 1.0
     me, md = triangles(e), triangles(e_dot)
-    w = me[..., :, None] * md[..., None, :]          # (..., 3, 3); the memberships sum to 1
+    w = me[..., :, None] * md[..., None, :]  # (..., 3, 3); the memberships sum to 1
     k_levels, beta_levels = np.asarray(k_levels, float), np.asarray(beta_levels, float)
     k = np.zeros(np.shape(e))
     beta = np.zeros(np.shape(e))
     for level in range(3):
-        k = k + np.sum(w * (RULES_K == level), axis=(-2, -1)) * k_levels[..., level]
-        beta = beta + np.sum(w * (RULES_BETA == level), axis=(-2, -1)) * beta_levels[..., level]
+        k = k + np.sum(w * (level == RULES_K), axis=(-2, -1)) * k_levels[..., level]
+        beta = beta + np.sum(w * (level == RULES_BETA), axis=(-2, -1)) * beta_levels[..., level]
     return k, beta
 
 
@@ -78,11 +80,19 @@ class RiseChannels:
 
     alpha1, alpha2, scale_e, scale_rate: (n,); k_levels, beta_levels: (n, 3)."""
 
-    def __init__(self, alpha1: np.ndarray, alpha2: np.ndarray, scale_e: np.ndarray,
-                 scale_rate: np.ndarray, k_levels: np.ndarray, beta_levels: np.ndarray,
-                 period: float, reading: str = 'literal') -> None:
+    def __init__(
+        self,
+        alpha1: np.ndarray,
+        alpha2: np.ndarray,
+        scale_e: np.ndarray,
+        scale_rate: np.ndarray,
+        k_levels: np.ndarray,
+        beta_levels: np.ndarray,
+        period: float,
+        reading: str = 'literal',
+    ) -> None:
         if reading not in TUNER_READINGS:
-            raise ValueError(f"tuner reading must be one of {TUNER_READINGS}, got {reading!r}")
+            raise ValueError(f'tuner reading must be one of {TUNER_READINGS}, got {reading!r}')
         self.a1, self.a2 = np.asarray(alpha1, float), np.asarray(alpha2, float)
         self.scale_e, self.scale_rate = np.asarray(scale_e, float), np.asarray(scale_rate, float)
         self.k_levels, self.beta_levels = np.asarray(k_levels, float), np.asarray(beta_levels, float)
@@ -90,15 +100,21 @@ class RiseChannels:
         self.reading = reading
 
     @classmethod
-    def from_params(cls, p: RiseParams, channels: int, period: float) -> 'RiseChannels':
+    def from_params(cls, p: RiseParams, channels: int, period: float) -> RiseChannels:
         """channels channels with the same parameters."""
-        return cls(np.full(channels, p.alpha1), np.full(channels, p.alpha2), np.full(channels, p.error_scale),
-                   np.full(channels, p.rate_scale), np.tile(p.k_levels, (channels, 1)),
-                   np.tile(p.beta_levels, (channels, 1)), period, p.tuner_reading)
+        return cls(
+            np.full(channels, p.alpha1),
+            np.full(channels, p.alpha2),
+            np.full(channels, p.error_scale),
+            np.full(channels, p.rate_scale),
+            np.tile(p.k_levels, (channels, 1)),
+            np.tile(p.beta_levels, (channels, 1)),
+            period,
+            p.tuner_reading,
+        )
 
     def gains(self, e1: np.ndarray, e1_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return fuzzy_gains(e1 / self.scale_e, e1_dot / self.scale_rate, self.k_levels,
-                           self.beta_levels, self.reading)
+        return fuzzy_gains(e1 / self.scale_e, e1_dot / self.scale_rate, self.k_levels, self.beta_levels, self.reading)
 
     def reset(self, e1: np.ndarray, e1_dot: np.ndarray, mu0: np.ndarray) -> None:
         """Start with mu = mu0 (B, n) at the given errors."""

@@ -6,6 +6,7 @@ accelerations (docs/papers.md §3.3, checked there analytically):
 "b^N u" is whatever drives y_ddot through the nominal model (b_z^N u_z - g for height).
 Forward Euler at the loop rate (f T <= 0.3 on every channel of Table 1).
 """
+
 from __future__ import annotations
 
 import numpy as np

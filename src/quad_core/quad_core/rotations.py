@@ -5,6 +5,7 @@ and rotate body vectors into the world frame. Euler angles are ZYX (yaw, then pi
 stored in the order (roll, pitch, yaw) -- papers 001/003's eta; paper 002 orders pitch first and
 is mapped inside its controller.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -43,12 +44,15 @@ def euler_to_quat(euler: np.ndarray) -> np.ndarray:
     e = np.asarray(euler, dtype=float)
     hr, hp, hy = e[..., 0] / 2, e[..., 1] / 2, e[..., 2] / 2
     cr, sr, cp, sp, cy, sy = np.cos(hr), np.sin(hr), np.cos(hp), np.sin(hp), np.cos(hy), np.sin(hy)
-    return np.stack([
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-        cr * cp * cy + sr * sp * sy,
-    ], axis=-1)
+    return np.stack(
+        [
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+            cr * cp * cy + sr * sp * sy,
+        ],
+        axis=-1,
+    )
 
 
 def rotmat_to_euler(r: np.ndarray) -> np.ndarray:
@@ -76,8 +80,7 @@ def quat_to_euler(q: np.ndarray) -> np.ndarray:
     return columns(roll, pitch, yaw)
 
 
-def body_rates_to_euler_rates(euler: np.ndarray, omega: np.ndarray,
-                              trig: tuple | None = None) -> np.ndarray:
+def body_rates_to_euler_rates(euler: np.ndarray, omega: np.ndarray, trig: tuple | None = None) -> np.ndarray:
     """eta_dot = W(eta)^-1 omega for ZYX angles; omega is the body (FLU) angular velocity.
     trig: (sin roll, cos roll, sin pitch, cos pitch) of euler when the caller has them."""
     if trig is None:

@@ -1,4 +1,5 @@
 """What controllers see of the vehicle: one measured (or true) state, batched."""
+
 from __future__ import annotations
 
 import functools
@@ -46,7 +47,7 @@ class Measurement:
         return np.all(np.concatenate([np.isfinite(p) for p in parts], axis=-1), axis=-1)
 
     @classmethod
-    def from_state_vector(cls, t: float, x: np.ndarray) -> 'Measurement':
+    def from_state_vector(cls, t: float, x: np.ndarray) -> Measurement:
         """From the plant's state rows [p(3), v(3), q(4), omega(3)] (copied once; the fields are
         views of that copy)."""
         x = x.copy()
@@ -72,6 +73,17 @@ class RefSample:
     pitch: float = 0.0
 
     def is_finite(self) -> bool:
-        return bool(np.all(np.isfinite(np.concatenate([
-            self.position, self.velocity, self.acceleration,
-            [self.yaw, self.yaw_rate, self.yaw_acceleration, self.roll, self.pitch]]))))
+        return bool(
+            np.all(
+                np.isfinite(
+                    np.concatenate(
+                        [
+                            self.position,
+                            self.velocity,
+                            self.acceleration,
+                            [self.yaw, self.yaw_rate, self.yaw_acceleration, self.roll, self.pitch],
+                        ]
+                    )
+                )
+            )
+        )

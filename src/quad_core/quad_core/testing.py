@@ -1,5 +1,6 @@
 """Measurements to drive a controller or trigger without a plant: for the contract tests of
 every registered part, and for anyone writing a new one (docs/architecture.md)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -20,5 +21,10 @@ def perturbed_measurement(batch: int, seed: int = 0) -> Measurement:
     """batch vehicles near (0, 0, 1) with random tilts up to 0.2 rad, velocities and rates."""
     rng = np.random.default_rng(seed)
     euler = rng.uniform(-0.2, 0.2, (batch, 3))
-    return Measurement(0.0, rng.normal(0, 0.5, (batch, 3)) + [0, 0, 1], rng.normal(0, 0.3, (batch, 3)),
-                       euler_to_quat(euler), rng.normal(0, 0.5, (batch, 3)))
+    return Measurement(
+        0.0,
+        rng.normal(0, 0.5, (batch, 3)) + [0, 0, 1],
+        rng.normal(0, 0.3, (batch, 3)),
+        euler_to_quat(euler),
+        rng.normal(0, 0.5, (batch, 3)),
+    )

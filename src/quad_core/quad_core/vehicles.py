@@ -2,6 +2,7 @@
 
 Units SI. The plant uses the (possibly scaled) true values; controllers always get the nominal set.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -70,12 +71,12 @@ class Vehicle:
         ixx, iyy, izz, ixy = self.inertia
         return np.array([[ixx, -ixy, 0.0], [-ixy, iyy, 0.0], [0.0, 0.0, izz]])
 
-    def scaled(self, **factors: float) -> 'Vehicle':
+    def scaled(self, **factors: float) -> Vehicle:
         """A copy with parameters multiplied by factors (mass=1.2, inertia=0.8, ...): uncertainty."""
         changes = {}
         for key, k in factors.items():
             if key not in SCALABLE:
-                raise ParameterError(f"cannot scale {key!r} (scalable: {', '.join(SCALABLE)})")
+                raise ParameterError(f'cannot scale {key!r} (scalable: {", ".join(SCALABLE)})')
             value = getattr(self, key)
             # A tuple parameter takes one factor for all its entries or one per entry.
             ks = tuple(k) if isinstance(k, (tuple, list, np.ndarray)) else None
@@ -85,7 +86,7 @@ class Vehicle:
                 raise ParameterError(f'scale factor for {key} must be positive, got {k}')
             if isinstance(value, tuple):
                 ks = ks or (k,) * len(value)
-                changes[key] = tuple(v * f for v, f in zip(value, ks)) + value[len(ks):]
+                changes[key] = tuple(v * f for v, f in zip(value, ks)) + value[len(ks) :]
             else:
                 changes[key] = value * k
         return dataclasses.replace(self, **changes) if changes else self
@@ -107,27 +108,55 @@ class Vehicle:
 SCALABLE = ('mass', 'inertia', 'drag_linear', 'drag_angular', 'thrust_gain', 'torque_gain', 'rotor_max')
 
 # docs/papers.md §1.1: Quanser Qball-X4 (total thrust 125 N over four rotors).
-PAPER000 = Vehicle('paper000', mass=1.4, inertia=(0.03, 0.03, 0.04, 0.0), arm=0.2,
-                   yaw_coeff=0.04, rotor_max=31.25, frame='+')
+PAPER000 = Vehicle(
+    'paper000', mass=1.4, inertia=(0.03, 0.03, 0.04, 0.0), arm=0.2, yaw_coeff=0.04, rotor_max=31.25, frame='+'
+)
 # docs/papers.md §2.2, Table 1 of paper 001 (Raffo's vehicle); I_xy as read from the table. Its
 # yaw authority is small (0.09 N m): with a plain clipping mixer, yaw demands of the light Monte
 # Carlo draws turned into lift; a yaw-last mixer, as PX4 flies, keeps the lift.
-PAPER001 = Vehicle('paper001', mass=0.74, inertia=(4e-3, 4e-3, 8e-3, 4e-4),
-                   drag_linear=(0.01, 0.01, 0.01), drag_angular=(0.01, 0.01, 0.01),
-                   arm=0.21, yaw_coeff=0.0108, rotor_max=4.0, frame='+', mixer='yaw_last')
+PAPER001 = Vehicle(
+    'paper001',
+    mass=0.74,
+    inertia=(4e-3, 4e-3, 8e-3, 4e-4),
+    drag_linear=(0.01, 0.01, 0.01),
+    drag_angular=(0.01, 0.01, 0.01),
+    arm=0.21,
+    yaw_coeff=0.0108,
+    rotor_max=4.0,
+    frame='+',
+    mixer='yaw_last',
+)
 # docs/papers.md §3.7: TAQS-like substitute; drag a_1 = 0.1 1/s -> 0.1 m, angular 0.5 1/s -> 0.5 I.
-PAPER002 = Vehicle('paper002', mass=1.6, inertia=(0.03, 0.03, 0.05, 0.0),
-                   drag_linear=(0.16, 0.16, 0.16), drag_angular=(0.015, 0.015, 0.025),
-                   arm=0.325, yaw_coeff=0.02, rotor_max=12.0, frame='+')
+PAPER002 = Vehicle(
+    'paper002',
+    mass=1.6,
+    inertia=(0.03, 0.03, 0.05, 0.0),
+    drag_linear=(0.16, 0.16, 0.16),
+    drag_angular=(0.015, 0.015, 0.025),
+    arm=0.325,
+    yaw_coeff=0.02,
+    rotor_max=12.0,
+    frame='+',
+)
 # docs/papers.md §4.1: Zuo/Wang model family (k1..k3 translational, k4..k6 rotational x l).
-PAPER003 = Vehicle('paper003', mass=2.0, inertia=(1.25, 1.25, 2.5, 0.0),
-                   drag_linear=(0.01, 0.01, 0.01), drag_angular=(0.012 * 0.2, 0.012 * 0.2, 0.012),
-                   arm=0.2, yaw_coeff=0.05, rotor_max=15.0, frame='x', gravity=9.8, actuator='wrench')
+PAPER003 = Vehicle(
+    'paper003',
+    mass=2.0,
+    inertia=(1.25, 1.25, 2.5, 0.0),
+    drag_linear=(0.01, 0.01, 0.01),
+    drag_angular=(0.012 * 0.2, 0.012 * 0.2, 0.012),
+    arm=0.2,
+    yaw_coeff=0.05,
+    rotor_max=15.0,
+    frame='x',
+    gravity=9.8,
+    actuator='wrench',
+)
 
 VEHICLES = {v.name: v for v in (PAPER000, PAPER001, PAPER002, PAPER003)}
 
 
 def get_vehicle(name: str) -> Vehicle:
     if name not in VEHICLES:
-        raise ParameterError(f"unknown vehicle {name!r} (known: {', '.join(sorted(VEHICLES))})")
+        raise ParameterError(f'unknown vehicle {name!r} (known: {", ".join(sorted(VEHICLES))})')
     return VEHICLES[name]

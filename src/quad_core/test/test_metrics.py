@@ -1,4 +1,5 @@
 """Metrics on synthetic signals whose RMS, ISE, IADU and settling time are known by hand."""
+
 import numpy as np
 import pytest
 

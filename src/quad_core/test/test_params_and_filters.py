@@ -1,5 +1,6 @@
 """Parameter schemas refuse what they should with one line; the shared filters behave as their
 equations say (docs/architecture.md, control blocks)."""
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,12 +19,14 @@ class Gains:
 
 def test_build_validates_every_field():
     assert build(Gains, {'kp': 3}).kp == 3.0 and isinstance(build(Gains, {'kp': 3}).kp, float)
-    for values, needle in [({'kp': -1.0}, 'x.kp=-1.0 is below its minimum 0'),
-                           ({'kp': 101.0}, 'above its maximum 100'),
-                           ({'kp': float('nan')}, 'must be finite'),
-                           ({'axes': [1.0, 2.0]}, 'x.axes needs 3 values, got 2'),
-                           ({'mode': 'bogus'}, "x.mode='bogus' is not one of fast, slow"),
-                           ({'kq': 1.0}, 'unknown parameter x.kq')]:
+    for values, needle in [
+        ({'kp': -1.0}, 'x.kp=-1.0 is below its minimum 0'),
+        ({'kp': 101.0}, 'above its maximum 100'),
+        ({'kp': float('nan')}, 'must be finite'),
+        ({'axes': [1.0, 2.0]}, 'x.axes needs 3 values, got 2'),
+        ({'mode': 'bogus'}, "x.mode='bogus' is not one of fast, slow"),
+        ({'kq': 1.0}, 'unknown parameter x.kq'),
+    ]:
         with pytest.raises(ParameterError, match=needle):
             build(Gains, values, prefix='x.')
 
@@ -34,6 +37,7 @@ def test_registry_names_the_known_parts():
     @reg.register
     class Thing:
         name = 'thing'
+
     assert reg.get_class('thing') is Thing
     with pytest.raises(ParameterError, match="unknown widget 'other' \\(known: thing\\)"):
         reg.get_class('other')
@@ -73,7 +77,7 @@ def test_angle_filter_follows_exact_rates_without_lag_and_cuts_noise():
         est.append(f(np.array([[truth[k] + noise[k], 0, 0]]))[0, 0])
         f.rate = np.array([[rate[k], 0, 0]])
     err = np.array(est) - truth
-    assert np.sqrt(np.mean(err[500:] ** 2)) < 0.3 * 0.01   # noise cut by more than 3x
-    assert abs(np.mean(err[500:])) < 1e-3                    # no lag bias
+    assert np.sqrt(np.mean(err[500:] ** 2)) < 0.3 * 0.01  # noise cut by more than 3x
+    assert abs(np.mean(err[500:])) < 1e-3  # no lag bias
     passthrough = AngleFilter(np.zeros((1, 3)), dt, 0.0)
     assert np.array_equal(passthrough(np.ones((1, 3))), np.ones((1, 3)))

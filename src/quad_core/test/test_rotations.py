@@ -1,10 +1,18 @@
 """Rotations against identities and hand-computed cases (REP 103: ENU world, FLU body, x-y-z-w
 quaternions, ZYX Euler angles stored as roll, pitch, yaw)."""
+
 import numpy as np
 import pytest
 
-from quad_core.rotations import (body_rates_to_euler_rates, euler_to_quat, euler_to_rotmat,
-                                 quat_to_euler, quat_to_rotmat, rotmat_to_euler, wrap_angle)
+from quad_core.rotations import (
+    body_rates_to_euler_rates,
+    euler_to_quat,
+    euler_to_rotmat,
+    quat_to_euler,
+    quat_to_rotmat,
+    rotmat_to_euler,
+    wrap_angle,
+)
 
 
 def _rx(a):

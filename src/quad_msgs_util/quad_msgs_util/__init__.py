@@ -1,1 +1,2 @@
-"""The ROS side every quad-cascade node shares: topic names, QoS profiles, message conversions, node support, the MCAP bag library, recorder and player."""
+"""The ROS side every quad-cascade node shares: topic names, QoS profiles, message conversions, node
+support, the MCAP bag library, recorder and player."""

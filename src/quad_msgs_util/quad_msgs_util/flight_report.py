@@ -3,25 +3,33 @@
 Input is one table per topic: (arrival time on the node clock, arrival on a steady wall clock,
 header stamp, values), the layout of ``Monitor.snapshot()`` and of ``bag_flight_data``.
 """
+
 from __future__ import annotations
 
 from typing import Any
 
 import numpy as np
 
-from . import interfaces
 from quad_core import metrics
+
+from . import interfaces
 
 # Per topic: how its messages become a row of values (None: malformed, skipped).
 _ROWS = {
-    interfaces.ODOM: lambda msg: (None if (m := interfaces.odom_from_msg(msg)) is None
-                          else (m.t, np.concatenate([m.position[0], m.euler[0]]))),
-    interfaces.REFERENCE: lambda msg: (None if (r := interfaces.reference_from_msg(msg)) is None
-                               else (r.t, np.append(r.position, r.yaw))),
-    interfaces.ATTITUDE_SETPOINT: lambda msg: (None if (sp := interfaces.setpoint_from_msg(msg)) is None
-                                       else (interfaces.stamp_to_sec(msg.header.stamp), sp[0])),
-    interfaces.CONTROL: lambda msg: (None if (u := interfaces.wrench_from_msg(msg)) is None
-                             else (interfaces.stamp_to_sec(msg.header.stamp), u[0])),
+    interfaces.ODOM: lambda msg: (
+        None if (m := interfaces.odom_from_msg(msg)) is None else (m.t, np.concatenate([m.position[0], m.euler[0]]))
+    ),
+    interfaces.REFERENCE: lambda msg: (
+        None if (r := interfaces.reference_from_msg(msg)) is None else (r.t, np.append(r.position, r.yaw))
+    ),
+    interfaces.ATTITUDE_SETPOINT: lambda msg: (
+        None
+        if (sp := interfaces.setpoint_from_msg(msg)) is None
+        else (interfaces.stamp_to_sec(msg.header.stamp), sp[0])
+    ),
+    interfaces.CONTROL: lambda msg: (
+        None if (u := interfaces.wrench_from_msg(msg)) is None else (interfaces.stamp_to_sec(msg.header.stamp), u[0])
+    ),
 }
 TOPICS = tuple(_ROWS)
 TRANSMISSIONS_TOPIC = 'attitude_controller/transmissions'
@@ -36,8 +44,9 @@ def transmissions_counters(msg: Any) -> dict[str, int]:
     return {kv.key: int(kv.value) for kv in msg.values if kv.value.lstrip('-').isdigit()}
 
 
-def flight_report(data: dict, transmissions: dict, transient_s: float, mode: str,
-                  t_start: float, t_end: float) -> dict[str, Any]:
+def flight_report(
+    data: dict, transmissions: dict, transient_s: float, mode: str, t_start: float, t_end: float
+) -> dict[str, Any]:
     """Metrics (README: JSON keys) from monitor data between t_start and t_end (arrival times)."""
     duration = t_end - t_start
     topics = {}
@@ -65,10 +74,12 @@ def flight_report(data: dict, transmissions: dict, transient_s: float, mode: str
     # Inter-event times from the stamps (the sampling instants the trigger chose); the same from
     # arrival times shows what the transport added (queueing on a busy machine bunches arrivals).
     control = metrics.transmission_metrics(
-        ctl_t[in_ctl], heartbeats=transmissions.get('heartbeats'), events=transmissions.get('events'))
+        ctl_t[in_ctl], heartbeats=transmissions.get('heartbeats'), events=transmissions.get('events')
+    )
     arrival = metrics.transmission_metrics(ctl_arr[in_ctl])
-    control.update({f'arrival_{k}': arrival[k] for k in
-                    ('min_inter_event_s', 'mean_inter_event_s', 'max_inter_event_s')})
+    control.update(
+        {f'arrival_{k}': arrival[k] for k in ('min_inter_event_s', 'mean_inter_event_s', 'max_inter_event_s')}
+    )
     control['sender_sent'] = transmissions.get('sent')
     # Every control message that arrived, in the window or not (the flight can start before the
     # window opens); equal to sender_sent when nothing was lost.

@@ -14,6 +14,7 @@ Units SI, frames REP 103 (world ENU, body FLU), quaternions x, y, z, w.
 A converter that returns None has found the message malformed (wrong names, NaN, not a unit
 quaternion); the node drops it and counts it, and never integrates it.
 """
+
 from __future__ import annotations
 
 import math
@@ -40,14 +41,26 @@ WORLD_FRAME = 'odom'
 BODY_FRAME = 'base_link'
 
 # A lost event is never resent: the command topics keep only the newest sample, reliably.
-COMMAND_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
-                         depth=1, durability=DurabilityPolicy.VOLATILE)
+COMMAND_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE,
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    durability=DurabilityPolicy.VOLATILE,
+)
 # Reliable publishers match both reliable and best-effort subscribers of other stacks.
-STATE_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
-                       depth=10, durability=DurabilityPolicy.VOLATILE)
+STATE_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE,
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    durability=DurabilityPolicy.VOLATILE,
+)
 # A recorder or monitor that must see every message queues more on its side.
-MONITOR_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
-                         depth=200, durability=DurabilityPolicy.VOLATILE)
+MONITOR_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE,
+    history=HistoryPolicy.KEEP_LAST,
+    depth=200,
+    durability=DurabilityPolicy.VOLATILE,
+)
 
 
 def stamp_to_sec(stamp) -> float:
@@ -64,8 +77,9 @@ def _finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
 
 
-def odom_to_msg(m: Measurement, t: float, row: int = 0, world_frame: str = WORLD_FRAME,
-                body_frame: str = BODY_FRAME) -> Odometry:
+def odom_to_msg(
+    m: Measurement, t: float, row: int = 0, world_frame: str = WORLD_FRAME, body_frame: str = BODY_FRAME
+) -> Odometry:
     """Odometry convention: pose in the world frame, twist in the body (child) frame."""
     msg = Odometry()
     sec_to_stamp(t, msg.header.stamp)
@@ -96,8 +110,13 @@ def odom_from_msg(msg: Odometry) -> Measurement | None:
         return None
     q /= n
     v_world = quat_to_rotmat(q)[0] @ np.array([lin.x, lin.y, lin.z])
-    return Measurement(stamp_to_sec(msg.header.stamp), np.array([[p.x, p.y, p.z]]),
-                       v_world[None, :], q, np.array([[ang.x, ang.y, ang.z]]))
+    return Measurement(
+        stamp_to_sec(msg.header.stamp),
+        np.array([[p.x, p.y, p.z]]),
+        v_world[None, :],
+        q,
+        np.array([[ang.x, ang.y, ang.z]]),
+    )
 
 
 def setpoint_to_msg(sp: np.ndarray, t: float, row: int = 0) -> JointState:

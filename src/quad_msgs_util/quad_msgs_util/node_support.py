@@ -1,16 +1,17 @@
 """What every node of the suite shares: parameters declared from the core's schemas (with
 descriptors and ranges), a one-line exit on bad parameters, and the rclpy ``main()`` idiom."""
+
 from __future__ import annotations
 
 import dataclasses
 import signal
 import sys
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
-from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
-                              ParameterException)
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException, ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -38,8 +39,9 @@ def _descriptor(f: dataclasses.Field, default: Any) -> ParameterDescriptor:
     elif isinstance(default, (tuple, list)):
         d.type = ParameterType.PARAMETER_DOUBLE_ARRAY
         if lo is not None or hi is not None:
-            d.additional_constraints = f'each element in [{lo if lo is not None else "-inf"}, ' \
-                                       f'{hi if hi is not None else "inf"}]'
+            d.additional_constraints = (
+                f'each element in [{lo if lo is not None else "-inf"}, {hi if hi is not None else "inf"}]'
+            )
     elif isinstance(default, int):
         d.type = ParameterType.PARAMETER_INTEGER
         if lo is not None and hi is not None:
@@ -47,9 +49,13 @@ def _descriptor(f: dataclasses.Field, default: Any) -> ParameterDescriptor:
     else:
         d.type = ParameterType.PARAMETER_DOUBLE
         if lo is not None or hi is not None:
-            d.floating_point_range = [FloatingPointRange(
-                from_value=float(lo if lo is not None else -_BIG),
-                to_value=float(hi if hi is not None else _BIG), step=0.0)]
+            d.floating_point_range = [
+                FloatingPointRange(
+                    from_value=float(lo if lo is not None else -_BIG),
+                    to_value=float(hi if hi is not None else _BIG),
+                    step=0.0,
+                )
+            ]
     return d
 
 
@@ -59,12 +65,19 @@ def _default_of(f: dataclasses.Field) -> Any:
     return f.default
 
 
-def declare(node: Node, name: str, default: Any, description: str,
-            lo: float | None = None, hi: float | None = None,
-            choices: tuple[str, ...] | None = None) -> Any:
+def declare(
+    node: Node,
+    name: str,
+    default: Any,
+    description: str,
+    lo: float | None = None,
+    hi: float | None = None,
+    choices: tuple[str, ...] | None = None,
+) -> Any:
     """Declare one parameter with a descriptor and return its validated value."""
-    field = dataclasses.field(default=default, metadata={
-        'description': description, 'lo': lo, 'hi': hi, 'choices': choices})
+    field = dataclasses.field(
+        default=default, metadata={'description': description, 'lo': lo, 'hi': hi, 'choices': choices}
+    )
     field.name = name
     return _declare_field(node, name, field, default)
 
@@ -82,11 +95,11 @@ def _declare_field(node: Node, name: str, f: dataclasses.Field, default: Any) ->
         v = tuple(float(x) for x in v)
     lo, hi, choices = f.metadata['lo'], f.metadata['hi'], f.metadata['choices']
     if choices is not None and v not in choices:
-        raise StartupError(f"parameter {name}={v!r} is not one of {', '.join(choices)}")
+        raise StartupError(f'parameter {name}={v!r} is not one of {", ".join(choices)}')
     values = v if isinstance(v, tuple) else [v]
     if not isinstance(v, (str, bool)):
         for x in values:
-            if lo is not None and x < lo or hi is not None and x > hi:
+            if (lo is not None and x < lo) or (hi is not None and x > hi):
                 raise StartupError(f'parameter {name}={v!r} is outside [{lo}, {hi}]')
     return v
 
@@ -126,9 +139,11 @@ def make_executor(kind: str = 'events', context: Any = None) -> Any:
     SingleThreadedExecutor. kind='single' (needed for raw subscriptions, which the
     EventsExecutor of Jazzy cannot take) or QUAD_EXECUTOR=single forces the classic one."""
     import os
+
     if kind == 'events' and os.environ.get('QUAD_EXECUTOR', 'events') == 'events':
         try:
             from rclpy.experimental import EventsExecutor
+
             return EventsExecutor(context=context)
         except ImportError:
             pass
@@ -140,8 +155,12 @@ def stop_requested() -> bool:
     return _StopRequest.requested
 
 
-def run_node(factory: Callable[[], Node], args: list[str] | None = None,
-             loop: Callable[[Node, Any], None] | None = None, executor_kind: str = 'events') -> int:
+def run_node(
+    factory: Callable[[], Node],
+    args: list[str] | None = None,
+    loop: Callable[[Node, Any], None] | None = None,
+    executor_kind: str = 'events',
+) -> int:
     """rclpy main idiom: init, build, spin; SIGINT or SIGTERM shut down cleanly with exit 0;
     a StartupError or bad parameter prints one line and exits 2. loop(node, executor), if
     given, replaces the plain spin (it must return once stop_requested()).
@@ -184,6 +203,7 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None,
 
 def _program() -> str:
     import os
+
     return os.path.basename(sys.argv[0]) if sys.argv else 'node'
 
 
@@ -208,8 +228,9 @@ class QuadNode(Node):
     def drop(self, what: str) -> None:
         """Count (and log, throttled) a malformed message that was not used."""
         self.dropped[what] = self.dropped.get(what, 0) + 1
-        self.get_logger().warning(f'dropped malformed {what} message ({self.dropped[what]} so far)',
-                                  throttle_duration_sec=5.0)
+        self.get_logger().warning(
+            f'dropped malformed {what} message ({self.dropped[what]} so far)', throttle_duration_sec=5.0
+        )
 
     def subscribe_odometry(self) -> None:
         """Keep the newest valid odometry in self.meas (a one-row Measurement)."""
@@ -223,6 +244,7 @@ class QuadNode(Node):
                 self.drop('odom')
             else:
                 self.meas = m
+
         self.create_subscription(Odometry, interfaces.ODOM, on_odom, interfaces.STATE_QOS)
 
     def close(self) -> None:

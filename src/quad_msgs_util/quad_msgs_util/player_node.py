@@ -7,6 +7,7 @@ Starts paused until every played topic has ``wait_subscribers`` matched subscrib
 recorded log time scaled by ``rate``, from ``start_offset_s`` on, optionally looping and
 publishing ``/clock`` from bag time. Exits 0 at the end (unless looping) or on SIGINT/SIGTERM.
 """
+
 from __future__ import annotations
 
 import time
@@ -26,9 +27,12 @@ _DURABILITY = {'transient_local': DurabilityPolicy.TRANSIENT_LOCAL, 'volatile': 
 
 def _qos(profiles: list[dict]) -> QoSProfile:
     p = profiles[0] if profiles else {}
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=max(int(p.get('depth', 10) or 10), 100),
-                      reliability=_RELIABILITY.get(p.get('reliability'), ReliabilityPolicy.RELIABLE),
-                      durability=_DURABILITY.get(p.get('durability'), DurabilityPolicy.VOLATILE))
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=max(int(p.get('depth', 10) or 10), 100),
+        reliability=_RELIABILITY.get(p.get('reliability'), ReliabilityPolicy.RELIABLE),
+        durability=_DURABILITY.get(p.get('durability'), DurabilityPolicy.VOLATILE),
+    )
 
 
 class PlayerNode(QuadNode):
@@ -42,8 +46,9 @@ class PlayerNode(QuadNode):
         exclude = {t for t in declare(self, 'exclude', [''], 'topics not to play') if t}
         self.clock = declare(self, 'clock', False, 'publish /clock from bag time')
         self.clock_rate = declare(self, 'clock_rate_hz', 100.0, '/clock publish rate in bag time (Hz)', 1.0, 1e4)
-        self.wait_subscribers = declare(self, 'wait_subscribers', 1,
-                                        'matched subscribers each topic needs before playing', 0, 1000)
+        self.wait_subscribers = declare(
+            self, 'wait_subscribers', 1, 'matched subscribers each topic needs before playing', 0, 1000
+        )
         self.wait_timeout = declare(self, 'wait_timeout_s', 10.0, 'longest wait for subscribers (s)', 0.0, 3600.0)
         if not path:
             raise StartupError('parameter bag is required (-p bag:=FOLDER)')
@@ -64,8 +69,11 @@ class PlayerNode(QuadNode):
                 raise StartupError(str(e)) from None
             self.pubs[name] = self.create_publisher(cls, name, _qos(parse_profiles(info.qos_yaml)))
         self.clock_pub = self.create_publisher(Clock, '/clock', 10) if self.clock else None
-        self.messages = [m for m in self.bag.messages if m.topic in self.pubs
-                         and m.log_ns >= self.bag.start_ns + int(self.offset * 1e9)]
+        self.messages = [
+            m
+            for m in self.bag.messages
+            if m.topic in self.pubs and m.log_ns >= self.bag.start_ns + int(self.offset * 1e9)
+        ]
         self.published = 0
         self.get_logger().info(f'{path}: {len(self.messages)} messages on {len(self.pubs)} topics, rate {self.rate:g}')
 

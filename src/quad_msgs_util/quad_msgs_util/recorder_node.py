@@ -9,6 +9,7 @@ the first /clock); publish time is the sender's source timestamp. Chunks are flu
 ``flush_period_s``, so a killed recorder leaves every flushed chunk readable
 (``./quad bag repair`` finishes such a bag). SIGINT/SIGTERM finish the file and metadata.yaml.
 """
+
 from __future__ import annotations
 
 import time
@@ -17,7 +18,6 @@ from typing import Any
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from .bag.qos import profile_dict
-
 from .bag.schema import SchemaError, message_class
 from .bag.store import BagError, BagWriter
 from .node_support import QuadNode, StartupError, declare, run_node, stop_requested
@@ -30,15 +30,30 @@ class RecorderNode(QuadNode):
     def __init__(self) -> None:
         super().__init__('recorder')
         output = declare(self, 'output', '', 'bag folder to create (default: bag_<date>_<time>)')
-        self.topics = list(declare(self, 'topics', [''], 'topics to record (relative names resolve in '
-                                   'the node namespace); empty: every topic, as they appear'))
-        types = list(declare(self, 'types', [''], 'optional message types of topics, in the same order '
-                             '(pkg/msg/Type): subscribe before any publisher appears'))
+        self.topics = list(
+            declare(
+                self,
+                'topics',
+                [''],
+                'topics to record (relative names resolve in the node namespace); empty: every topic, as they appear',
+            )
+        )
+        types = list(
+            declare(
+                self,
+                'types',
+                [''],
+                'optional message types of topics, in the same order '
+                '(pkg/msg/Type): subscribe before any publisher appears',
+            )
+        )
         self.exclude = set(declare(self, 'exclude', [''], 'topics never recorded'))
-        self.discovery_period = declare(self, 'discovery_period_s', 0.2, 'how often to look for new topics (s)',
-                                        0.01, 60.0)
-        self.flush_period = declare(self, 'flush_period_s', 1.0, 'how often chunks are written to disk (s)',
-                                    0.01, 3600.0)
+        self.discovery_period = declare(
+            self, 'discovery_period_s', 0.2, 'how often to look for new topics (s)', 0.01, 60.0
+        )
+        self.flush_period = declare(
+            self, 'flush_period_s', 1.0, 'how often chunks are written to disk (s)', 0.01, 3600.0
+        )
         self.depth = declare(self, 'queue_depth', 1000, 'subscription queue depth per topic', 1, 1000000)
         self.topics = [self.resolve_topic_name(t) for t in self.topics if t]
         self.exclude = {self.resolve_topic_name(t) for t in self.exclude if t}
@@ -56,8 +71,9 @@ class RecorderNode(QuadNode):
         self.use_sim_time = self.get_parameter('use_sim_time').value
         for topic, type_name in zip(self.topics, types):
             self._subscribe(topic, type_name)
-        self.get_logger().info(f'recording {", ".join(self.topics) if self.topics else "all topics"} '
-                               f'into {self.writer.folder}')
+        self.get_logger().info(
+            f'recording {", ".join(self.topics) if self.topics else "all topics"} into {self.writer.folder}'
+        )
         self.discover()
 
     def _clock_ready(self) -> bool:
@@ -81,10 +97,12 @@ class RecorderNode(QuadNode):
         offered = [i.qos_profile for i in self.get_publishers_info_by_topic(topic)]
         reliable = bool(offered) and all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
         latched = bool(offered) and all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered)
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.depth,
-                          reliability=ReliabilityPolicy.RELIABLE if reliable or not offered
-                          else ReliabilityPolicy.BEST_EFFORT,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+        return QoSProfile(
+            history=HistoryPolicy.KEEP_LAST,
+            depth=self.depth,
+            reliability=ReliabilityPolicy.RELIABLE if reliable or not offered else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+        )
 
     def _subscribe(self, topic: str, type_name: str) -> None:
         try:
@@ -95,7 +113,8 @@ class RecorderNode(QuadNode):
             return
         qos = self._matching_qos(topic)
         self.subs[topic] = self.create_subscription(
-            cls, topic, lambda data, info, t=topic: self.on_message(t, data, info), qos, raw=True)
+            cls, topic, lambda data, info, t=topic: self.on_message(t, data, info), qos, raw=True
+        )
         self.pending[topic] = (type_name, qos)
 
     def on_message(self, topic: str, data: bytes, info: dict) -> None:
@@ -127,7 +146,7 @@ class RecorderNode(QuadNode):
                 try:
                     with sub.handle:
                         taken = sub.handle.take_message(sub.msg_type, True)
-                except Exception:  # noqa: BLE001 -- a destroyed handle at shutdown
+                except Exception:
                     break
                 if taken is None:
                     break

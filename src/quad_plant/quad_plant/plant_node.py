@@ -8,6 +8,7 @@ publishes ``/clock`` and runs at ``real_time_factor`` times wall time.
 The vehicle stays where it was put (held, not falling) until the first command arrives, so a
 graph can come up in any order.
 """
+
 from __future__ import annotations
 
 import json
@@ -19,13 +20,13 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
 
+from quad_core.params import ParameterError
+from quad_core.vehicles import SCALABLE, VEHICLES, get_vehicle
 from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
-from quad_core.params import ParameterError
 
 from .core.disturbances import DisturbanceParams, NoiseParams
 from .core.dynamics import QuadrotorPlant
-from quad_core.vehicles import SCALABLE, VEHICLES, get_vehicle
 
 # Longest stretch of physics one tick may integrate: if the process is starved, simulated time
 # falls behind (the achieved real-time factor reports it) instead of jumping.
@@ -35,19 +36,22 @@ MAX_CATCH_UP_S = 0.05
 class PlantNode(QuadNode):
     def __init__(self) -> None:
         super().__init__('plant')
-        vehicle_name = declare(self, 'vehicle', 'paper002', 'vehicle parameter set',
-                               choices=tuple(sorted(VEHICLES)))
+        vehicle_name = declare(self, 'vehicle', 'paper002', 'vehicle parameter set', choices=tuple(sorted(VEHICLES)))
         self.dt = declare(self, 'physics_dt', 0.001, 'fixed RK4 step (s)', 1e-5, 0.1)
         self.odom_rate = declare(self, 'odom_rate_hz', 100.0, 'odometry publish rate (Hz)', 0.1, 10000.0)
-        self.rtf = declare(self, 'real_time_factor', 1.0,
-                           'simulated seconds per wall second, with use_sim_time only', 0.001, 100.0)
-        self.tick_rate = declare(self, 'tick_rate_hz', 250.0, 'how often physics catches up with the clock (Hz)',
-                                 1.0, 10000.0)
+        self.rtf = declare(
+            self, 'real_time_factor', 1.0, 'simulated seconds per wall second, with use_sim_time only', 0.001, 100.0
+        )
+        self.tick_rate = declare(
+            self, 'tick_rate_hz', 250.0, 'how often physics catches up with the clock (Hz)', 1.0, 10000.0
+        )
         position = declare(self, 'initial_position', (0.0, 0.0, 1.0), 'start position (m, world ENU)')
         yaw = declare(self, 'initial_yaw', 0.0, 'start yaw (rad)', -np.pi, np.pi)
         seed = declare(self, 'seed', 1, 'seed of the disturbance and noise generators', 0, 2**31 - 1)
-        scales = {k: declare(self, f'scale.{k}', 1.0, f'true {k} / nominal {k} (model uncertainty)', 1e-3, 1e3)
-                  for k in SCALABLE}
+        scales = {
+            k: declare(self, f'scale.{k}', 1.0, f'true {k} / nominal {k} (model uncertainty)', 1e-3, 1e3)
+            for k in SCALABLE
+        }
         disturbance = declare_schema(self, DisturbanceParams, 'disturbance.')
         noise = declare_schema(self, NoiseParams, 'noise.')
         self.stats_path = declare(self, 'stats_path', '', 'write counters and latencies as JSON here on exit')
@@ -80,7 +84,8 @@ class PlantNode(QuadNode):
         self.get_logger().info(
             f'vehicle {vehicle.name} ({vehicle.mass:.3g} kg), physics {1 / self.dt:.0f} Hz, odom '
             f'{self.odom_rate:g} Hz, {"sim time x" + format(self.rtf, "g") if self.use_sim_time else "wall time"};'
-            ' holding until the first control command')
+            ' holding until the first control command'
+        )
 
     def stamp_now(self) -> float:
         """Clock time of the current physics state."""
@@ -164,9 +169,11 @@ class PlantNode(QuadNode):
         flown = self.plant.t - self.sim_at_start
         lat = np.array(self.latency[1:]) if len(self.latency) > 1 else np.zeros(0)
         stats = {
-            'control_received': self.received, 'control_dropped': self.dropped.get('control', 0),
+            'control_received': self.received,
+            'control_dropped': self.dropped.get('control', 0),
             'odom_published': self.odom_published,
-            'sim_time_s': flown, 'wall_time_s': wall,
+            'sim_time_s': flown,
+            'wall_time_s': wall,
             'rtf': flown / wall if wall > 0 else None,
             'latency_p50_s': float(np.percentile(lat, 50)) if len(lat) else None,
             'latency_p99_s': float(np.percentile(lat, 99)) if len(lat) else None,

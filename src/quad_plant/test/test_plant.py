@@ -1,9 +1,10 @@
 """Core physics of the plant: hover, free fall, torque, RK4 order, mixer."""
+
 import numpy as np
 import pytest
 
-from quad_plant.core.dynamics import QuadrotorPlant
 from quad_core.vehicles import PAPER000, PAPER001, PAPER002, VEHICLES, Vehicle
+from quad_plant.core.dynamics import QuadrotorPlant
 
 
 def hover_command(v: Vehicle, torque=(0.0, 0.0, 0.0)) -> np.ndarray:
@@ -103,6 +104,7 @@ def test_batch_rows_equal_single_runs_and_scaling_changes_the_plant():
 
 def test_disturbances_and_noise_are_seeded():
     from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
+
     d = DisturbanceParams(force_std=0.2, torque_std=0.01)
     n = NoiseParams(position_std=(0.01, 0.01, 0.01), angle_std=0.01)
     runs = []

@@ -7,6 +7,7 @@ thrust) per period. A built-in reference holds its t = 0 sample until the vehicl
 the first ``control`` command seen, which is also when the plant starts integrating -- so the
 nodes may come up in any order and at any speed.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -14,11 +15,11 @@ from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from quad_msgs_util import interfaces
 from quad_core.params import ParameterError
 from quad_core.state import RefSample
-from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 from quad_core.vehicles import VEHICLES, get_vehicle
+from quad_msgs_util import interfaces
+from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 
 from .core.base import outer_registry
 from .core.references import REFERENCES
@@ -31,11 +32,17 @@ class PositionNode(QuadNode):
         super().__init__('position_controller')
         registry = outer_registry()
         name = declare(self, 'controller', 'rct002', 'outer-loop controller', choices=tuple(sorted(registry)))
-        vehicle = declare(self, 'vehicle', 'paper002', 'nominal vehicle the controller assumes',
-                          choices=tuple(sorted(VEHICLES)))
+        vehicle = declare(
+            self, 'vehicle', 'paper002', 'nominal vehicle the controller assumes', choices=tuple(sorted(VEHICLES))
+        )
         self.rate = declare(self, 'rate_hz', 50.0, 'control rate (Hz)', 0.1, 10000.0)
-        ref_name = declare(self, 'reference', 'hover', f'built-in reference, or {TOPIC!r} to follow the '
-                           'reference topic', choices=tuple(sorted(REFERENCES)) + (TOPIC,))
+        ref_name = declare(
+            self,
+            'reference',
+            'hover',
+            f'built-in reference, or {TOPIC!r} to follow the reference topic',
+            choices=tuple(sorted(REFERENCES)) + (TOPIC,),
+        )
         cls = registry.get_class(name)
         params = declare_schema(self, cls.Params, f'{name}.')
         self.vehicle = get_vehicle(vehicle)
@@ -49,13 +56,16 @@ class PositionNode(QuadNode):
             self.builtin = ref_cls(declare_schema(self, ref_cls.Params, f'{ref_name}.'))
             self.ref_pub = self.create_publisher(MultiDOFJointTrajectory, interfaces.REFERENCE, interfaces.STATE_QOS)
         else:
-            self.create_subscription(MultiDOFJointTrajectory, interfaces.REFERENCE, self.on_reference, interfaces.STATE_QOS)
+            self.create_subscription(
+                MultiDOFJointTrajectory, interfaces.REFERENCE, self.on_reference, interfaces.STATE_QOS
+            )
         self.setpoint_pub = self.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_QOS)
         self.subscribe_odometry()
         self.armed_sub = None
         if self.builtin is not None:
-            self.armed_sub = self.create_subscription(WrenchStamped, interfaces.CONTROL, self.on_first_control,
-                                                      interfaces.COMMAND_QOS)
+            self.armed_sub = self.create_subscription(
+                WrenchStamped, interfaces.CONTROL, self.on_first_control, interfaces.COMMAND_QOS
+            )
         self.topic_ref: RefSample | None = None
         self.t_start: float | None = None
         self.initialised = False

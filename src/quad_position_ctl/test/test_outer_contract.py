@@ -1,5 +1,6 @@
 """Every registered outer controller and reference through its interface (docs/architecture.md:
 one interface per kind of part, a contract test runs every part)."""
+
 import dataclasses
 
 import numpy as np
@@ -45,10 +46,15 @@ def test_outer_controller_rows_are_independent_and_finite(name):
     assert np.all(np.isfinite(sp_b))
     for row in range(3):
         one = make_outer(name, PAPER002, period=0.02, batch=1)
-        m1 = Measurement(0.0, meas.position[row:row + 1], meas.velocity[row:row + 1], meas.quat[row:row + 1],
-                         meas.omega[row:row + 1])
+        m1 = Measurement(
+            0.0,
+            meas.position[row : row + 1],
+            meas.velocity[row : row + 1],
+            meas.quat[row : row + 1],
+            meas.omega[row : row + 1],
+        )
         one.reset(m1, ref)
-        assert np.allclose(one.update(m1, ref), sp_b[row:row + 1])
+        assert np.allclose(one.update(m1, ref), sp_b[row : row + 1])
 
 
 @pytest.mark.parametrize('name', sorted(REFERENCES))
@@ -80,7 +86,7 @@ def test_every_parameter_is_described_and_bounded_gains_refuse_negatives(kind, r
 
 
 def test_unknown_names_fail_with_the_known_ones():
-    with pytest.raises(ParameterError, match='known: .*rct002'):
+    with pytest.raises(ParameterError, match=r'known: .*rct002'):
         make_outer('nope', PAPER002)
     with pytest.raises(ParameterError, match='known'):
         make_reference('nope')

@@ -6,6 +6,7 @@ every sample; what reaches the plant is decided by a trigger (triggers.py), and 
 told afterwards what the plant really holds (``applied``) -- in event mode that is the last sent
 command, which is what the paper-002 filters and paper-003's impulsive update must integrate.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -41,8 +42,9 @@ class InnerController(SampledController):
         where this sample's command was transmitted."""
 
 
-def make_inner(name: str, vehicle: Vehicle, values: dict | None = None, period: float = 0.01,
-               batch: int = 1) -> InnerController:
+def make_inner(
+    name: str, vehicle: Vehicle, values: dict | None = None, period: float = 0.01, batch: int = 1
+) -> InnerController:
     """The inner controller registered as name, with its parameters validated."""
     cls = INNER_CONTROLLERS.get_class(name)
     return cls(vehicle, build(cls.Params, values, prefix=f'{name}.'), period, batch)

@@ -8,6 +8,7 @@
 
 The loop owns the hold and the transmission counters; the trigger only decides.
 """
+
 from __future__ import annotations
 
 import numpy as np

@@ -3,6 +3,7 @@
 Each command module has ``register(subparsers)``, which adds its parser with ``func`` set to
 its ``run(args) -> exit code``; the text it prints is formatted beside it.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -18,9 +19,11 @@ COMMANDS = (sim, montecarlo, reproduce, fly, demo, params, describe, scenarios, 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog='quad', formatter_class=argparse.RawDescriptionHelpFormatter,
+        prog='quad',
+        formatter_class=argparse.RawDescriptionHelpFormatter,
         description='quad-cascade: cascaded quadrotor control over ROS 2, periodic or event-triggered.',
-        epilog=scenario_help())
+        epilog=scenario_help(),
+    )
     sub = parser.add_subparsers(dest='command', metavar='COMMAND')
     for command in COMMANDS:
         command.register(sub)

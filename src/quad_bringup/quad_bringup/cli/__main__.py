@@ -1,4 +1,5 @@
 """``python -m quad_bringup.cli``: what the ``quad`` wrapper runs."""
+
 import sys
 
 from . import main

@@ -1,4 +1,5 @@
 """``quad bag``: read rosbag2 MCAP bags without a ROS graph (docs/bags.md)."""
+
 from __future__ import annotations
 
 import argparse
@@ -20,16 +21,24 @@ SUBCOMMANDS = (
 
 
 def register(sub: Any) -> None:
-    bag = sub.add_parser('bag', help='read rosbag2 MCAP bags (no ROS graph needed)',
-                         description='Inspect, count, compare, plot, export and repair bags.')
+    bag = sub.add_parser(
+        'bag',
+        help='read rosbag2 MCAP bags (no ROS graph needed)',
+        description='Inspect, count, compare, plot, export and repair bags.',
+    )
     bag_sub = bag.add_subparsers(dest='bag_command', metavar='SUBCOMMAND', required=True)
     for name, help_ in SUBCOMMANDS:
         p = bag_sub.add_parser(name, help=help_, description=help_)
         p.add_argument('bag', help='bag folder or .mcap file')
         if name == 'compare':
             p.add_argument('other', help='the second bag (the reduction is of B against A)')
-            p.add_argument('--transient', type=float, default=5.0, metavar='S',
-                           help='steady state starts this long after the first command (default 5)')
+            p.add_argument(
+                '--transient',
+                type=float,
+                default=5.0,
+                metavar='S',
+                help='steady state starts this long after the first command (default 5)',
+            )
         if name in ('plot', 'export'):
             p.add_argument('--out', metavar='DIR', help='new folder for the files (default: BAG_plots / BAG_csv)')
         p.add_argument('--json', action='store_true', help='print one JSON object')
@@ -57,8 +66,11 @@ def _info(args: argparse.Namespace, bag: Any) -> int:
     out = report.info(bag)
     print(json.dumps(out) if args.json else info_text(out))
     if not bag.complete:
-        print(f'quad: {bag.mcap_path} is unfinished ({bag.problem or "no summary"}): '
-              f'./quad bag repair {args.bag} writes a finished copy', file=sys.stderr)
+        print(
+            f'quad: {bag.mcap_path} is unfinished ({bag.problem or "no summary"}): '
+            f'./quad bag repair {args.bag} writes a finished copy',
+            file=sys.stderr,
+        )
         return 1
     return 0
 
@@ -88,22 +100,27 @@ def _finished_bag_command(args: argparse.Namespace) -> tuple[Any, str]:
 
 def info_text(i: dict) -> str:
     state = 'finished' if i['complete'] else f'UNFINISHED ({i["problem"] or "no summary"}; ./quad bag repair)'
-    rows = [f"bag {i['path']}  ({state})", f"file {i['file']}",
-            f"duration {i['duration_s']:.3f} s, {i['messages']} messages"]
+    rows = [
+        f'bag {i["path"]}  ({state})',
+        f'file {i["file"]}',
+        f'duration {i["duration_s"]:.3f} s, {i["messages"]} messages',
+    ]
     for t in i['topics']:
-        rows.append(f"  {t['name']:<40} {t['type']:<45} {t['count']:>8}  {t['rate_hz']:8.1f} Hz")
+        rows.append(f'  {t["name"]:<40} {t["type"]:<45} {t["count"]:>8}  {t["rate_hz"]:8.1f} Hz')
     return '\n'.join(rows)
 
 
 def traffic_text(tr: dict) -> str:
-    rows = [f"bag {tr['path']}, {tr['duration_s']:.2f} s"]
+    rows = [f'bag {tr["path"]}, {tr["duration_s"]:.2f} s']
     for name, t in tr['topics'].items():
-        rows.append(f"  {name:<40} {t['count']:>8} msgs {t['rate_hz']:8.1f} Hz {t['bytes']:>10} bytes")
+        rows.append(f'  {name:<40} {t["count"]:>8} msgs {t["rate_hz"]:8.1f} Hz {t["bytes"]:>10} bytes')
     c = tr['control']
     if c:
-        rows.append(f"  control: {c['sent']} sent (trigger {fmt(c['events'])}, heartbeat {fmt(c['heartbeats'])}), "
-                    f"inter-event min/mean/max {fmt(c['min_inter_event_s'])}/{fmt(c['mean_inter_event_s'])}/"
-                    f"{fmt(c['max_inter_event_s'])} s")
+        rows.append(
+            f'  control: {c["sent"]} sent (trigger {fmt(c["events"])}, heartbeat {fmt(c["heartbeats"])}), '
+            f'inter-event min/mean/max {fmt(c["min_inter_event_s"])}/{fmt(c["mean_inter_event_s"])}/'
+            f'{fmt(c["max_inter_event_s"])} s'
+        )
     return '\n'.join(rows)
 
 
@@ -113,10 +130,12 @@ def compare_text(c: dict) -> str:
     def row(label: str, x: Any, y: Any) -> str:
         return f'{label:<28}{x:>14}{y:>14}'
 
-    rows = [f"A = {a['bag']} ({a['mode']})", f"B = {b['bag']} ({b['mode']})", '', row('', 'A', 'B')]
+    rows = [f'A = {a["bag"]} ({a["mode"]})', f'B = {b["bag"]} ({b["mode"]})', '', row('', 'A', 'B')]
     rows += [row('msgs on ' + t, a['topics'][t]['count'], b['topics'][t]['count']) for t in a['topics']]
     rows.append(row('tracking RMS (m)', fmt(a['tracking'].get('rms_m'), 4), fmt(b['tracking'].get('rms_m'), 4)))
-    rows.append(row('min inter-event (s)', fmt(a['control']['min_inter_event_s']), fmt(b['control']['min_inter_event_s'])))
+    rows.append(
+        row('min inter-event (s)', fmt(a['control']['min_inter_event_s']), fmt(b['control']['min_inter_event_s']))
+    )
     rows.append(row('heartbeats', fmt(a['control']['heartbeats']), fmt(b['control']['heartbeats'])))
-    rows += ['', f"control messages: B sends {c['reduction_pct']:.1f} % fewer than A"]
+    rows += ['', f'control messages: B sends {c["reduction_pct"]:.1f} % fewer than A']
     return '\n'.join(rows)

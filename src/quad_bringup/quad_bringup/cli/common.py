@@ -1,4 +1,5 @@
 """What the commands of ``quad`` share: scenario options, number formatting, KEY=VALUE lists."""
+
 from __future__ import annotations
 
 import argparse
@@ -16,12 +17,17 @@ def scenario_help() -> str:
     return 'scenarios:\n' + '\n'.join(f'  {n:<{width}} {s.description}' for n, s in SCENARIOS.items())
 
 
-def add_command(sub: Any, name: str, help_: str, func: Command, description: str,
-                scenarios_epilog: bool = True) -> argparse.ArgumentParser:
+def add_command(
+    sub: Any, name: str, help_: str, func: Command, description: str, scenarios_epilog: bool = True
+) -> argparse.ArgumentParser:
     """A subcommand whose --help ends with the list of scenarios."""
-    p = sub.add_parser(name, help=help_, description=description,
-                       epilog=scenario_help() if scenarios_epilog else None,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        name,
+        help=help_,
+        description=description,
+        epilog=scenario_help() if scenarios_epilog else None,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.set_defaults(func=func)
     return p
 
@@ -31,13 +37,21 @@ def add_scenario_options(p: argparse.ArgumentParser, mode: bool = True) -> None:
     from quad_attitude_ctl.core.base import inner_registry
     from quad_position_ctl.core.base import outer_registry
 
-    p.add_argument('--scenario', default=DEFAULT_SCENARIO, choices=list(SCENARIOS), metavar='NAME',
-                   help=f'scenario to run (default: {DEFAULT_SCENARIO}); see below')
+    p.add_argument(
+        '--scenario',
+        default=DEFAULT_SCENARIO,
+        choices=list(SCENARIOS),
+        metavar='NAME',
+        help=f'scenario to run (default: {DEFAULT_SCENARIO}); see below',
+    )
     if mode:
-        p.add_argument('--mode', default='periodic', choices=MODES,
-                       help='attitude-loop transmissions: every sample, or on events (default: periodic)')
-    p.add_argument('--duration', type=float, default=None, metavar='S',
-                   help="seconds to fly (default: the scenario's)")
+        p.add_argument(
+            '--mode',
+            default='periodic',
+            choices=MODES,
+            help='attitude-loop transmissions: every sample, or on events (default: periodic)',
+        )
+    p.add_argument('--duration', type=float, default=None, metavar='S', help="seconds to fly (default: the scenario's)")
     p.add_argument('--outer', choices=sorted(outer_registry()), help='override the outer controller')
     p.add_argument('--inner', choices=sorted(inner_registry()), help='override the inner controller')
     p.add_argument('--seed', type=int, help='override the scenario seed')
@@ -84,20 +98,26 @@ def key_values(items: list[str] | None) -> dict[str, Any]:
 def flight_text(r: dict[str, Any]) -> str:
     """One flight's report (``sim``, ``fly``) as text."""
     tr, c = r['tracking'], r['control']
-    head = f"scenario {r.get('scenario')}  mode {r['mode']}  duration {r['duration_s']:.1f} s"
+    head = f'scenario {r.get("scenario")}  mode {r["mode"]}  duration {r["duration_s"]:.1f} s'
     if r.get('clock'):
-        head += f"  clock {r['clock']}"
+        head += f'  clock {r["clock"]}'
     if r.get('rtf'):
-        head += f"  rtf {r['rtf']:.3f}"
+        head += f'  rtf {r["rtf"]:.3f}'
     rows = [head]
     for topic, t in r.get('topics', {}).items():
-        rows.append(f"  {topic:<18} {t['count']:>7} msgs  {t['rate_hz']:8.1f} Hz")
-    rows.append(f"  control: sent {c['sent']} (trigger {fmt(c['events'])}, heartbeat {fmt(c['heartbeats'])}), "
-                f"inter-event min/mean/max {fmt(c['min_inter_event_s'])}/{fmt(c['mean_inter_event_s'])}/"
-                f"{fmt(c['max_inter_event_s'])} s")
+        rows.append(f'  {topic:<18} {t["count"]:>7} msgs  {t["rate_hz"]:8.1f} Hz')
+    rows.append(
+        f'  control: sent {c["sent"]} (trigger {fmt(c["events"])}, heartbeat {fmt(c["heartbeats"])}), '
+        f'inter-event min/mean/max {fmt(c["min_inter_event_s"])}/{fmt(c["mean_inter_event_s"])}/'
+        f'{fmt(c["max_inter_event_s"])} s'
+    )
     if tr:
-        rows.append(f"  tracking: rms {tr['rms_m']:.4f} m, max {tr['max_m']:.4f} m, rms xyz "
-                    f"{', '.join(f'{v:.4f}' for v in tr['rms_xyz_m'])} m")
-        rows.append(f"  steady state (t >= {tr['steady_state_window_s'][0]:.0f} s) mean |e| xyz "
-                    f"{', '.join(f'{v:.4f}' for v in tr['steady_state_xyz_m'])} m")
+        rows.append(
+            f'  tracking: rms {tr["rms_m"]:.4f} m, max {tr["max_m"]:.4f} m, rms xyz '
+            f'{", ".join(f"{v:.4f}" for v in tr["rms_xyz_m"])} m'
+        )
+        rows.append(
+            f'  steady state (t >= {tr["steady_state_window_s"][0]:.0f} s) mean |e| xyz '
+            f'{", ".join(f"{v:.4f}" for v in tr["steady_state_xyz_m"])} m'
+        )
     return '\n'.join(rows)

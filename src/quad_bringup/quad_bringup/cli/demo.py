@@ -1,4 +1,5 @@
 """``quad demo`` (``make demo``): periodic and event flights recorded to bags, compared from the bags."""
+
 from __future__ import annotations
 
 import argparse
@@ -12,23 +13,31 @@ from .common import MODES, add_command, add_scenario_options, fmt, scenario_from
 
 
 def register(sub: Any) -> None:
-    p = add_command(sub, 'demo', 'fly periodic then event mode, record both, compare the bags', run,
-                    'Fly the scenario over ROS 2 twice, attitude loop periodic then event-triggered, record '
-                    'each flight to a bag, and print from the two bags: messages per topic, the reduction on '
-                    'control, tracking RMS and inter-event times.')
+    p = add_command(
+        sub,
+        'demo',
+        'fly periodic then event mode, record both, compare the bags',
+        run,
+        'Fly the scenario over ROS 2 twice, attitude loop periodic then event-triggered, record '
+        'each flight to a bag, and print from the two bags: messages per topic, the reduction on '
+        'control, tracking RMS and inter-event times.',
+    )
     add_scenario_options(p, mode=False)
     p.add_argument('--out', metavar='DIR', help='new folder for the two bags (default: out/demo_<time>)')
 
 
 def demo_table(periodic: dict[str, Any], event: dict[str, Any]) -> str:
     """The two flights side by side, and the saving of event mode."""
+
     def row(label: str, a: Any, b: Any, spec: str = '>14') -> str:
         return f'{label:<28}{a:{spec}}{b:{spec}}'
 
     p, e = periodic, event
     rows = [row('', 'periodic', 'event')]
     rows += [row('msgs on ' + t, p['topics'][t]['count'], e['topics'][t]['count']) for t in p['topics']]
-    rows.append(row('control rate (Hz)', p['topics']['control']['rate_hz'], e['topics']['control']['rate_hz'], '>14.1f'))
+    rows.append(
+        row('control rate (Hz)', p['topics']['control']['rate_hz'], e['topics']['control']['rate_hz'], '>14.1f')
+    )
     rows.append(row('  of which heartbeats', fmt(p['control']['heartbeats']), fmt(e['control']['heartbeats'])))
     rows.append(row('tracking RMS (m)', p['tracking']['rms_m'], e['tracking']['rms_m'], '>14.4f'))
     rows.append(row('tracking max (m)', p['tracking']['max_m'], e['tracking']['max_m'], '>14.4f'))
@@ -59,8 +68,10 @@ def run(args: argparse.Namespace) -> int:
     results, codes_ok = {}, True
     for mode in MODES:
         if not args.json:
-            print(f'[demo] flying {s.name} over ROS 2, attitude loop {mode}, {duration:g} s, '
-                  f'recording {out / mode} ...', file=sys.stderr)
+            print(
+                f'[demo] flying {s.name} over ROS 2, attitude loop {mode}, {duration:g} s, recording {out / mode} ...',
+                file=sys.stderr,
+            )
         flight = fly(s, mode, duration, record=out / mode)
         codes_ok &= all(c == 0 for c in flight.exit_codes.values())
         results[mode] = bag_flight(read_bag(out / mode, allow_incomplete=False), s.transient_s)
@@ -71,6 +82,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(f'\nscenario {s.name}: {s.description}\n')
         print(demo_table(results['periodic'], results['event']))
-        print(f'\nfrom the bags {out / "periodic"} and {out / "event"} '
-              f'(./quad bag compare {out / "periodic"} {out / "event"})')
+        print(
+            f'\nfrom the bags {out / "periodic"} and {out / "event"} '
+            f'(./quad bag compare {out / "periodic"} {out / "event"})'
+        )
     return 0 if codes_ok else 1

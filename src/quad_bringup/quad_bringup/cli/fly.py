@@ -1,4 +1,5 @@
 """``quad fly``: the nodes as separate processes over real ROS 2 topics."""
+
 from __future__ import annotations
 
 import argparse
@@ -10,15 +11,24 @@ from .common import add_command, add_scenario_options, flight_text, scenario_fro
 
 
 def register(sub: Any) -> None:
-    p = add_command(sub, 'fly', 'fly a scenario over real ROS 2 topics', run,
-                    'Start plant, position_controller and attitude_controller as separate processes on a '
-                    'fresh ROS_DOMAIN_ID (localhost only), fly, stop them with SIGINT, and report what '
-                    'crossed the topics.')
+    p = add_command(
+        sub,
+        'fly',
+        'fly a scenario over real ROS 2 topics',
+        run,
+        'Start plant, position_controller and attitude_controller as separate processes on a '
+        'fresh ROS_DOMAIN_ID (localhost only), fly, stop them with SIGINT, and report what '
+        'crossed the topics.',
+    )
     add_scenario_options(p)
     p.add_argument('--workdir', help='keep parameter file, node logs and stats here (default: a temp dir)')
-    p.add_argument('--rtf', type=float, metavar='F',
-                   help='run on simulated time (use_sim_time), the plant publishing /clock at F x real time '
-                   "(default: the scenario's; the 1 kHz paper scenarios fly at 0.25)")
+    p.add_argument(
+        '--rtf',
+        type=float,
+        metavar='F',
+        help='run on simulated time (use_sim_time), the plant publishing /clock at F x real time '
+        "(default: the scenario's; the 1 kHz paper scenarios fly at 0.25)",
+    )
     p.add_argument('--namespace', default='', metavar='NS', help='push the whole vehicle into namespace NS')
     p.add_argument('--record', metavar='DIR', help='record the flight into the bag folder DIR (must not exist)')
 
@@ -32,7 +42,6 @@ def run(args: argparse.Namespace) -> int:
     if not args.json:
         clock = f'simulated time at {rtf:g} x real time' if rtf else 'wall time'
         print(f'flying {s.name} in {args.mode} mode for {duration:g} s over ROS 2 on {clock} ...', file=sys.stderr)
-    flight = fly(s, args.mode, duration, workdir=args.workdir, rtf=rtf, namespace=args.namespace,
-                 record=args.record)
+    flight = fly(s, args.mode, duration, workdir=args.workdir, rtf=rtf, namespace=args.namespace, record=args.record)
     print(json.dumps(flight.report) if args.json else flight_text(flight.report))
     return 0 if all(c == 0 for c in flight.exit_codes.values()) else 1

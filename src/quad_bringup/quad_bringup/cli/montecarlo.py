@@ -1,4 +1,5 @@
 """``quad montecarlo``: many headless runs over parameter, disturbance and noise draws."""
+
 from __future__ import annotations
 
 import argparse
@@ -17,21 +18,38 @@ def short_scenario(name: str) -> str:
 
 
 def register(sub: Any) -> None:
-    p = add_command(sub, 'montecarlo', 'many headless runs over parameter, disturbance and noise draws', run,
-                    'Fly RUNS draws of the scenario (mass, inertias and drag uniform within +-50 % of nominal, '
-                    'random step disturbances and onsets, fresh noise; docs/papers.md §2.6) in one vectorised '
-                    'loop per chunk of 500 runs, chunks spread over worker processes, every controller on the '
-                    'same draws. Prints ISE per state, IADU per input and the share of runs within the '
-                    'steady-state spec.')
-    p.add_argument('--scenario', default='paper001', type=short_scenario, choices=list(SCENARIOS),
-                   metavar='NAME', help='scenario (default paper001; 001 is short for paper001)')
+    p = add_command(
+        sub,
+        'montecarlo',
+        'many headless runs over parameter, disturbance and noise draws',
+        run,
+        'Fly RUNS draws of the scenario (mass, inertias and drag uniform within +-50 % of nominal, '
+        'random step disturbances and onsets, fresh noise; docs/papers.md §2.6) in one vectorised '
+        'loop per chunk of 500 runs, chunks spread over worker processes, every controller on the '
+        'same draws. Prints ISE per state, IADU per input and the share of runs within the '
+        'steady-state spec.',
+    )
+    p.add_argument(
+        '--scenario',
+        default='paper001',
+        type=short_scenario,
+        choices=list(SCENARIOS),
+        metavar='NAME',
+        help='scenario (default paper001; 001 is short for paper001)',
+    )
     p.add_argument('--runs', type=int, default=1000, help='number of draws (default 1000)')
-    p.add_argument('--controllers', default='', metavar='A,B,...',
-                   help='cascades to compare on the same draws: a name flies it in both loops, '
-                   "OUTER/INNER mixes (default: the scenario's; e.g. hinf001,rct002,pd)")
+    p.add_argument(
+        '--controllers',
+        default='',
+        metavar='A,B,...',
+        help='cascades to compare on the same draws: a name flies it in both loops, '
+        "OUTER/INNER mixes (default: the scenario's; e.g. hinf001,rct002,pd)",
+    )
     p.add_argument('--seed', type=int, default=1, help='seed of the draws (default 1)')
     p.add_argument('--mode', default='periodic', choices=MODES, help='attitude-loop transmissions (default periodic)')
-    p.add_argument('--duration', type=float, default=None, metavar='S', help="seconds per run (default: the scenario's)")
+    p.add_argument(
+        '--duration', type=float, default=None, metavar='S', help="seconds per run (default: the scenario's)"
+    )
     p.add_argument('--workers', type=int, default=None, help='worker processes (default: one per core)')
     p.add_argument('--plot', metavar='FILE.png', help='write box plots of ISE, IADU and steady-state errors')
     p.add_argument('--json', action='store_true', help='print one JSON object')
@@ -46,8 +64,16 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f'--runs must be at least 1, got {args.runs}')
     if args.duration is not None and not args.duration > 0:
         raise ParameterError(f'--duration must be positive, got {args.duration}')
-    result = mc_runner.run(s, parse_controllers(args.controllers, s), args.runs, args.seed, args.mode,
-                           args.duration, args.workers, progress=None if not args.json else False)
+    result = mc_runner.run(
+        s,
+        parse_controllers(args.controllers, s),
+        args.runs,
+        args.seed,
+        args.mode,
+        args.duration,
+        args.workers,
+        progress=None if not args.json else False,
+    )
     if args.plot:
         mc_runner.box_plots(result, args.plot)
     result.pop('_per_run')

@@ -1,4 +1,5 @@
 """``quad params``: a scenario as a ROS 2 parameter file (for ros2 run and ros2 launch)."""
+
 from __future__ import annotations
 
 import argparse
@@ -8,9 +9,14 @@ from .common import add_command, add_scenario_options, scenario_from
 
 
 def register(sub: Any) -> None:
-    p = add_command(sub, 'params', 'print a scenario as a ROS 2 parameter file', run,
-                    'Print the --params-file that gives plant, position_controller and attitude_controller '
-                    'the scenario (for ros2 run / ros2 launch on a normal ROS 2 install).')
+    p = add_command(
+        sub,
+        'params',
+        'print a scenario as a ROS 2 parameter file',
+        run,
+        'Print the --params-file that gives plant, position_controller and attitude_controller '
+        'the scenario (for ros2 run / ros2 launch on a normal ROS 2 install).',
+    )
     add_scenario_options(p)
     p.add_argument('--namespace', default='', metavar='NS', help='node names under this namespace')
 

@@ -1,4 +1,5 @@
 """``quad scenarios``: the named scenarios."""
+
 from __future__ import annotations
 
 import argparse

@@ -1,4 +1,5 @@
 """``quad sim``: one headless lockstep flight, no ROS."""
+
 from __future__ import annotations
 
 import argparse
@@ -9,8 +10,13 @@ from .common import add_command, add_scenario_options, flight_text, scenario_fro
 
 
 def register(sub: Any) -> None:
-    p = add_command(sub, 'sim', 'headless lockstep simulation (no ROS)', run,
-                    'Fly a scenario headless in lockstep (deterministic for a seed) and print its metrics.')
+    p = add_command(
+        sub,
+        'sim',
+        'headless lockstep simulation (no ROS)',
+        run,
+        'Fly a scenario headless in lockstep (deterministic for a seed) and print its metrics.',
+    )
     add_scenario_options(p)
 
 

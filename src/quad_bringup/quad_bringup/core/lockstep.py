@@ -5,10 +5,12 @@ trigger every inner period, and the plant holds the last *sent* command. Determi
 seed. Used by ``./quad sim``, ``./quad reproduce``, the tests, and (batched, with a streaming
 Sink) by the Monte Carlo (core/montecarlo.py).
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -17,10 +19,10 @@ from quad_attitude_ctl.core.inner_loop import InnerLoop
 from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, make_trigger
 from quad_core import metrics
 from quad_core.params import ParameterError, build
-from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
 from quad_core.state import Measurement, RefSample
-from quad_plant.core.dynamics import QuadrotorPlant
 from quad_core.vehicles import Vehicle, get_vehicle
+from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
+from quad_plant.core.dynamics import QuadrotorPlant
 from quad_position_ctl.core.base import make_outer
 from quad_position_ctl.core.references import make_reference
 
@@ -33,13 +35,13 @@ class SimResult:
 
     scenario: Scenario
     mode: str
-    t: np.ndarray            # (N,)
-    position: np.ndarray     # (N, B, 3) true
-    reference: np.ndarray    # (N, 3)
-    euler: np.ndarray        # (N, B, 3) true
-    setpoint: np.ndarray     # (N, B, 4) roll, pitch, yaw, thrust
-    command: np.ndarray      # (N, B, 4) held by the plant (thrust, torques)
-    reason: np.ndarray       # (N, B) NONE / EVENT / HEARTBEAT
+    t: np.ndarray  # (N,)
+    position: np.ndarray  # (N, B, 3) true
+    reference: np.ndarray  # (N, 3)
+    euler: np.ndarray  # (N, B, 3) true
+    setpoint: np.ndarray  # (N, B, 4) roll, pitch, yaw, thrust
+    command: np.ndarray  # (N, B, 4) held by the plant (thrust, torques)
+    reason: np.ndarray  # (N, B) NONE / EVENT / HEARTBEAT
 
     def report(self, row: int = 0) -> dict[str, Any]:
         """The metrics keys shared with ``./quad fly`` (README: JSON keys)."""
@@ -52,8 +54,10 @@ class SimResult:
             'tracking': metrics.tracking_metrics(self.t, self.position[:, row], self.reference, s.transient_s),
             'attitude': metrics.attitude_metrics(self.t, self.euler[:, row], self.setpoint[:, row, :3]),
             'control': metrics.transmission_metrics(
-                self.t[sends], heartbeats=int(np.sum(self.reason[:, row] == HEARTBEAT)),
-                events=int(np.sum(self.reason[:, row] == EVENT))),
+                self.t[sends],
+                heartbeats=int(np.sum(self.reason[:, row] == HEARTBEAT)),
+                events=int(np.sum(self.reason[:, row] == EVENT)),
+            ),
             'iadu': dict(zip(metrics.INPUTS, metrics.iadu(self.command[:, row]))),
             'samples': int(len(self.t)),
         }
@@ -67,18 +71,26 @@ def _steps(period: float, dt: float, what: str) -> int:
     return n
 
 
-def build_plant(s: Scenario, batch: int = 1, seed: int | None = None,
-                vehicles: Sequence[Vehicle] | None = None,
-                disturbance_overrides: dict | None = None) -> QuadrotorPlant:
+def build_plant(
+    s: Scenario,
+    batch: int = 1,
+    seed: int | None = None,
+    vehicles: Sequence[Vehicle] | None = None,
+    disturbance_overrides: dict | None = None,
+) -> QuadrotorPlant:
     """The plant of scenario s: its vehicle with the scenario's uncertainty, or one vehicle per
     row (a Monte Carlo's draws), with per-row step disturbances when given."""
     if vehicles is None:
         vehicles = get_vehicle(s.vehicle).scaled(**s.uncertainty)
-    return QuadrotorPlant(vehicles, batch=batch, dt=s.physics_dt,
-                          disturbance=build(DisturbanceParams, s.disturbance, 'disturbance.'),
-                          noise=build(NoiseParams, s.noise, 'noise.'),
-                          seed=s.seed if seed is None else seed,
-                          disturbance_overrides=disturbance_overrides)
+    return QuadrotorPlant(
+        vehicles,
+        batch=batch,
+        dt=s.physics_dt,
+        disturbance=build(DisturbanceParams, s.disturbance, 'disturbance.'),
+        noise=build(NoiseParams, s.noise, 'noise.'),
+        seed=s.seed if seed is None else seed,
+        disturbance_overrides=disturbance_overrides,
+    )
 
 
 class Sink:
@@ -87,8 +99,15 @@ class Sink:
     def start(self, rows: int, batch: int) -> None:
         """Before the first sample: at most rows samples of batch vehicles will come."""
 
-    def sample(self, t: float, truth: Measurement, ref: RefSample, setpoint: np.ndarray,
-               command: np.ndarray, reason: np.ndarray) -> None:
+    def sample(
+        self,
+        t: float,
+        truth: Measurement,
+        ref: RefSample,
+        setpoint: np.ndarray,
+        command: np.ndarray,
+        reason: np.ndarray,
+    ) -> None:
         raise NotImplementedError
 
 
@@ -105,8 +124,15 @@ class FullLog(Sink):
         self.command = np.zeros((rows, batch, 4))
         self.reason = np.zeros((rows, batch), np.int8)
 
-    def sample(self, t: float, truth: Measurement, ref: RefSample, setpoint: np.ndarray,
-               command: np.ndarray, reason: np.ndarray) -> None:
+    def sample(
+        self,
+        t: float,
+        truth: Measurement,
+        ref: RefSample,
+        setpoint: np.ndarray,
+        command: np.ndarray,
+        reason: np.ndarray,
+    ) -> None:
         k = self.n
         self.t[k] = t
         self.position[k] = truth.position
@@ -119,14 +145,30 @@ class FullLog(Sink):
 
     def result(self, s: Scenario, mode: str) -> SimResult:
         n = self.n
-        return SimResult(s, mode, self.t[:n], self.position[:n], self.reference[:n], self.euler[:n],
-                         self.setpoint[:n], self.command[:n], self.reason[:n])
+        return SimResult(
+            s,
+            mode,
+            self.t[:n],
+            self.position[:n],
+            self.reference[:n],
+            self.euler[:n],
+            self.setpoint[:n],
+            self.command[:n],
+            self.reason[:n],
+        )
 
 
-def simulate(s: Scenario, mode: str = 'periodic', seed: int | None = None,
-             duration_s: float | None = None, batch: int = 1,
-             vehicles: Sequence[Vehicle] | None = None, disturbance_overrides: dict | None = None,
-             sink: Sink | None = None, progress: Callable[[float], None] | None = None) -> Any:
+def simulate(
+    s: Scenario,
+    mode: str = 'periodic',
+    seed: int | None = None,
+    duration_s: float | None = None,
+    batch: int = 1,
+    vehicles: Sequence[Vehicle] | None = None,
+    disturbance_overrides: dict | None = None,
+    sink: Sink | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> Any:
     """Fly scenario s headless; mode 'periodic' sends every inner sample, 'event' uses its trigger.
 
     Returns the SimResult of every sample, or, with a sink, the sink after the run (a Monte
@@ -141,8 +183,10 @@ def simulate(s: Scenario, mode: str = 'periodic', seed: int | None = None,
     reference = make_reference(s.reference, s.reference_params)
     outer_period, inner_period = 1.0 / s.outer_rate_hz, 1.0 / s.inner_rate_hz
     outer = make_outer(s.outer, nominal, s.outer_params, outer_period, batch)
-    inner = InnerLoop(make_inner(s.inner, nominal, s.inner_params, inner_period, batch),
-                      make_trigger(trigger_name, trigger_values, inner_period, batch))
+    inner = InnerLoop(
+        make_inner(s.inner, nominal, s.inner_params, inner_period, batch),
+        make_trigger(trigger_name, trigger_values, inner_period, batch),
+    )
     n_outer = _steps(outer_period, s.physics_dt, 'outer loop')
     n_inner = _steps(inner_period, s.physics_dt, 'inner loop')
     duration = s.duration_s if duration_s is None else duration_s

@@ -9,11 +9,13 @@ vehicle. All runs of a chunk fly in one vectorised lockstep loop over the batch 
 logs. Chunks have a fixed size, so the result for a seed does not depend on how many worker
 processes share the chunks; every controller in a comparison flies the same draws.
 """
+
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -35,26 +37,26 @@ PERCENTILES = (5, 25, 50, 75, 95)
 class DrawSpec:
     """What a run draws (docs/papers.md §2.6; magnitudes [S] there)."""
 
-    spread: float = 0.5                     # parameters uniform in nominal x [1 - spread, 1 + spread]
-    step_force: tuple = (0.1, 0.5)          # N, magnitude range per world axis, random sign
-    step_torque: tuple = (0.005, 0.02)      # N m, per body axis, random sign
-    step_onset: tuple = (5.0, 50.0)         # s, per component
-    position_spec_m: float = 0.05           # steady state: max |e| per axis below this
-    attitude_spec_deg: float = 2.0          # steady state: mean |e| per angle below this
+    spread: float = 0.5  # parameters uniform in nominal x [1 - spread, 1 + spread]
+    step_force: tuple = (0.1, 0.5)  # N, magnitude range per world axis, random sign
+    step_torque: tuple = (0.005, 0.02)  # N m, per body axis, random sign
+    step_onset: tuple = (5.0, 50.0)  # s, per component
+    position_spec_m: float = 0.05  # steady state: max |e| per axis below this
+    attitude_spec_deg: float = 2.0  # steady state: mean |e| per angle below this
 
 
 @dataclass
 class Draws:
-    mass: np.ndarray          # (N,) factors
-    inertia: np.ndarray       # (N, 3)
-    drag_linear: np.ndarray   # (N, 3)
+    mass: np.ndarray  # (N,) factors
+    inertia: np.ndarray  # (N, 3)
+    drag_linear: np.ndarray  # (N, 3)
     drag_angular: np.ndarray  # (N, 3)
-    step_force: np.ndarray    # (N, 3) N
+    step_force: np.ndarray  # (N, 3) N
     step_force_time: np.ndarray
-    step_torque: np.ndarray   # (N, 3) N m
+    step_torque: np.ndarray  # (N, 3) N m
     step_torque_time: np.ndarray
 
-    def rows(self, lo: int, hi: int) -> 'Draws':
+    def rows(self, lo: int, hi: int) -> Draws:
         return Draws(**{f.name: getattr(self, f.name)[lo:hi] for f in dataclasses.fields(self)})
 
     def __len__(self) -> int:
@@ -74,9 +76,16 @@ def draw(runs: int, seed: int, spec: DrawSpec = DrawSpec()) -> Draws:
     def steps(bounds: tuple) -> np.ndarray:
         return rng.uniform(*bounds, (runs, 3)) * rng.choice([-1.0, 1.0], (runs, 3))
 
-    return Draws(mass=factors(), inertia=factors(3), drag_linear=factors(3), drag_angular=factors(3),
-                 step_force=steps(spec.step_force), step_force_time=rng.uniform(*spec.step_onset, (runs, 3)),
-                 step_torque=steps(spec.step_torque), step_torque_time=rng.uniform(*spec.step_onset, (runs, 3)))
+    return Draws(
+        mass=factors(),
+        inertia=factors(3),
+        drag_linear=factors(3),
+        drag_angular=factors(3),
+        step_force=steps(spec.step_force),
+        step_force_time=rng.uniform(*spec.step_onset, (runs, 3)),
+        step_torque=steps(spec.step_torque),
+        step_torque_time=rng.uniform(*spec.step_onset, (runs, 3)),
+    )
 
 
 class MetricsSink(Sink):
@@ -94,15 +103,22 @@ class MetricsSink(Sink):
         self.dt = sample_dt
 
     def start(self, rows: int, batch: int) -> None:
-        self.squares = np.zeros((batch, 6))   # sum of e^2 over the samples
+        self.squares = np.zeros((batch, 6))  # sum of e^2 over the samples
         self.iadu = np.zeros((batch, 4))
         self.last_command: np.ndarray | None = None
         self.steady_position = np.zeros(batch)
         self.steady_attitude_sum = np.zeros((batch, 3))
         self.steady_samples = 0
 
-    def sample(self, t: float, truth: Measurement, ref: RefSample, setpoint: np.ndarray,
-               command: np.ndarray, reason: np.ndarray) -> None:
+    def sample(
+        self,
+        t: float,
+        truth: Measurement,
+        ref: RefSample,
+        setpoint: np.ndarray,
+        command: np.ndarray,
+        reason: np.ndarray,
+    ) -> None:
         if self.last_command is not None:
             self.iadu += np.abs(command - self.last_command)
         self.last_command = command.copy()
@@ -126,29 +142,44 @@ class MetricsSink(Sink):
         """Per-run arrays; the steady-state ones are NaN when the run ended before transient_s."""
         if self.steady_samples == 0:
             nan = np.full(len(self.ise), np.nan)
-            return {'ise': self.ise, 'iadu': self.iadu, 'steady_position_m': nan,
-                    'steady_attitude_deg': np.full((len(self.ise), 3), np.nan)}
-        return {'ise': self.ise, 'iadu': self.iadu, 'steady_position_m': self.steady_position,
-                'steady_attitude_deg': np.degrees(self.steady_attitude_sum / self.steady_samples)}
+            return {
+                'ise': self.ise,
+                'iadu': self.iadu,
+                'steady_position_m': nan,
+                'steady_attitude_deg': np.full((len(self.ise), 3), np.nan),
+            }
+        return {
+            'ise': self.ise,
+            'iadu': self.iadu,
+            'steady_position_m': self.steady_position,
+            'steady_attitude_deg': np.degrees(self.steady_attitude_sum / self.steady_samples),
+        }
 
 
 def parse_controllers(spec: str, scenario: Scenario) -> list[tuple[str, str, str]]:
     """'hinf001,rct002,pd' or 'outer/inner' items -> [(label, outer, inner)]; '' = the scenario's."""
     from quad_attitude_ctl.core.base import inner_registry
     from quad_position_ctl.core.base import outer_registry
+
     outers, inners = outer_registry(), inner_registry()
     items = [c.strip() for c in spec.split(',') if c.strip()] if spec else []
     if not items:
-        return [(scenario.outer if scenario.outer == scenario.inner else f'{scenario.outer}/{scenario.inner}',
-                 scenario.outer, scenario.inner)]
+        return [
+            (
+                scenario.outer if scenario.outer == scenario.inner else f'{scenario.outer}/{scenario.inner}',
+                scenario.outer,
+                scenario.inner,
+            )
+        ]
     out = []
     for item in items:
         outer, _, inner = item.partition('/')
         inner = inner or outer
         for name, known, what in ((outer, outers, 'outer'), (inner, inners, 'inner')):
             if name not in known:
-                raise ParameterError(f"unknown {what} controller {name!r} in --controllers "
-                                     f"(known: {', '.join(sorted(known))})")
+                raise ParameterError(
+                    f'unknown {what} controller {name!r} in --controllers (known: {", ".join(sorted(known))})'
+                )
         out.append((item, outer, inner))
     if len({label for label, _, _ in out}) != len(out):
         raise ParameterError(f'--controllers names a controller twice: {spec}')
@@ -159,20 +190,45 @@ def chunk_seed(seed: int, chunk: int) -> int:
     return int(np.random.SeedSequence([seed, 1, chunk]).generate_state(1)[0])
 
 
-def run_chunk(s: Scenario, outer: str, inner: str, draws: Draws, seed: int, chunk: int,
-              mode: str = 'periodic', duration_s: float | None = None,
-              progress: Callable[[float], None] | None = None) -> dict[str, np.ndarray]:
+def run_chunk(
+    s: Scenario,
+    outer: str,
+    inner: str,
+    draws: Draws,
+    seed: int,
+    chunk: int,
+    mode: str = 'periodic',
+    duration_s: float | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> dict[str, np.ndarray]:
     """Fly one chunk of draws (rows share one batch) with the given cascade; per-run arrays."""
     nominal = get_vehicle(s.vehicle)
-    vehicles = [nominal.scaled(mass=float(draws.mass[i]), inertia=tuple(draws.inertia[i]),
-                               drag_linear=tuple(draws.drag_linear[i]),
-                               drag_angular=tuple(draws.drag_angular[i])) for i in range(len(draws))]
-    overrides = {'step_force': draws.step_force, 'step_force_time': draws.step_force_time,
-                 'step_torque': draws.step_torque, 'step_torque_time': draws.step_torque_time}
+    vehicles = [
+        nominal.scaled(
+            mass=float(draws.mass[i]),
+            inertia=tuple(draws.inertia[i]),
+            drag_linear=tuple(draws.drag_linear[i]),
+            drag_angular=tuple(draws.drag_angular[i]),
+        )
+        for i in range(len(draws))
+    ]
+    overrides = {
+        'step_force': draws.step_force,
+        'step_force_time': draws.step_force_time,
+        'step_torque': draws.step_torque,
+        'step_torque_time': draws.step_torque_time,
+    }
     sink = MetricsSink(s.transient_s, 1.0 / s.inner_rate_hz)
-    simulate(s.with_changes(outer=outer, inner=inner), mode, seed=chunk_seed(seed, chunk),
-             duration_s=duration_s, vehicles=vehicles, disturbance_overrides=overrides, sink=sink,
-             progress=progress)
+    simulate(
+        s.with_changes(outer=outer, inner=inner),
+        mode,
+        seed=chunk_seed(seed, chunk),
+        duration_s=duration_s,
+        vehicles=vehicles,
+        disturbance_overrides=overrides,
+        sink=sink,
+        progress=progress,
+    )
     return sink.arrays()
 
 
@@ -192,8 +248,9 @@ def _stats(values: np.ndarray) -> dict[str, float | None]:
 def summarise(arrays: dict[str, np.ndarray], spec: DrawSpec = DrawSpec()) -> dict[str, Any]:
     """Statistics over runs, and the share of runs within the steady-state spec."""
     evaluated = bool(np.all(np.isfinite(arrays['steady_position_m'])))
-    within = (arrays['steady_position_m'] < spec.position_spec_m) & \
-        np.all(arrays['steady_attitude_deg'] < spec.attitude_spec_deg, axis=1)
+    within = (arrays['steady_position_m'] < spec.position_spec_m) & np.all(
+        arrays['steady_attitude_deg'] < spec.attitude_spec_deg, axis=1
+    )
     return {
         # None when the runs ended before the steady-state window (a shortened --duration).
         'share_within_spec': float(np.mean(within)) if evaluated else None,
@@ -202,12 +259,12 @@ def summarise(arrays: dict[str, np.ndarray], spec: DrawSpec = DrawSpec()) -> dic
         'iadu': {name: _stats(arrays['iadu'][:, j]) for j, name in enumerate(INPUTS)},
         'steady_state': {
             'position_max_m': _stats(arrays['steady_position_m']),
-            'attitude_mean_deg': {name: _stats(arrays['steady_attitude_deg'][:, j])
-                                  for j, name in enumerate(STATES[3:])},
+            'attitude_mean_deg': {
+                name: _stats(arrays['steady_attitude_deg'][:, j]) for j, name in enumerate(STATES[3:])
+            },
         },
     }
 
 
 def merge(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
-

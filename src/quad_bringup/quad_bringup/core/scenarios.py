@@ -3,6 +3,7 @@
 A scenario is data. ``node_parameters`` turns it into the ROS parameters of each node, so
 ``./quad sim`` and ``./quad fly`` run the same configuration.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -43,7 +44,7 @@ class Scenario:
     # that real-time factor (1 kHz loops in Python nodes do not keep up with the wall clock).
     graph_rtf: float | None = None
 
-    def with_changes(self, **changes: Any) -> 'Scenario':
+    def with_changes(self, **changes: Any) -> Scenario:
         return dataclasses.replace(self, **changes)
 
     def trigger_for(self, mode: str) -> tuple[str, dict]:
@@ -69,107 +70,204 @@ _CIRCLE = {'start': (0.0, 0.0, 1.0), 'radius': 1.0, 'period': 20.0, 'ramp_s': 4.
 # the PD cascade"): 0.25 N of thrust is 1.6 % of hover, 0.02 N m about 3 % of the largest torque
 # the circle needs. delta = 0: a relative term acts on |thrust| ~ 16 N, so even delta = 0.1 left
 # a 2 N dead band on thrust and cost 10-22 % of tracking RMS over the graph.
-_DEMO_TRIGGER = {'delta': 0.0, 'margin_thrust': 0.25, 'margin_torque': 0.02,
-                 'min_inter_event_s': 0.02, 'max_silence_s': 0.3}
+_DEMO_TRIGGER = {
+    'delta': 0.0,
+    'margin_thrust': 0.25,
+    'margin_torque': 0.02,
+    'min_inter_event_s': 0.02,
+    'max_silence_s': 0.3,
+}
 
-_add(Scenario(
-    name='demo',
-    description='PD cascade on a 1 m circle of 20 s at 1 m height (paper-002 vehicle), light noise and wind',
-    vehicle='paper002', reference='helix', outer='pd', inner='pd', trigger='relative',
-    duration_s=20.0, transient_s=5.0, outer_rate_hz=50.0, inner_rate_hz=100.0,
-    initial_position=(0.0, 0.0, 1.0), noise=_LIGHT_NOISE,
-    disturbance={'force_std': 0.05, 'hold_s': 0.05},
-    reference_params=_CIRCLE, trigger_params=_DEMO_TRIGGER,
-))
+_add(
+    Scenario(
+        name='demo',
+        description='PD cascade on a 1 m circle of 20 s at 1 m height (paper-002 vehicle), light noise and wind',
+        vehicle='paper002',
+        reference='helix',
+        outer='pd',
+        inner='pd',
+        trigger='relative',
+        duration_s=20.0,
+        transient_s=5.0,
+        outer_rate_hz=50.0,
+        inner_rate_hz=100.0,
+        initial_position=(0.0, 0.0, 1.0),
+        noise=_LIGHT_NOISE,
+        disturbance={'force_std': 0.05, 'hold_s': 0.05},
+        reference_params=_CIRCLE,
+        trigger_params=_DEMO_TRIGGER,
+    )
+)
 
-_add(SCENARIOS['demo'].with_changes(
-    name='rct002_circle', outer='rct002', inner='rct002',
-    description='paper-002 RCT cascade (both loops) on the demo circle, same noise and wind'))
+_add(
+    SCENARIOS['demo'].with_changes(
+        name='rct002_circle',
+        outer='rct002',
+        inner='rct002',
+        description='paper-002 RCT cascade (both loops) on the demo circle, same noise and wind',
+    )
+)
 
-_add(Scenario(
-    name='hover',
-    description='paper-002 vehicle holding (0, 0, 1) with the PD cascade, no noise',
-    vehicle='paper002', reference='hover', outer='pd', inner='pd', trigger='relative',
-    duration_s=10.0, transient_s=2.0, initial_position=(0.0, 0.0, 1.0),
-    reference_params={'position': (0.0, 0.0, 1.0)},
-))
+_add(
+    Scenario(
+        name='hover',
+        description='paper-002 vehicle holding (0, 0, 1) with the PD cascade, no noise',
+        vehicle='paper002',
+        reference='hover',
+        outer='pd',
+        inner='pd',
+        trigger='relative',
+        duration_s=10.0,
+        transient_s=2.0,
+        initial_position=(0.0, 0.0, 1.0),
+        reference_params={'position': (0.0, 0.0, 1.0)},
+    )
+)
 
 # docs/papers.md §3.5-3.7: 33 Hz position / 100 Hz attitude, 200 s, amplitudes 2/2/0.5 m, start in
 # hover at (0, 0, 0.5); actuator gain errors within +-30 % (fixed draw here, so the scenario is
 # one deterministic case), a 0.5 N step force in x and y at 60 s, and the sensor noise listed.
-_add(Scenario(
-    name='paper002',
-    description=('paper 002 experiment substitute: 200 s of the 2/2/0.5 m reference, 33/100 Hz loops, '
-                 'gain errors, 0.5 N steps at 60 s, sensor noise (docs/papers.md §3.5-3.7)'),
-    vehicle='paper002', reference='paper002', outer='rct002', inner='rct002', trigger='relative',
-    duration_s=200.0, transient_s=50.0, outer_rate_hz=100.0 / 3.0, inner_rate_hz=100.0,
-    initial_position=(0.0, 0.0, 0.5),
-    uncertainty={'thrust_gain': 0.8, 'torque_gain': 1.25, 'mass': 1.1, 'inertia': 0.9},
-    disturbance={'step_force': (0.5, 0.5, 0.0), 'step_force_time': 60.0},
-    noise={'position_std': (0.02, 0.02, 0.01), 'velocity_std': 0.02, 'angle_std': 0.0034906585, 'rate_std': 0.0087266463},
-    trigger_params=_DEMO_TRIGGER,
-))
+_add(
+    Scenario(
+        name='paper002',
+        description=(
+            'paper 002 experiment substitute: 200 s of the 2/2/0.5 m reference, 33/100 Hz loops, '
+            'gain errors, 0.5 N steps at 60 s, sensor noise (docs/papers.md §3.5-3.7)'
+        ),
+        vehicle='paper002',
+        reference='paper002',
+        outer='rct002',
+        inner='rct002',
+        trigger='relative',
+        duration_s=200.0,
+        transient_s=50.0,
+        outer_rate_hz=100.0 / 3.0,
+        inner_rate_hz=100.0,
+        initial_position=(0.0, 0.0, 0.5),
+        uncertainty={'thrust_gain': 0.8, 'torque_gain': 1.25, 'mass': 1.1, 'inertia': 0.9},
+        disturbance={'step_force': (0.5, 0.5, 0.0), 'step_force_time': 60.0},
+        noise={
+            'position_std': (0.02, 0.02, 0.01),
+            'velocity_std': 0.02,
+            'angle_std': 0.0034906585,
+            'rate_std': 0.0087266463,
+        },
+        trigger_params=_DEMO_TRIGGER,
+    )
+)
 
 
 # docs/papers.md §2.2 and 2.6: Raffo's vehicle, Table 1 weights, inner loop 1 kHz (its -111 rad/s pole),
 # outer 100 Hz; random forces/moments held at 100 Hz, one fixed draw of the step disturbances
 # (the Monte Carlo draws them per run), the listed sensor noise, nominal parameters.
-_add(Scenario(
-    name='paper001',
-    description=('paper 001 mission substitute: curved climb, semi-rectangle, descent (65 s), cascade '
-                 'NL H-infinity at 100 Hz / 1 kHz, random and step disturbances, sensor noise (docs/papers.md §2.6)'),
-    vehicle='paper001', reference='paper001', outer='hinf001', inner='hinf001', trigger='state_error',
-    duration_s=65.0, transient_s=60.0, outer_rate_hz=100.0, inner_rate_hz=1000.0,
-    odom_rate_hz=1000.0, initial_position=(0.0, 0.0, 0.5), graph_rtf=0.25,
-    disturbance={'force_std': 0.1, 'torque_std': 0.005, 'hold_s': 0.01,
-                 'step_force': (0.3, -0.2, 0.4), 'step_force_time': 12.0,
-                 'step_torque': (0.01, -0.01, 0.005), 'step_torque_time': 30.0},
-    noise={'position_std': (0.01, 0.01, 0.01), 'velocity_std': 0.02, 'angle_std': 0.0034906585,
-           'rate_std': 0.01},
-))
+_add(
+    Scenario(
+        name='paper001',
+        description=(
+            'paper 001 mission substitute: curved climb, semi-rectangle, descent (65 s), cascade '
+            'NL H-infinity at 100 Hz / 1 kHz, random and step disturbances, sensor noise (docs/papers.md §2.6)'
+        ),
+        vehicle='paper001',
+        reference='paper001',
+        outer='hinf001',
+        inner='hinf001',
+        trigger='state_error',
+        duration_s=65.0,
+        transient_s=60.0,
+        outer_rate_hz=100.0,
+        inner_rate_hz=1000.0,
+        odom_rate_hz=1000.0,
+        initial_position=(0.0, 0.0, 0.5),
+        graph_rtf=0.25,
+        disturbance={
+            'force_std': 0.1,
+            'torque_std': 0.005,
+            'hold_s': 0.01,
+            'step_force': (0.3, -0.2, 0.4),
+            'step_force_time': 12.0,
+            'step_torque': (0.01, -0.01, 0.005),
+            'step_torque_time': 30.0,
+        },
+        noise={'position_std': (0.01, 0.01, 0.01), 'velocity_std': 0.02, 'angle_std': 0.0034906585, 'rate_std': 0.01},
+    )
+)
 
 
 # docs/papers.md §1.1 and 1.4: Qball-X4, ground start, eq. 16 references, both RISE loops at 1 kHz
 # (a continuous-time law), d(t) = N(0, 1) on z'' and N(0, 0.5) on the angular accelerations,
 # resampled every 1 ms; paper000_dg adds the input uncertainty Delta g = diag(0.8, 0.5, 0.7, 0.6).
-_PAPER000 = dict(
-    vehicle='paper000', reference='paper000', outer='rise000', inner='rise000', trigger='relative',
-    duration_s=60.0, transient_s=10.0, outer_rate_hz=1000.0, inner_rate_hz=1000.0,
-    odom_rate_hz=1000.0, initial_position=(0.0, 0.0, 0.0), graph_rtf=0.25,
-    disturbance={'accel_std': (0.0, 0.0, 1.0), 'angular_accel_std': (0.5 ** 0.5,) * 3, 'hold_s': 0.001},
-    trigger_params={'delta': 0.0, 'margin_thrust': 0.5, 'margin_torque': 0.01,
-                    'min_inter_event_s': 0.002, 'max_silence_s': 0.1},
+_PAPER000 = {
+    'vehicle': 'paper000',
+    'reference': 'paper000',
+    'outer': 'rise000',
+    'inner': 'rise000',
+    'trigger': 'relative',
+    'duration_s': 60.0,
+    'transient_s': 10.0,
+    'outer_rate_hz': 1000.0,
+    'inner_rate_hz': 1000.0,
+    'odom_rate_hz': 1000.0,
+    'initial_position': (0.0, 0.0, 0.0),
+    'graph_rtf': 0.25,
+    'disturbance': {'accel_std': (0.0, 0.0, 1.0), 'angular_accel_std': (0.5**0.5,) * 3, 'hold_s': 0.001},
+    'trigger_params': {
+        'delta': 0.0,
+        'margin_thrust': 0.5,
+        'margin_torque': 0.01,
+        'min_inter_event_s': 0.002,
+        'max_silence_s': 0.1,
+    },
+}
+_add(
+    Scenario(
+        name='paper000',
+        description=(
+            'paper 000: fuzzy-tuned RISE on z, roll, pitch, yaw (eq. 16 references from the ground), '
+            '1 kHz, Gaussian d(t), no input uncertainty (docs/papers.md §1.4)'
+        ),
+        **_PAPER000,
+    )
 )
-_add(Scenario(
-    name='paper000',
-    description=('paper 000: fuzzy-tuned RISE on z, roll, pitch, yaw (eq. 16 references from the ground), '
-                 '1 kHz, Gaussian d(t), no input uncertainty (docs/papers.md §1.4)'),
-    **_PAPER000))
-_add(Scenario(
-    name='paper000_dg',
-    description='paper 000 with the input uncertainty Delta g = diag(0.8, 0.5, 0.7, 0.6) (docs/papers.md §1.1)',
-    uncertainty={'thrust_gain': 0.8, 'torque_gain': (0.5, 0.7, 0.6)}, **_PAPER000))
+_add(
+    Scenario(
+        name='paper000_dg',
+        description='paper 000 with the input uncertainty Delta g = diag(0.8, 0.5, 0.7, 0.6) (docs/papers.md §1.1)',
+        uncertainty={'thrust_gain': 0.8, 'torque_gain': (0.5, 0.7, 0.6)},
+        **_PAPER000,
+    )
+)
 
 
 # docs/papers.md §4.1 and 4.5: the Zuo/Wang model family, from rest at the origin onto the climbing
 # circle, T = 10 s at Ts = 1 ms (the paper's 10,000 time-triggered updates), both loops at Ts,
 # the sinusoidal disturbances of docs/papers.md §4.1, no sensor noise (the paper states none).
 # Trigger: docs/papers.md §4.4's sigma0 = 5e-5 (tuned there to ~750 events), heartbeat after 0.5 s.
-_add(Scenario(
-    name='paper003',
-    description=('paper 003: adaptive fuzzy DSC position loop, event-triggered adaptive fuzzy attitude loop '
-                 '(impulsive update), 10 s at 1 kHz, sinusoidal disturbances (docs/papers.md §4.5)'),
-    vehicle='paper003', reference='paper003', outer='afdsc003', inner='aetfc003', trigger='adaptive',
-    duration_s=10.0, transient_s=3.0, outer_rate_hz=1000.0, inner_rate_hz=1000.0,
-    odom_rate_hz=1000.0, initial_position=(0.0, 0.0, 0.0), graph_rtf=0.25,
-    disturbance={'sine_accel': (0.2, 0.2, 0.2), 'sine_angular_accel': (0.05, 0.05, 0.05),
-                 'sine_omega': 1.0},
-    trigger_params={'sigma0': 5e-5, 'sigma1': 0.0, 'sigma2': 0.0, 'min_inter_event_s': 0.0,
-                    'max_silence_s': 0.5},
-))
+_add(
+    Scenario(
+        name='paper003',
+        description=(
+            'paper 003: adaptive fuzzy DSC position loop, event-triggered adaptive fuzzy attitude loop '
+            '(impulsive update), 10 s at 1 kHz, sinusoidal disturbances (docs/papers.md §4.5)'
+        ),
+        vehicle='paper003',
+        reference='paper003',
+        outer='afdsc003',
+        inner='aetfc003',
+        trigger='adaptive',
+        duration_s=10.0,
+        transient_s=3.0,
+        outer_rate_hz=1000.0,
+        inner_rate_hz=1000.0,
+        odom_rate_hz=1000.0,
+        initial_position=(0.0, 0.0, 0.0),
+        graph_rtf=0.25,
+        disturbance={'sine_accel': (0.2, 0.2, 0.2), 'sine_angular_accel': (0.05, 0.05, 0.05), 'sine_omega': 1.0},
+        trigger_params={'sigma0': 5e-5, 'sigma1': 0.0, 'sigma2': 0.0, 'min_inter_event_s': 0.0, 'max_silence_s': 0.5},
+    )
+)
 
 
 def get_scenario(name: str) -> Scenario:
     if name not in SCENARIOS:
-        raise ParameterError(f"unknown scenario {name!r} (known: {', '.join(SCENARIOS)})")
+        raise ParameterError(f'unknown scenario {name!r} (known: {", ".join(SCENARIOS)})')
     return SCENARIOS[name]

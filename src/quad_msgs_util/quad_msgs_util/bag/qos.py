@@ -1,4 +1,5 @@
 """QoS profiles as rosbag2 writes them in offered_qos_profiles (a YAML list of dicts)."""
+
 from __future__ import annotations
 
 from typing import Any

@@ -3,6 +3,7 @@
 Everything reads the MCAP file alone (no ROS graph); messages are decoded with rclpy's CDR
 serializer and scored by the same flight_report as live flights.
 """
+
 from __future__ import annotations
 
 import csv
@@ -12,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from quad_core import metrics
+
 from ..flight_report import TOPICS, TRANSMISSIONS_TOPIC, flight_report, message_row, transmissions_counters
 from .store import Bag, BagError, iter_decoded
 
@@ -21,12 +23,19 @@ DEFAULT_TRANSIENT_S = 5.0
 def info(bag: Bag) -> dict[str, Any]:
     span = (bag.end_ns - bag.start_ns) / 1e9
     return {
-        'path': str(bag.path), 'file': str(bag.mcap_path), 'complete': bag.complete,
-        'problem': bag.problem or None, 'has_metadata': bag.has_metadata,
-        'messages': len(bag.messages), 'duration_s': span,
-        'start_ns': bag.start_ns, 'end_ns': bag.end_ns,
-        'topics': [{'name': t.name, 'type': t.type, 'count': t.count,
-                    'rate_hz': t.count / span if span > 0 else 0.0} for t in bag.topics.values()],
+        'path': str(bag.path),
+        'file': str(bag.mcap_path),
+        'complete': bag.complete,
+        'problem': bag.problem or None,
+        'has_metadata': bag.has_metadata,
+        'messages': len(bag.messages),
+        'duration_s': span,
+        'start_ns': bag.start_ns,
+        'end_ns': bag.end_ns,
+        'topics': [
+            {'name': t.name, 'type': t.type, 'count': t.count, 'rate_hz': t.count / span if span > 0 else 0.0}
+            for t in bag.topics.values()
+        ],
     }
 
 
@@ -86,24 +95,29 @@ def traffic(bag: Bag) -> dict[str, Any]:
     """Per topic count, mean rate and bytes; for control the split into trigger sends and
     heartbeats (the sender's counters recorded in the bag) and inter-event times (stamps)."""
     span = (bag.end_ns - bag.start_ns) / 1e9
-    topics = {t.name: {'count': t.count, 'rate_hz': t.count / span if span > 0 else 0.0, 'bytes': t.bytes}
-              for t in bag.topics.values()}
+    topics = {
+        t.name: {'count': t.count, 'rate_hz': t.count / span if span > 0 else 0.0, 'bytes': t.bytes}
+        for t in bag.topics.values()
+    }
     out: dict[str, Any] = {'path': str(bag.path), 'duration_s': span, 'topics': topics, 'control': None}
     topic = find_topic(bag, 'control')
     if topic:
         stamps = [row[0] for _, msg in iter_decoded(bag, topic) if (row := message_row('control', msg))]
         tx = _transmissions(bag)
-        out['control'] = metrics.transmission_metrics(np.array(stamps), heartbeats=tx.get('heartbeats'),
-                                                      events=tx.get('events'))
+        out['control'] = metrics.transmission_metrics(
+            np.array(stamps), heartbeats=tx.get('heartbeats'), events=tx.get('events')
+        )
         out['control']['topic'] = topic
     return out
 
 
 def compare(a: Bag, b: Bag, transient_s: float = DEFAULT_TRANSIENT_S) -> dict[str, Any]:
     fa, fb = flight(a, transient_s), flight(b, transient_s)
-    return {'a': fa, 'b': fb,
-            'reduction_pct': metrics.reduction_pct(fa['topics']['control']['count'],
-                                                   fb['topics']['control']['count'])}
+    return {
+        'a': fa,
+        'b': fb,
+        'reduction_pct': metrics.reduction_pct(fa['topics']['control']['count'], fb['topics']['control']['count']),
+    }
 
 
 def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
@@ -152,6 +166,7 @@ def plot(bag: Bag, out_dir: Path) -> dict[str, str]:
     """PNG figures: position vs reference, attitude vs setpoint, control with its send instants,
     and a histogram of the inter-event times."""
     import matplotlib
+
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
@@ -213,5 +228,6 @@ def _save(fig: Any, path: Path) -> str:
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     import matplotlib.pyplot as plt
+
     plt.close(fig)
     return str(path)

@@ -1,4 +1,5 @@
 """Message definitions and type hashes the way rosbag2 stores them, from the installed .msg files."""
+
 from __future__ import annotations
 
 import functools
@@ -6,8 +7,25 @@ import json
 import os
 import re
 
-PRIMITIVES = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16', 'int32',
-              'uint32', 'int64', 'uint64', 'string', 'wstring', 'time', 'duration'}
+PRIMITIVES = {
+    'bool',
+    'byte',
+    'char',
+    'float32',
+    'float64',
+    'int8',
+    'uint8',
+    'int16',
+    'uint16',
+    'int32',
+    'uint32',
+    'int64',
+    'uint64',
+    'string',
+    'wstring',
+    'time',
+    'duration',
+}
 SEPARATOR = '=' * 80
 
 
@@ -27,13 +45,14 @@ def split_type(type_name: str) -> tuple[str, str]:
 
 def _share(pkg: str) -> str:
     from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+
     try:
         return get_package_share_directory(pkg)
     except PackageNotFoundError:
         raise SchemaError(f'message package {pkg} is not installed') from None
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def msg_text(pkg: str, name: str) -> str:
     path = os.path.join(_share(pkg), 'msg', f'{name}.msg')
     try:
@@ -61,7 +80,7 @@ def field_types(pkg: str, text: str) -> list[str]:
     return out
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def definition(type_name: str) -> str:
     """The type's own .msg text, then each dependency once, depth-first in sorted order."""
     pkg, name = split_type(type_name)
@@ -82,7 +101,7 @@ def definition(type_name: str) -> str:
     return ''.join(parts)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def type_hash(type_name: str) -> str:
     """RIHS01 hash from share/<pkg>/msg/<Type>.json; '' when it is not installed."""
     pkg, name = split_type(type_name)
@@ -97,6 +116,7 @@ def type_hash(type_name: str) -> str:
 def message_class(type_name: str):
     """The Python class of 'pkg/msg/Type' (imports the ROS message package)."""
     import importlib
+
     pkg, name = split_type(type_name)
     try:
         return getattr(importlib.import_module(f'{pkg}.msg'), name)

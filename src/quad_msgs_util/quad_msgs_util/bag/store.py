@@ -4,13 +4,14 @@ A bag is a folder ``<bag>/`` holding ``metadata.yaml`` and ``<bag>_0.mcap``; a b
 file is read too. Reading survives a file that was never finished (killed recorder): every
 complete record before the damage is returned and ``complete`` is False.
 """
+
 from __future__ import annotations
 
 import os
 import threading
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterator
 
 import yaml
 
@@ -59,7 +60,7 @@ class BagWriter:
             raise BagError(f'{self.folder} already exists; a bag is never written over')
         self.folder.mkdir(parents=True, exist_ok=True)
         self.file_name = f'{self.folder.name}_0.mcap'
-        self._fh = open(self.folder / self.file_name, 'wb')
+        self._fh = open(self.folder / self.file_name, 'wb')  # noqa: SIM115 -- open until close()
         self._writer = Writer(self._fh, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         self._writer.start(profile='ros2', library='quad-cascade')
         self._schemas: dict[str, int] = {}
@@ -90,18 +91,23 @@ class BagWriter:
         full = f'{pkg}/msg/{short}'
         if full not in self._schemas:
             self._schemas[full] = self._writer.register_schema(
-                name=full, encoding='ros2msg', data=schemas.definition(full).encode())
+                name=full, encoding='ros2msg', data=schemas.definition(full).encode()
+            )
         qos = profiles_yaml(qos_profiles)
         th = schemas.type_hash(full)
         self._channels[name] = self._writer.register_channel(
-            topic=name, message_encoding='cdr', schema_id=self._schemas[full],
-            metadata={'offered_qos_profiles': qos, 'topic_type_hash': th})
+            topic=name,
+            message_encoding='cdr',
+            schema_id=self._schemas[full],
+            metadata={'offered_qos_profiles': qos, 'topic_type_hash': th},
+        )
         self.topics[name] = TopicInfo(name, full, qos, th)
 
     def write(self, topic: str, data: bytes, log_ns: int, publish_ns: int) -> None:
         info = self.topics[topic]
-        self._writer.add_message(channel_id=self._channels[topic], log_time=log_ns, data=data,
-                                 publish_time=publish_ns, sequence=info.count)
+        self._writer.add_message(
+            channel_id=self._channels[topic], log_time=log_ns, data=data, publish_time=publish_ns, sequence=info.count
+        )
         info.count += 1
         info.bytes += len(data)
         self.first_ns = log_ns if self.first_ns is None else min(self.first_ns, log_ns)
@@ -121,36 +127,48 @@ class BagWriter:
         self._fh.flush()
         os.fsync(self._fh.fileno())
         self._fh.close()
-        write_metadata(self.folder, self.file_name, list(self.topics.values()),
-                       self.first_ns or 0, self.last_ns or 0)
+        write_metadata(self.folder, self.file_name, list(self.topics.values()), self.first_ns or 0, self.last_ns or 0)
 
 
 def metadata_dict(file_name: str, topics: list[TopicInfo], first_ns: int, last_ns: int) -> dict:
     """metadata.yaml content with every key of version 9."""
     total = sum(t.count for t in topics)
     duration = max(0, last_ns - first_ns)
-    return {'rosbag2_bagfile_information': {
-        'version': 9,
-        'storage_identifier': 'mcap',
-        'duration': {'nanoseconds': duration},
-        'starting_time': {'nanoseconds_since_epoch': first_ns},
-        'message_count': total,
-        'topics_with_message_count': [{
-            'topic_metadata': {
-                'name': t.name, 'type': t.type, 'serialization_format': 'cdr',
-                'offered_qos_profiles': parse_profiles(t.qos_yaml),
-                'type_description_hash': t.type_hash,
-            },
-            'message_count': t.count,
-        } for t in topics],
-        'compression_format': '',
-        'compression_mode': '',
-        'relative_file_paths': [file_name],
-        'files': [{'path': file_name, 'starting_time': {'nanoseconds_since_epoch': first_ns},
-                   'duration': {'nanoseconds': duration}, 'message_count': total}],
-        'custom_data': {},
-        'ros_distro': ROS_DISTRO,
-    }}
+    return {
+        'rosbag2_bagfile_information': {
+            'version': 9,
+            'storage_identifier': 'mcap',
+            'duration': {'nanoseconds': duration},
+            'starting_time': {'nanoseconds_since_epoch': first_ns},
+            'message_count': total,
+            'topics_with_message_count': [
+                {
+                    'topic_metadata': {
+                        'name': t.name,
+                        'type': t.type,
+                        'serialization_format': 'cdr',
+                        'offered_qos_profiles': parse_profiles(t.qos_yaml),
+                        'type_description_hash': t.type_hash,
+                    },
+                    'message_count': t.count,
+                }
+                for t in topics
+            ],
+            'compression_format': '',
+            'compression_mode': '',
+            'relative_file_paths': [file_name],
+            'files': [
+                {
+                    'path': file_name,
+                    'starting_time': {'nanoseconds_since_epoch': first_ns},
+                    'duration': {'nanoseconds': duration},
+                    'message_count': total,
+                }
+            ],
+            'custom_data': {},
+            'ros_distro': ROS_DISTRO,
+        }
+    }
 
 
 def write_metadata(folder: Path, file_name: str, topics: list[TopicInfo], first_ns: int, last_ns: int) -> None:
@@ -167,8 +185,8 @@ class Bag:
     mcap_path: Path
     topics: dict[str, TopicInfo]
     messages: list[BagMessage] = field(default_factory=list)
-    complete: bool = True          # False: no summary (the writer never finished)
-    problem: str = ''              # what stopped reading early, if anything
+    complete: bool = True  # False: no summary (the writer never finished)
+    problem: str = ''  # what stopped reading early, if anything
     has_metadata: bool = False
 
     @property
@@ -196,7 +214,7 @@ def _resolve(path: str | os.PathLike) -> tuple[Path, Path, bool]:
         try:
             info = yaml.safe_load(meta.read_text())['rosbag2_bagfile_information']
             rel = info['relative_file_paths'][0]
-        except Exception:  # noqa: BLE001 -- any malformed YAML is one message
+        except Exception:
             raise BagError(f'{meta}: not a rosbag2 metadata.yaml') from None
         if info.get('storage_identifier') != 'mcap':
             raise BagError(f'{p}: storage {info.get("storage_identifier")!r} is not mcap')
@@ -237,9 +255,11 @@ def read_bag(path: str | os.PathLike, allow_incomplete: bool = True) -> Bag:
                 elif isinstance(record, Channel):
                     if record.id not in channels:
                         channels[record.id] = TopicInfo(
-                            record.topic, schemas_by_id.get(record.schema_id, ''),
+                            record.topic,
+                            schemas_by_id.get(record.schema_id, ''),
                             record.metadata.get('offered_qos_profiles', ''),
-                            record.metadata.get('topic_type_hash', ''))
+                            record.metadata.get('topic_type_hash', ''),
+                        )
                 elif isinstance(record, Message):
                     info = channels.get(record.channel_id)
                     if info is None:
@@ -251,7 +271,7 @@ def read_bag(path: str | os.PathLike, allow_incomplete: bool = True) -> Bag:
                     complete = True
         except BagError:
             raise
-        except Exception as e:  # noqa: BLE001 -- truncation or corruption: keep what was complete
+        except Exception as e:
             problem = f'{type(e).__name__}: {" ".join(str(e).split())}'[:200]
     if not header_seen:
         raise BagError(f'{mcap_path}: no MCAP header ({problem or "unreadable"})')
@@ -290,6 +310,7 @@ def repair(path: str | os.PathLike) -> Path:
 def iter_decoded(bag: Bag, topic: str) -> Iterator[tuple[BagMessage, object]]:
     """(record, message object) for every message of topic (CDR decoded by rclpy's serializer)."""
     from rclpy.serialization import deserialize_message
+
     cls = schemas.message_class(bag.topics[topic].type)
     for m in bag.of(topic):
         yield m, deserialize_message(m.data, cls)

@@ -1,4 +1,5 @@
 """Seeded process disturbances and measurement noise (docs/papers.md §1.1, 2.6, 3.7, 4.1)."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -15,15 +16,23 @@ class DisturbanceParams:
 
     force_std: float = param(0.0, 'std of the random force per world axis, held for hold_s (N)', 0.0)
     torque_std: float = param(0.0, 'std of the random torque per body axis, held for hold_s (N m)', 0.0)
-    accel_std: tuple = param((0.0, 0.0, 0.0), 'std of a random acceleration per world axis, held for hold_s (m/s^2)', 0.0)
-    angular_accel_std: tuple = param((0.0, 0.0, 0.0),
-                                     'std of a random angular acceleration per body axis, held for hold_s (rad/s^2)', 0.0)
+    accel_std: tuple = param(
+        (0.0, 0.0, 0.0), 'std of a random acceleration per world axis, held for hold_s (m/s^2)', 0.0
+    )
+    angular_accel_std: tuple = param(
+        (0.0, 0.0, 0.0), 'std of a random angular acceleration per body axis, held for hold_s (rad/s^2)', 0.0
+    )
     sine_accel: tuple = param((0.0, 0.0, 0.0), 'amplitude of a sinusoidal acceleration per world axis (m/s^2)', 0.0)
-    sine_angular_accel: tuple = param((0.0, 0.0, 0.0),
-                                      'amplitude of a sinusoidal angular acceleration per body axis (rad/s^2)', 0.0)
+    sine_angular_accel: tuple = param(
+        (0.0, 0.0, 0.0), 'amplitude of a sinusoidal angular acceleration per body axis (rad/s^2)', 0.0
+    )
     sine_omega: float = param(1.0, 'angular frequency of the sinusoidal disturbances (rad/s)', 0.0, 1e4)
-    sine_phase: tuple = param((0.0, 1.5707963267948966, 0.0),
-                              'phase per axis of the sinusoidal disturbances (rad): sin, cos, sin', -10.0, 10.0)
+    sine_phase: tuple = param(
+        (0.0, 1.5707963267948966, 0.0),
+        'phase per axis of the sinusoidal disturbances (rad): sin, cos, sin',
+        -10.0,
+        10.0,
+    )
     hold_s: float = param(0.01, 'zero-order-hold period of the random force and torque (s)', 1e-4)
     step_force: tuple = param((0.0, 0.0, 0.0), 'constant force switched on at step_force_time (N, world)')
     step_force_time: float = param(-1.0, 'onset of step_force (s of simulated time); negative = never')
@@ -48,22 +57,33 @@ class Disturbances:
     them per run. The random part is resampled every hold_s and held (so it does not depend on
     the integrator step)."""
 
-    def __init__(self, params: DisturbanceParams, batch: int, rng: np.random.Generator,
-                 mass: np.ndarray | None = None, inertia_diag: np.ndarray | None = None,
-                 step_force: np.ndarray | None = None, step_force_time: np.ndarray | None = None,
-                 step_torque: np.ndarray | None = None, step_torque_time: np.ndarray | None = None
-                 ) -> None:
+    def __init__(
+        self,
+        params: DisturbanceParams,
+        batch: int,
+        rng: np.random.Generator,
+        mass: np.ndarray | None = None,
+        inertia_diag: np.ndarray | None = None,
+        step_force: np.ndarray | None = None,
+        step_force_time: np.ndarray | None = None,
+        step_torque: np.ndarray | None = None,
+        step_torque_time: np.ndarray | None = None,
+    ) -> None:
         self.p = params
         self.rng = rng
         self.batch = batch
-        self.step_force = np.broadcast_to(params.step_force if step_force is None else step_force,
-                                          (batch, 3)).astype(float)
+        self.step_force = np.broadcast_to(params.step_force if step_force is None else step_force, (batch, 3)).astype(
+            float
+        )
         self.step_force_time = np.broadcast_to(
-            params.step_force_time if step_force_time is None else step_force_time, (batch, 3)).astype(float)
-        self.step_torque = np.broadcast_to(params.step_torque if step_torque is None else step_torque,
-                                           (batch, 3)).astype(float)
+            params.step_force_time if step_force_time is None else step_force_time, (batch, 3)
+        ).astype(float)
+        self.step_torque = np.broadcast_to(
+            params.step_torque if step_torque is None else step_torque, (batch, 3)
+        ).astype(float)
         self.step_torque_time = np.broadcast_to(
-            params.step_torque_time if step_torque_time is None else step_torque_time, (batch, 3)).astype(float)
+            params.step_torque_time if step_torque_time is None else step_torque_time, (batch, 3)
+        ).astype(float)
         # A negative onset means the step never comes.
         self.step_force_time = np.where(self.step_force_time < 0, np.inf, self.step_force_time)
         self.step_torque_time = np.where(self.step_torque_time < 0, np.inf, self.step_torque_time)
@@ -74,17 +94,28 @@ class Disturbances:
         # this vehicle's true mass and inertia.
         mass = np.ones(batch) if mass is None else np.asarray(mass, float)
         inertia_diag = np.ones((batch, 3)) if inertia_diag is None else np.asarray(inertia_diag, float)
-        self._random_std = np.concatenate([
-            np.hypot(params.force_std, mass[:, None] * np.asarray(params.accel_std, float)),
-            np.hypot(params.torque_std, inertia_diag * np.asarray(params.angular_accel_std, float))],
-            axis=1)
+        self._random_std = np.concatenate(
+            [
+                np.hypot(params.force_std, mass[:, None] * np.asarray(params.accel_std, float)),
+                np.hypot(params.torque_std, inertia_diag * np.asarray(params.angular_accel_std, float)),
+            ],
+            axis=1,
+        )
         self.random_on = bool(np.any(self._random_std > 0))
-        self._sine = np.concatenate([mass[:, None] * np.asarray(params.sine_accel, float),
-                                     inertia_diag * np.asarray(params.sine_angular_accel, float)], axis=1)
+        self._sine = np.concatenate(
+            [
+                mass[:, None] * np.asarray(params.sine_accel, float),
+                inertia_diag * np.asarray(params.sine_angular_accel, float),
+            ],
+            axis=1,
+        )
         self.sine_on = bool(np.any(self._sine))
-        self.active = bool(self.random_on or self.sine_on
-                           or np.any(self.step_force * np.isfinite(self.step_force_time))
-                           or np.any(self.step_torque * np.isfinite(self.step_torque_time)))
+        self.active = bool(
+            self.random_on
+            or self.sine_on
+            or np.any(self.step_force * np.isfinite(self.step_force_time))
+            or np.any(self.step_torque * np.isfinite(self.step_torque_time))
+        )
 
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(force (B,3) world N, torque (B,3) body N m) acting at time t."""
@@ -104,8 +135,9 @@ class Disturbances:
         # Piecewise constant until the next resample or step onset: reuse it until then.
         onsets = np.concatenate([self.step_force_time.ravel(), self.step_torque_time.ravel()])
         later = onsets[onsets > t]
-        self._steps_until = min(later.min() if len(later) else np.inf,
-                                self._next_sample - 1e-12 if self.random_on else np.inf)
+        self._steps_until = min(
+            later.min() if len(later) else np.inf, self._next_sample - 1e-12 if self.random_on else np.inf
+        )
         self._cached = (force, torque)
         return self._cached
 
@@ -122,13 +154,15 @@ class MeasurementNoise:
         self.rng = rng
         self._block = np.empty((0, 12, 0))
         self._next = 0
-        self.enabled = bool(np.any(np.asarray(params.position_std) != 0) or params.velocity_std
-                            or params.angle_std or params.rate_std)
+        self.enabled = bool(
+            np.any(np.asarray(params.position_std) != 0) or params.velocity_std or params.angle_std or params.rate_std
+        )
         # Per state entry: the noise std and which of the 12 normals it takes (the quaternion's
         # 4 entries get 0 here and are rotated separately).
         position_std = np.broadcast_to(np.asarray(params.position_std, float), (3,))
-        self._scale13 = np.array([*position_std, *(params.velocity_std,) * 3, 0.0, 0.0, 0.0, 0.0,
-                                  *(params.rate_std,) * 3], float)
+        self._scale13 = np.array(
+            [*position_std, *(params.velocity_std,) * 3, 0.0, 0.0, 0.0, 0.0, *(params.rate_std,) * 3], float
+        )
         self._index13 = np.array([0, 1, 2, 3, 4, 5, 0, 0, 0, 0, 9, 10, 11])
 
     def _normals(self, batch: int) -> np.ndarray:

@@ -9,17 +9,18 @@ Equations (Newton-Euler, the common form of papers 001 eq.1-2, 002 eq.1, 003 eq.
 T and tau are what the rotors deliver after the mixer clips each rotor to [0, rotor_max] (or, for
 a vehicle with actuator 'wrench', the commanded thrust in [0, 4 rotor_max] and torques).
 """
+
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
 from quad_core.rotations import euler_to_quat
 from quad_core.state import Measurement
+from quad_core.vehicles import Vehicle
 
 from .disturbances import DisturbanceParams, Disturbances, MeasurementNoise, NoiseParams
-from quad_core.vehicles import Vehicle
 
 STATE_SIZE = 13
 
@@ -27,10 +28,16 @@ STATE_SIZE = 13
 class QuadrotorPlant:
     """A batch of B quadrotors integrated in lockstep (B = 1 for one vehicle)."""
 
-    def __init__(self, vehicles: Vehicle | Sequence[Vehicle], batch: int | None = None,
-                 dt: float = 1e-3, disturbance: DisturbanceParams | None = None,
-                 noise: NoiseParams | None = None, seed: int = 0,
-                 disturbance_overrides: dict | None = None) -> None:
+    def __init__(
+        self,
+        vehicles: Vehicle | Sequence[Vehicle],
+        batch: int | None = None,
+        dt: float = 1e-3,
+        disturbance: DisturbanceParams | None = None,
+        noise: NoiseParams | None = None,
+        seed: int = 0,
+        disturbance_overrides: dict | None = None,
+    ) -> None:
         if isinstance(vehicles, Vehicle):
             vehicles = [vehicles] * (batch or 1)
         vehicles = list(vehicles)
@@ -65,10 +72,14 @@ class QuadrotorPlant:
         self.any_yaw_last, self.all_yaw_last = bool(self.yaw_last.any()), bool(self.yaw_last.all())
         self._rotor_top = self.rotor_max[:, None]
         seeds = np.random.SeedSequence(seed).spawn(2)
-        self.disturbances = Disturbances(disturbance or DisturbanceParams(), b,
-                                         np.random.default_rng(seeds[0]), self.mass,
-                                         np.stack([np.diag(i) for i in self.inertia]),
-                                         **(disturbance_overrides or {}))
+        self.disturbances = Disturbances(
+            disturbance or DisturbanceParams(),
+            b,
+            np.random.default_rng(seeds[0]),
+            self.mass,
+            np.stack([np.diag(i) for i in self.inertia]),
+            **(disturbance_overrides or {}),
+        )
         # SFC64 for the sensor noise, drawn 12 x B normals per sample: 25 % cheaper than the
         # default PCG64 (measured 57 against 78 us per sample of 500 rows).
         self.noise = MeasurementNoise(noise or NoiseParams(), np.random.Generator(np.random.SFC64(seeds[1])))
@@ -86,8 +97,9 @@ class QuadrotorPlant:
         """State rows [p, v, q, omega] (B, 13); a view, so writing into it sets the state."""
         return self._xt.T
 
-    def reset(self, position: np.ndarray, yaw: float | np.ndarray = 0.0,
-              velocity: np.ndarray | None = None, t: float = 0.0) -> None:
+    def reset(
+        self, position: np.ndarray, yaw: float | np.ndarray = 0.0, velocity: np.ndarray | None = None, t: float = 0.0
+    ) -> None:
         """Put every vehicle at rest (or at velocity) at position with the given yaw."""
         self.t = t
         self.x[:] = 0.0
@@ -187,12 +199,21 @@ class QuadrotorPlant:
         ry = ty - (wz * iwx - wx * iwz) - day * wy
         rz = tz - (wx * iwy - wy * iwx) - daz * wz
         hx, hy, hz = 0.5 * wx, 0.5 * wy, 0.5 * wz
-        return (vx, vy, vz, ax, ay, az,
-                qw * hx + qy * hz - qz * hy,
-                qw * hy + qz * hx - qx * hz,
-                qw * hz + qx * hy - qy * hx,
-                -(qx * hx + qy * hy + qz * hz),
-                ia * rx + ic * ry, ic * rx + ib * ry, id_ * rz)
+        return (
+            vx,
+            vy,
+            vz,
+            ax,
+            ay,
+            az,
+            qw * hx + qy * hz - qz * hy,
+            qw * hy + qz * hx - qx * hz,
+            qw * hz + qx * hy - qy * hx,
+            -(qx * hx + qy * hy + qz * hz),
+            ia * rx + ic * ry,
+            ic * rx + ib * ry,
+            id_ * rz,
+        )
 
     def step(self, n: int = 1) -> None:
         """Advance n fixed RK4 steps of dt with the held wrench; disturbances held per step."""
@@ -259,4 +280,3 @@ class QuadrotorPlant:
     def measure(self) -> Measurement:
         """The state as a sensor reports it (with the configured noise)."""
         return self.noise.apply(self.t, self._xt)
-

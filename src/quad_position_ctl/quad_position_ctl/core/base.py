@@ -5,16 +5,15 @@ roll, pitch, yaw (rad, ZYX) and collective thrust (N). One file per controller i
 ``quad_position_ctl.core.controllers``; every file there is imported, so registering a new one
 is writing that file.
 """
+
 from __future__ import annotations
 
 import numpy as np
 
 from quad_core.controller import SampledController
 from quad_core.params import Registry, build, param
-from quad_core.state import Measurement
+from quad_core.state import Measurement, RefSample
 from quad_core.vehicles import Vehicle
-
-from quad_core.state import RefSample
 
 OUTER_CONTROLLERS = Registry('outer controller', plugins='quad_position_ctl.core.controllers')
 
@@ -30,12 +29,18 @@ class OuterController(SampledController):
         raise NotImplementedError
 
 
-MIN_THRUST_RATIO = param(0.3, 'collective thrust floor as a fraction of nominal hover: the rotors keep '
-                         'authority for attitude while the position loop asks to fall (PX4 MPC_THR_MIN)', 0.0, 1.0)
+MIN_THRUST_RATIO = param(
+    0.3,
+    'collective thrust floor as a fraction of nominal hover: the rotors keep '
+    'authority for attitude while the position loop asks to fall (PX4 MPC_THR_MIN)',
+    0.0,
+    1.0,
+)
 
 
-def attitude_from_force(force: np.ndarray, yaw: np.ndarray | float,
-                        max_tilt: float, min_thrust: float = 1e-3) -> np.ndarray:
+def attitude_from_force(
+    force: np.ndarray, yaw: np.ndarray | float, max_tilt: float, min_thrust: float = 1e-3
+) -> np.ndarray:
     """Roll, pitch and thrust that point the body z axis along the desired force (paper 001 eq.6).
 
     u_t = |f|, phi_d = asin((f_x s_psi - f_y c_psi)/u_t), theta_d = atan((f_x c_psi + f_y s_psi)/f_z),
@@ -56,8 +61,9 @@ def attitude_from_force(force: np.ndarray, yaw: np.ndarray | float,
     return np.stack([roll, pitch, np.broadcast_to(yaw, roll.shape), thrust], axis=1)
 
 
-def make_outer(name: str, vehicle: Vehicle, values: dict | None = None, period: float = 0.02,
-               batch: int = 1) -> OuterController:
+def make_outer(
+    name: str, vehicle: Vehicle, values: dict | None = None, period: float = 0.02, batch: int = 1
+) -> OuterController:
     """The outer controller registered as name, with its parameters validated."""
     cls = OUTER_CONTROLLERS.get_class(name)
     return cls(vehicle, build(cls.Params, values, prefix=f'{name}.'), period, batch)

@@ -19,17 +19,17 @@ so ``update`` computes the candidate jump, and ``applied`` keeps it only on rows
 periodic mode every sample is an event and this is the ordinary time-triggered adaptive law.
 eta_d' and eta_d'' are filtered finite differences of the setpoint (docs/papers.md §4.4).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from quad_core.filters import SetpointDerivatives, YawUnwrapper
 from quad_core.fuzzy import fuzzy_basis
 from quad_core.params import param
 from quad_core.state import Measurement
-
-from quad_core.filters import SetpointDerivatives, YawUnwrapper
 
 from ..base import INNER_CONTROLLERS, InnerController
 
@@ -52,8 +52,7 @@ class EventTriggeredAdaptiveFuzzyAttitude(InnerController):
         self.weights = np.zeros((b, 3, 5))
         self.candidate = self.weights
         self.unwrap = YawUnwrapper(meas.euler[:, 2])
-        self.derivatives = SetpointDerivatives(self.unwrap.setpoint(setpoint), self.period,
-                                               self.p.rate_filter_s)
+        self.derivatives = SetpointDerivatives(self.unwrap.setpoint(setpoint), self.period, self.p.rate_filter_s)
         self.since_event = np.zeros(b)
         self.error_sq = np.zeros(b)
 
@@ -68,7 +67,7 @@ class EventTriggeredAdaptiveFuzzyAttitude(InnerController):
         alpha3 = -p.k3 * z3 + d.rate
         alpha3_dot = -p.k3 * (eta_dot - d.rate) + d.accel
         z4 = eta_dot - alpha3
-        basis = fuzzy_basis(np.stack([eta, eta_dot], axis=-1))          # (B, 3 angles, 5 rules)
+        basis = fuzzy_basis(np.stack([eta, eta_dot], axis=-1))  # (B, 3 angles, 5 rules)
         self.since_event = self.since_event + dt
         elapsed = self.since_event[:, None, None]
         self.candidate = self.weights + elapsed * p.gamma * (basis * z4[:, :, None] - p.sigma * self.weights)
@@ -78,7 +77,7 @@ class EventTriggeredAdaptiveFuzzyAttitude(InnerController):
         return np.concatenate([setpoint[:, 3:4], torque], axis=1)
 
     def trigger_terms(self) -> dict[str, np.ndarray]:
-        return {'error_sq': self.error_sq, 'weights_sq': np.sum(self.candidate ** 2, axis=(1, 2))}
+        return {'error_sq': self.error_sq, 'weights_sq': np.sum(self.candidate**2, axis=(1, 2))}
 
     def applied(self, command: np.ndarray, sent: np.ndarray) -> None:
         self.weights = np.where(sent[:, None, None], self.candidate, self.weights)

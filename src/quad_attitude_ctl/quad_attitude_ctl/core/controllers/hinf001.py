@@ -10,27 +10,27 @@ torque goes to the body as
 tau_B = W^-T tau. Gains come from Table 1's weights at every sample (they depend on eta and
 eta_dot), never typed in. Needs a fast loop: the -111 rad/s pole wants 500 Hz-1 kHz.
 
-Two measurement choices the paper leaves open (docs/papers.md §2.4 marks its omega_n = 50 rad/s a
-substitute). eta_dot_d and eta_ddot_d come from a second-order command filter on the setpoint
-(zeta = 1) at omega_n = 30 rad/s: the outer loop's setpoint carries its sensor noise (0.9
-deg at 100 Hz), and J eta_ddot_d passes it on as omega_n^2 times that; at 50 rad/s this torque
-noise saturated the rotors of light Monte Carlo draws, and 30 of 1000 runs tumbled or chattered
-at the rotor limits (22 of them with the angle filter too; none at 30 rad/s). The measured angles go through a complementary filter with the measured rates
-(AngleFilter, 50 ms), and the body rates become eta_dot with the filtered angles: K_P turns white
-angle noise into torque noise, and the filter cuts the Monte Carlo's mean torque IADU 6.7x on
-roll and pitch (4.9x on yaw) without adding lag.
+Two measurement choices the paper leaves open (docs/papers.md §2.4). eta_d, eta_dot_d and
+eta_ddot_d come from a second-order command filter on the setpoint (CommandFilter, zeta = 1) at
+omega_n = 30 rad/s: the outer loop's setpoint carries its sensor noise (0.9 deg at 100 Hz), and
+J eta_ddot_d passes it on as omega_n^2 times that; at 50 rad/s this torque noise saturated the
+rotors of light Monte Carlo draws, and 30 of 1000 runs tumbled or chattered at the rotor limits
+(22 of them with the angle filter too; none at 30 rad/s). The measured angles go through a
+complementary filter with the measured rates (AngleFilter, 50 ms), and the body rates become
+eta_dot with the filtered angles: K_P turns white angle noise into torque noise, and the filter
+cuts the Monte Carlo's mean torque IADU 6.7x on roll and pitch (4.9x on yaw) without adding lag.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from quad_core.filters import AngleFilter, CommandFilter, YawUnwrapper
 from quad_core.params import param
 from quad_core.rotations import body_rates_to_euler_rates, columns
 from quad_core.state import Measurement
-
-from quad_core.filters import AngleFilter, CommandFilter, YawUnwrapper
 
 from ..base import INNER_CONTROLLERS, InnerController
 
@@ -47,8 +47,9 @@ class HInfinityAttitude(InnerController):
         w2: float = param(5.0, 'weight omega_2 on the angle error', 0.0, 1e6)
         w3: float = param(15.0, 'weight omega_3 on the integral error', 0.0, 1e6)
         filter_wn: float = param(30.0, 'natural frequency of the setpoint command filter (rad/s)', 0.1, 1e4)
-        angle_filter_s: float = param(0.05, 'time constant of the complementary filter on the measured '
-                                      'angles (s), 0 = raw angles', 0.0, 10.0)
+        angle_filter_s: float = param(
+            0.05, 'time constant of the complementary filter on the measured angles (s), 0 = raw angles', 0.0, 10.0
+        )
 
     def reset(self, meas: Measurement, setpoint: np.ndarray) -> None:
         self.unwrap = YawUnwrapper(meas.euler[:, 2])
@@ -67,14 +68,17 @@ class HInfinityAttitude(InnerController):
         e = eta - ref.value
         e_dot = eta_dot - ref.rate
         self.integral += e * dt
-        a = np.sqrt(p.w2 ** 2 + 2 * p.w1 * p.w3) / p.w1
+        a = np.sqrt(p.w2**2 + 2 * p.w1 * p.w3) / p.w1
         b = p.w3 / p.w1
         # J eta_ddot_d + C eta_dot - J (K_D e_dot + K_P e + K_I int e), with every K = scalar I
         # + J^-1 (C + I/r^2)(...), gathered so that J^-1 never has to be formed:
         #   tau = J (eta_ddot_d - a e_dot - b e) + C (eta_dot - v) - v / r^2,  v = e_dot + a e + b int e
         v = e_dot + a * e + b * self.integral
-        tau = euler_inertia_times(trig, self.inertia_diag, ref.accel - a * e_dot - b * e) \
-            + coriolis_times(trig, eta_dot, self.inertia_diag, eta_dot - v) - v / p.r ** 2
+        tau = (
+            euler_inertia_times(trig, self.inertia_diag, ref.accel - a * e_dot - b * e)
+            + coriolis_times(trig, eta_dot, self.inertia_diag, eta_dot - v)
+            - v / p.r**2
+        )
         out = np.empty((self.batch, 4))
         out[:, 0] = setpoint[:, 3]
         out[:, 1:] = euler_torque_to_body(trig, tau)
@@ -96,8 +100,7 @@ def euler_inertia_times(trig: tuple, inertia: np.ndarray, v: np.ndarray) -> np.n
     return columns(y0, cp * y1 - sp * y2, -st * y0 + ct * (sp * y1 + cp * y2))
 
 
-def coriolis_times(trig: tuple, eta_dot: np.ndarray, inertia: np.ndarray,
-                   v: np.ndarray) -> np.ndarray:
+def coriolis_times(trig: tuple, eta_dot: np.ndarray, inertia: np.ndarray, v: np.ndarray) -> np.ndarray:
     """C(eta, eta_dot) v, row by row from the entries of Raffo's C (docs/papers.md §2.1) with their
     common factors taken once (the Monte Carlo calls this 65,000 times on 500 rows); (B, 3)."""
     ixx, iyy, izz = inertia
@@ -106,8 +109,8 @@ def coriolis_times(trig: tuple, eta_dot: np.ndarray, inertia: np.ndarray,
     d = iyy - izz
     spcp, sp2, cp2 = sp * cp, sp * sp, cp * cp
     dpsi_ct = dpsi * ct
-    mix = d * (dth * spcp + dpsi_ct * (sp2 - cp2))          # (Iyy - Izz)(...) of c01 and -c10
-    inertia_s = iyy * sp2 + izz * cp2 - ixx                 # common bracket of c12 and c21
+    mix = d * (dth * spcp + dpsi_ct * (sp2 - cp2))  # (Iyy - Izz)(...) of c01 and -c10
+    inertia_s = iyy * sp2 + izz * cp2 - ixx  # common bracket of c12 and c21
     c01 = mix - ixx * dpsi_ct
     c02 = -d * dpsi_ct * spcp * ct
     c10 = -mix + ixx * dpsi_ct

@@ -2,6 +2,7 @@
 
 The thrust of the setpoint passes through unchanged.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass

@@ -9,17 +9,17 @@ The torque is tau_i = I_i b_i^N u_i (docs/papers.md §3.7: the normalised input 
 inertia). r_dot, r_ddot are "estimated by the change rates of r_i" [P]: filtered finite
 differences of the setpoint (SetpointDerivatives, time constant ref_filter_s).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from quad_core.filters import SetpointDerivatives, YawUnwrapper
 from quad_core.params import param
 from quad_core.robust_filter import RobustFilter
 from quad_core.state import Measurement
-
-from quad_core.filters import SetpointDerivatives, YawUnwrapper
 
 from ..base import INNER_CONTROLLERS, InnerController
 
@@ -44,7 +44,7 @@ class RobustCompensationAttitude(InnerController):
         return tuple(np.array(v, float) for v in (p.k1, p.k2, p.f, p.g, p.b))
 
     def reset(self, meas: Measurement, setpoint: np.ndarray) -> None:
-        k1, k2, f, g, b = self._arrays()
+        _k1, _k2, f, g, b = self._arrays()
         self.unwrap = YawUnwrapper(meas.euler[:, 2])
         y = self.unwrap.angles(meas.euler)
         self.filter = RobustFilter(f, g, b, self.period)
@@ -53,7 +53,7 @@ class RobustCompensationAttitude(InnerController):
         self.derivatives = SetpointDerivatives(self.unwrap.setpoint(setpoint), self.period, self.p.ref_filter_s)
 
     def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
-        k1, k2, f, g, b = self._arrays()
+        k1, k2, _f, _g, b = self._arrays()
         y = self.unwrap.angles(meas.euler)
         self.y = y
         sp = self.unwrap.setpoint(setpoint)

@@ -7,17 +7,17 @@ differences u_i = J_i mu_i / l are limited to +-max_force_difference with anti-w
 body torque is l u_i. The setpoint rates come from a filtered finite difference of the setpoint
 (time constant rate_filter_s; docs/papers.md §4.4 uses the same for 003). The thrust passes through.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from quad_core.filters import SetpointDerivatives, YawUnwrapper
 from quad_core.params import param
 from quad_core.rise import RiseChannels, RiseParams
 from quad_core.state import Measurement
-
-from quad_core.filters import SetpointDerivatives, YawUnwrapper
 
 from ..base import INNER_CONTROLLERS, InnerController
 

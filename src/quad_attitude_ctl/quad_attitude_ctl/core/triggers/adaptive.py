@@ -2,6 +2,7 @@
 ||x - x_held||^2 >= sigma0 + sigma1 ||z(t_k)||^2 + sigma2 ||Theta(t_k)||^2, with the controller's
 tracking errors z and adaptive weights Theta as they were at the last send t_k. Controllers
 without weights give the setpoint error and 0."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -18,8 +19,7 @@ from .base import NONE, TRIGGERS, Trigger, TriggerParams
 @TRIGGERS.register
 class AdaptiveStateError(Trigger):
     name = 'adaptive'
-    description = ('send when ||x - x_held||^2 >= sigma0 + sigma1 ||z_held||^2 + sigma2 ||Theta_held||^2 '
-                   '(paper 003)')
+    description = 'send when ||x - x_held||^2 >= sigma0 + sigma1 ||z_held||^2 + sigma2 ||Theta_held||^2 (paper 003)'
 
     @dataclass
     class Params(TriggerParams):
@@ -33,13 +33,20 @@ class AdaptiveStateError(Trigger):
         super().reset()
         self.held_terms = {'error_sq': np.zeros(self.batch), 'weights_sq': np.zeros(self.batch)}
 
-    def decide(self, t: float, u: np.ndarray, held: np.ndarray, meas: Measurement,
-               setpoint: np.ndarray, terms: dict[str, np.ndarray] | None = None) -> np.ndarray:
+    def decide(
+        self,
+        t: float,
+        u: np.ndarray,
+        held: np.ndarray,
+        meas: Measurement,
+        setpoint: np.ndarray,
+        terms: dict[str, np.ndarray] | None = None,
+    ) -> np.ndarray:
         """As every trigger; then, on the rows that sent, hold this sample's terms (the rule
         compares against the terms of the last send)."""
         if terms is None:
             error = wrap_angle(meas.euler - setpoint[:, 0:3])
-            terms = {'error_sq': np.sum(error ** 2, axis=1), 'weights_sq': np.zeros(self.batch)}
+            terms = {'error_sq': np.sum(error**2, axis=1), 'weights_sq': np.zeros(self.batch)}
         reason = super().decide(t, u, held, meas, setpoint, terms)
         sent = reason != NONE
         for key, held in self.held_terms.items():

@@ -7,6 +7,7 @@ has not fired; real autopilots fail safe after 0.25-0.5 s without commands). The
 always sends. Each decision is a reason per row, so rule sends and heartbeats are counted
 apart. One file per rule in this folder; every file is imported on first use of TRIGGERS.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -41,8 +42,10 @@ class Trigger:
         if not period > 0:
             raise ValueError(f'trigger period must be positive, got {period}')
         if params.max_silence_s and params.max_silence_s < params.min_inter_event_s:
-            raise ParameterError(f'{self.name}.max_silence_s ({params.max_silence_s}) is below '
-                                 f'min_inter_event_s ({params.min_inter_event_s})')
+            raise ParameterError(
+                f'{self.name}.max_silence_s ({params.max_silence_s}) is below '
+                f'min_inter_event_s ({params.min_inter_event_s})'
+            )
         self.p = params
         self.period = period
         self.batch = batch
@@ -57,8 +60,15 @@ class Trigger:
         """Per row: the rule asks to send u (held: the command the actuator holds)."""
         raise NotImplementedError
 
-    def decide(self, t: float, u: np.ndarray, held: np.ndarray, meas: Measurement,
-               setpoint: np.ndarray, terms: dict[str, np.ndarray] | None = None) -> np.ndarray:
+    def decide(
+        self,
+        t: float,
+        u: np.ndarray,
+        held: np.ndarray,
+        meas: Measurement,
+        setpoint: np.ndarray,
+        terms: dict[str, np.ndarray] | None = None,
+    ) -> np.ndarray:
         """Reason per row (NONE, EVENT or HEARTBEAT) for sending u at time t.
 
         held: the command the actuator holds now (the last one sent); terms: the controller's

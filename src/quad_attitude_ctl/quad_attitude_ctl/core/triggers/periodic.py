@@ -1,4 +1,5 @@
 """Time-triggered: every sample is sent."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -24,8 +25,15 @@ class Periodic(Trigger):
     def fires(self, u: np.ndarray, held: np.ndarray, x: np.ndarray, error: np.ndarray) -> np.ndarray:
         return np.ones(self.batch, bool)
 
-    def decide(self, t: float, u: np.ndarray, held: np.ndarray, meas: Measurement,
-               setpoint: np.ndarray, terms: dict[str, np.ndarray] | None = None) -> np.ndarray:
+    def decide(
+        self,
+        t: float,
+        u: np.ndarray,
+        held: np.ndarray,
+        meas: Measurement,
+        setpoint: np.ndarray,
+        terms: dict[str, np.ndarray] | None = None,
+    ) -> np.ndarray:
         """Every sample is sent: the same bookkeeping as the base without evaluating a rule
         (a 1000-run Monte Carlo calls this 65,000 times)."""
         self.last_send = np.full(self.batch, t)

@@ -1,5 +1,6 @@
 """Mixed relative/absolute threshold on the command (docs/triggers.md):
 send when |u_i - u_held,i| >= delta |u_i| + m_i for any of thrust and the three torques."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass

@@ -1,5 +1,6 @@
 """State-dependent threshold (docs/triggers.md): send when
 ||x - x_held||^2 >= sigma0 + sigma1 ||e||^2, x = [eta, omega], e the attitude error now."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -25,4 +26,4 @@ class StateErrorThreshold(Trigger):
 
     def fires(self, u: np.ndarray, held: np.ndarray, x: np.ndarray, error: np.ndarray) -> np.ndarray:
         gap = np.sum((x - self.held_x) ** 2, axis=1)
-        return gap >= self.p.sigma0 + self.p.sigma1 * np.sum(error ** 2, axis=1)
+        return gap >= self.p.sigma0 + self.p.sigma1 * np.sum(error**2, axis=1)

@@ -12,6 +12,7 @@ The fuzzy term learns the unknown drag and disturbance. The virtual control beco
 desired roll and pitch by eq. 27-29: u1 = m |U + g e3|, which is attitude_from_force of
 m (U + g e3) (paper 001's eq. 6, identical). The loop is time-triggered.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -20,10 +21,9 @@ import numpy as np
 
 from quad_core.fuzzy import fuzzy_basis
 from quad_core.params import param
-from quad_core.state import Measurement
+from quad_core.state import Measurement, RefSample
 
 from ..base import MIN_THRUST_RATIO, OUTER_CONTROLLERS, OuterController, attitude_from_force
-from quad_core.state import RefSample
 
 
 @OUTER_CONTROLLERS.register
@@ -54,7 +54,7 @@ class AdaptiveFuzzyPosition(OuterController):
         alpha = self._virtual(meas, ref)
         alpha_bar_rate = (alpha - self.alpha_bar) / p.filter_s
         z2 = meas.velocity - self.alpha_bar
-        basis = fuzzy_basis(meas.velocity[:, :, None])                 # (B, 3 axes, 5 rules)
+        basis = fuzzy_basis(meas.velocity[:, :, None])  # (B, 3 axes, 5 rules)
         estimate = np.sum(self.weights * basis, axis=-1)
         u = -p.k2 * z2 - z1 - estimate + alpha_bar_rate
         self.weights += self.period * p.gamma * (basis * z2[:, :, None] - p.sigma * self.weights)

@@ -8,6 +8,7 @@ f_c = m xi_ddot_d + K_xi xi_dot + m G - m (K_D e_dot + K_P e + K_I int e),  e = 
 (independent of gamma, as the paper states). The force becomes roll, pitch and thrust by eq. 6.
 m and K_xi are the nominal vehicle's.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -15,17 +16,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_core.params import param
-from quad_core.state import Measurement
+from quad_core.state import Measurement, RefSample
 
 from ..base import MIN_THRUST_RATIO, OUTER_CONTROLLERS, OuterController, attitude_from_force
-from quad_core.state import RefSample
 
 
-def hinf_gains(w1: float, w2: float, w3: float, r: float, mass: float,
-               drag: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def hinf_gains(
+    w1: float, w2: float, w3: float, r: float, mass: float, drag: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(K_D, K_P, K_I) per axis of docs/papers.md §2.3 from the H-infinity weights."""
-    c = (np.asarray(drag, float) + 1.0 / r ** 2) / mass
-    a = np.sqrt(w2 ** 2 + 2 * w1 * w3) / w1
+    c = (np.asarray(drag, float) + 1.0 / r**2) / mass
+    a = np.sqrt(w2**2 + 2 * w1 * w3) / w1
     return a + c, w3 / w1 + a * c, w3 / w1 * c
 
 
@@ -54,8 +55,10 @@ class HInfinityPosition(OuterController):
         e = meas.position - ref.position
         e_dot = meas.velocity - ref.velocity
         self.integral += e * self.period
-        force = v.mass * (ref.acceleration - (self.kd * e_dot + self.kp * e + self.ki * self.integral)) \
+        force = (
+            v.mass * (ref.acceleration - (self.kd * e_dot + self.kp * e + self.ki * self.integral))
             + self.drag * meas.velocity
+        )
         force[:, 2] += v.mass * v.gravity
         floor = self.p.min_thrust_ratio * v.hover_thrust
         # Conditional integration: at the thrust floor the height integral would only wind up.

@@ -3,6 +3,7 @@
 a_d = r_ddot - Kp (p - r) - Kd (v - r_dot) - Ki int(p - r);  f = m (a_d + g e3);
 the force goes through paper 001's eq.6 to roll, pitch and thrust.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -10,10 +11,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_core.params import param
-from quad_core.state import Measurement
+from quad_core.state import Measurement, RefSample
 
 from ..base import MIN_THRUST_RATIO, OUTER_CONTROLLERS, OuterController, attitude_from_force
-from quad_core.state import RefSample
 
 
 @OUTER_CONTROLLERS.register
@@ -42,5 +42,6 @@ class PDPosition(OuterController):
         self.integral += e * self.period
         acc = ref.acceleration - kp * e - kd * (meas.velocity - ref.velocity) - p.ki * self.integral
         acc[:, 2] += self.vehicle.gravity
-        return attitude_from_force(self.vehicle.mass * acc, ref.yaw, p.max_tilt,
-                                   p.min_thrust_ratio * self.vehicle.hover_thrust)
+        return attitude_from_force(
+            self.vehicle.mass * acc, ref.yaw, p.max_tilt, p.min_thrust_ratio * self.vehicle.hover_thrust
+        )

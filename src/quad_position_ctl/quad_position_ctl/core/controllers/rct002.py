@@ -8,6 +8,7 @@ b^N u is replaced by b_z^N u_z - g). The tilts become roll/pitch through the yaw
 which for yaw = 0 is the paper's theta_hat = u_x, phi_hat = -u_y (its lateral sign, docs/papers.md §3.1).
 Thrust = m^N u_z (b_z^N = 1: u_z is specific thrust). Table 1 gains are the defaults.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -16,10 +17,9 @@ import numpy as np
 
 from quad_core.params import param
 from quad_core.robust_filter import RobustFilter
-from quad_core.state import Measurement
+from quad_core.state import Measurement, RefSample
 
 from ..base import MIN_THRUST_RATIO, OUTER_CONTROLLERS, OuterController
-from quad_core.state import RefSample
 
 
 @OUTER_CONTROLLERS.register
@@ -44,14 +44,14 @@ class RobustCompensationPosition(OuterController):
         return tuple(np.array(v, float) for v in (p.k1, p.k2, p.f, p.g, p.b))
 
     def reset(self, meas: Measurement, ref: RefSample) -> None:
-        k1, k2, f, g, b = self._arrays()
+        _k1, _k2, f, g, b = self._arrays()
         self.filter = RobustFilter(f, g, b, self.period)
         # Hover: no tilt, and b_z u_z - g = 0.
         self.filter.reset(meas.position.copy(), np.zeros_like(meas.position))
         self.velocity = meas.velocity.copy()
 
     def update(self, meas: Measurement, ref: RefSample) -> np.ndarray:
-        k1, k2, f, g, b = self._arrays()
+        k1, k2, _f, _g, b = self._arrays()
         p, veh = self.p, self.vehicle
         if p.velocity_lpf_hz > 0:
             a = self.period / (self.period + 1.0 / (2 * np.pi * p.velocity_lpf_hz))

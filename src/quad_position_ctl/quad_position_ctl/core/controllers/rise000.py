@@ -6,6 +6,7 @@ with the measured angles and the nominal mass, limited to [0, max_thrust] with a
 Paper 000 does not control x and y: the attitude setpoint passes the reference's own roll,
 pitch and yaw (eq. 16) to the attitude loop.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -14,10 +15,9 @@ import numpy as np
 
 from quad_core.params import param
 from quad_core.rise import RiseChannels, RiseParams
-from quad_core.state import Measurement
+from quad_core.state import Measurement, RefSample
 
 from ..base import OUTER_CONTROLLERS, OuterController
-from quad_core.state import RefSample
 
 
 @OUTER_CONTROLLERS.register
@@ -49,5 +49,6 @@ class RiseHeight(OuterController):
         self.rise.saturated(high, low)
         thrust = np.clip(thrust, 0.0, self.p.max_thrust)
         b = self.batch
-        return np.concatenate([np.full((b, 1), ref.roll), np.full((b, 1), ref.pitch),
-                               np.full((b, 1), ref.yaw), thrust], axis=1)
+        return np.concatenate(
+            [np.full((b, 1), ref.roll), np.full((b, 1), ref.pitch), np.full((b, 1), ref.yaw), thrust], axis=1
+        )

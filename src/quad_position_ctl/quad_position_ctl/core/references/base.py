@@ -4,15 +4,11 @@ Each reference is selected by name (REFERENCES) and configured by its Params dat
 position node can declare its fields as ROS parameters. One file per reference in this folder;
 every file is imported on first use of REFERENCES.
 """
+
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-import numpy as np
-
-from quad_core.params import Registry, build, param
+from quad_core.params import Registry, build
 from quad_core.state import RefSample
-
 
 REFERENCES = Registry('reference', plugins='quad_position_ctl.core.references')
 

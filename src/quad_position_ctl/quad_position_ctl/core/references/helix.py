@@ -1,4 +1,5 @@
 """A circle of radius r and period T through start, climbing at climb_rate (0: flat)."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass

@@ -1,4 +1,5 @@
 """Hold a fixed position and yaw."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass

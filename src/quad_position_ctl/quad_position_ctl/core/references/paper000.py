@@ -1,5 +1,6 @@
 """Paper 000's reference (docs/papers.md §1.4, eq. 16): z = 0.1 t + 6, roll, pitch and yaw
 20 deg sinusoids; x and y are not controlled."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -15,8 +16,10 @@ from .base import REFERENCES, Reference
 @REFERENCES.register
 class Paper000(Reference):
     name = 'paper000'
-    description = ('paper 000 eq. 16: z = 0.1 t + 6, roll/pitch/yaw = 20 deg sin(t/10 + 0, pi/3, pi/6); '
-                   'x, y are not controlled (reported as 0)')
+    description = (
+        'paper 000 eq. 16: z = 0.1 t + 6, roll/pitch/yaw = 20 deg sin(t/10 + 0, pi/3, pi/6); '
+        'x, y are not controlled (reported as 0)'
+    )
 
     @dataclass
     class Params:
@@ -37,5 +40,6 @@ class Paper000(Reference):
         ang, rate, acc = self.angles(t)
         pos = np.array([0.0, 0.0, self.p.height + self.p.climb_rate * t])
         vel = np.array([0.0, 0.0, self.p.climb_rate])
-        return RefSample(t, pos, vel, np.zeros(3), float(ang[2]), float(rate[2]), float(acc[2]),
-                         float(ang[0]), float(ang[1]))
+        return RefSample(
+            t, pos, vel, np.zeros(3), float(ang[2]), float(rate[2]), float(acc[2]), float(ang[0]), float(ang[1])
+        )

@@ -1,5 +1,6 @@
 """Paper 001's mission substitute (docs/papers.md §2.6): curved climb, semi-rectangle at
 1.5 m, descent, hover; quintic blends between the legs."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -15,15 +16,20 @@ from .base import REFERENCES, Reference
 def _quintic(tau: float) -> tuple[float, float, float]:
     """s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 on [0, 1] and its first two derivatives."""
     tau = min(max(tau, 0.0), 1.0)
-    return (10 * tau**3 - 15 * tau**4 + 6 * tau**5, 30 * tau**2 - 60 * tau**3 + 30 * tau**4,
-            60 * tau - 180 * tau**2 + 120 * tau**3)
+    return (
+        10 * tau**3 - 15 * tau**4 + 6 * tau**5,
+        30 * tau**2 - 60 * tau**3 + 30 * tau**4,
+        60 * tau - 180 * tau**2 + 120 * tau**3,
+    )
 
 
 @REFERENCES.register
 class Paper001(Reference):
     name = 'paper001'
-    description = ('paper 001 mission substitute (docs/papers.md §2.6): curved climb 0-20 s, three 10 s legs of a '
-                   'semi-rectangle at 1.5 m, descent 50-60 s, hover to the end')
+    description = (
+        'paper 001 mission substitute (docs/papers.md §2.6): curved climb 0-20 s, three 10 s legs of a '
+        'semi-rectangle at 1.5 m, descent 50-60 s, hover to the end'
+    )
 
     @dataclass
     class Params:

@@ -1,5 +1,6 @@
 """Paper 002's experiment substitute (docs/papers.md §3.5): x = y = 2 - 2 cos(2 pi t / T),
 z = z0 + 0.5 - 0.5 cos(2 pi t / T), yaw 0."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -15,8 +16,10 @@ from .base import REFERENCES, Reference
 @REFERENCES.register
 class Paper002(Reference):
     name = 'paper002'
-    description = ('paper 002 experiment substitute (docs/papers.md §3.5): x = y = 2 - 2 cos(2 pi t / T), '
-                   'z = z0 + 0.5 - 0.5 cos(2 pi t / T), yaw 0')
+    description = (
+        'paper 002 experiment substitute (docs/papers.md §3.5): x = y = 2 - 2 cos(2 pi t / T), '
+        'z = z0 + 0.5 - 0.5 cos(2 pi t / T), yaw 0'
+    )
 
     @dataclass
     class Params:

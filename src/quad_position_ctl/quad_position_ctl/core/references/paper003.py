@@ -1,4 +1,5 @@
 """Paper 003's substitute (docs/papers.md §4.5): a climbing circle, yaw 0.2 sin 0.5t."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -14,8 +15,7 @@ from .base import REFERENCES, Reference
 @REFERENCES.register
 class Paper003(Reference):
     name = 'paper003'
-    description = ('paper 003 substitute (docs/papers.md §4.5): xi_d = (sin 0.5t, cos 0.5t, 1 + 0.2t), '
-                   'yaw 0.2 sin 0.5t')
+    description = 'paper 003 substitute (docs/papers.md §4.5): xi_d = (sin 0.5t, cos 0.5t, 1 + 0.2t), yaw 0.2 sin 0.5t'
 
     @dataclass
     class Params:

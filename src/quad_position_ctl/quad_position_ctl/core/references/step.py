@@ -1,4 +1,5 @@
 """Jump from start to end at t_step, with zero derivatives: a true step."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
