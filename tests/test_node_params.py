@@ -7,6 +7,7 @@ import subprocess
 import time
 
 import pytest
+from conftest import run_quad
 
 from quad_bringup.graph import domain_lease, executable, graph_env
 
@@ -72,3 +73,35 @@ def test_node_starts_and_exits_zero_on_sigint(node):
                 os.kill(p.pid, signal.SIGKILL)
     assert p.returncode == 0, out
     assert 'Traceback' not in out
+
+
+@pytest.mark.parametrize('scenario', ['paper002', 'paper000_dg'])
+def test_plant_takes_the_model_uncertainty_of_a_scenario(scenario, tmp_path):
+    """Scalar (paper002) and per-axis (paper000_dg: torque gains 0.5 / 0.7 / 0.6) scale factors."""
+    params = tmp_path / 'params.yaml'
+    out = run_quad('params', '--scenario', scenario)
+    assert out.returncode == 0, out.stderr
+    params.write_text(out.stdout)
+    assert 'scale.' in out.stdout
+    with domain_lease() as dom:
+        p = subprocess.Popen(
+            [executable('quad_plant', 'plant'), '--ros-args', '--params-file', str(params)],
+            env=graph_env(dom),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        try:
+            time.sleep(2.0)
+            assert p.poll() is None, p.stdout.read()
+            p.send_signal(signal.SIGINT)
+            log, _ = p.communicate(timeout=15)
+        finally:
+            if p.poll() is None:
+                os.kill(p.pid, signal.SIGKILL)
+    assert p.returncode == 0, log
+
+
+def test_a_per_axis_scale_needs_one_or_three_factors():
+    out = _run('plant', 'scale.torque_gain:=[0.5, 0.7]')
+    assert out.returncode == 2 and 'scale.torque_gain needs 1 or 3 factors, got 2' in out.stderr, out.stderr

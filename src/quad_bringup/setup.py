@@ -17,6 +17,7 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
+    tests_require=['pytest'],
     maintainer='quad-cascade maintainers',
     maintainer_email='dev@quad-cascade.local',
     description='Composition root of quad-cascade: scenarios, lockstep, Monte Carlo, graph runner, launch, quad CLI.',

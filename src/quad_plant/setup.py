@@ -12,6 +12,7 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
+    tests_require=['pytest'],
     maintainer='quad-cascade maintainers',
     maintainer_email='dev@quad-cascade.local',
     description='6-DOF quadrotor rigid-body simulator (pure numpy core) and its ROS 2 plant node.',

@@ -12,6 +12,7 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
+    tests_require=['pytest'],
     maintainer='quad-cascade maintainers',
     maintainer_email='dev@quad-cascade.local',
     description='Outer-loop (position) controllers and references (pure numpy core) and the position_controller node.',

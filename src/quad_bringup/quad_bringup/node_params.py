@@ -8,6 +8,7 @@ from typing import Any
 from quad_attitude_ctl.core.base import inner_registry
 from quad_attitude_ctl.core.triggers import TRIGGERS
 from quad_core.params import build, fields_of
+from quad_core.vehicles import PER_AXIS_SCALES
 from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
 from quad_position_ctl.core.base import outer_registry
 from quad_position_ctl.core.references import REFERENCES
@@ -29,6 +30,13 @@ def _typed(schema: type, values: dict, prefix: str) -> dict[str, Any]:
     return out
 
 
+def _scale_value(key: str, factor: Any) -> float | list[float]:
+    """A vehicle scale factor as the plant declares it: per-axis keys take a list of 1 or 3."""
+    if key not in PER_AXIS_SCALES:
+        return float(factor)
+    return [float(v) for v in factor] if isinstance(factor, (tuple, list)) else [float(factor)]
+
+
 def node_parameters(s: Scenario, mode: str) -> dict[str, dict[str, Any]]:
     """{node name: {parameter: value}} for plant, position_controller and attitude_controller."""
     trigger, trigger_values = s.trigger_for(mode)
@@ -40,7 +48,7 @@ def node_parameters(s: Scenario, mode: str) -> dict[str, dict[str, Any]]:
         'initial_yaw': float(s.initial_yaw),
         'seed': int(s.seed),
     }
-    plant.update({f'scale.{k}': float(v) for k, v in s.uncertainty.items()})
+    plant.update({f'scale.{k}': _scale_value(k, v) for k, v in s.uncertainty.items()})
     plant.update(_typed(DisturbanceParams, s.disturbance, 'disturbance.'))
     plant.update(_typed(NoiseParams, s.noise, 'noise.'))
     outer_cls = outer_registry().get_class(s.outer)

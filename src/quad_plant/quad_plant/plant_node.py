@@ -21,7 +21,7 @@ from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from quad_core.params import ParameterError
-from quad_core.vehicles import SCALABLE, VEHICLES, get_vehicle
+from quad_core.vehicles import PER_AXIS_SCALES, SCALABLE, VEHICLES, get_vehicle
 from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 
@@ -48,10 +48,7 @@ class PlantNode(QuadNode):
         position = declare(self, 'initial_position', (0.0, 0.0, 1.0), 'start position (m, world ENU)')
         yaw = declare(self, 'initial_yaw', 0.0, 'start yaw (rad)', -np.pi, np.pi)
         seed = declare(self, 'seed', 1, 'seed of the disturbance and noise generators', 0, 2**31 - 1)
-        scales = {
-            k: declare(self, f'scale.{k}', 1.0, f'true {k} / nominal {k} (model uncertainty)', 1e-3, 1e3)
-            for k in SCALABLE
-        }
+        scales = {k: self._declare_scale(k) for k in SCALABLE}
         disturbance = declare_schema(self, DisturbanceParams, 'disturbance.')
         noise = declare_schema(self, NoiseParams, 'noise.')
         self.stats_path = declare(self, 'stats_path', '', 'write counters and latencies as JSON here on exit')
@@ -116,6 +113,17 @@ class PlantNode(QuadNode):
             self.plant.step(n)
         else:
             self.plant.t += n * self.dt
+
+    def _declare_scale(self, key: str) -> float | tuple[float, ...]:
+        """scale.<key>: one factor, or for a per-axis parameter one factor or one per axis."""
+        if key not in PER_AXIS_SCALES:
+            return declare(self, f'scale.{key}', 1.0, f'true {key} / nominal {key} (model uncertainty)', 1e-3, 1e3)
+        factors = declare(
+            self, f'scale.{key}', (1.0,), f'true {key} / nominal {key}: one factor, or one per axis', 1e-3, 1e3
+        )
+        if len(factors) not in (1, 3):
+            raise StartupError(f'parameter scale.{key} needs 1 or 3 factors, got {len(factors)}')
+        return factors if len(factors) == 3 else factors[0]
 
     def on_control(self, msg: WrenchStamped) -> None:
         u = interfaces.wrench_from_msg(msg)
