@@ -145,6 +145,9 @@ class Flight:
     workdir: Path
 
 
+VEHICLE_TOPICS = (interfaces.CONTROL, interfaces.ODOM, interfaces.REFERENCE, interfaces.ATTITUDE_SETPOINT)
+
+
 def fly(
     s: Scenario,
     mode: str,
@@ -163,15 +166,39 @@ def fly(
     factor (durations are then simulated seconds); None: wall time.
     record: a bag folder to create; the recorder runs as its own process, started before
     anything moves and stopped last, so the bag holds the whole flight."""
-    import rclpy
-    from rclpy.signals import SignalHandlerOptions
-
-    from quad_msgs_util.flight_report import flight_report
-
-    from .monitor import Monitor
-
     workdir = Path(workdir or tempfile.mkdtemp(prefix=f'quad-fly-{mode}-'))
     workdir.mkdir(parents=True, exist_ok=True)
+    params_file = write_parameters(s, mode, workdir, namespace, rtf, extra_params)
+    commands = node_commands(params_file, workdir, namespace, rtf, record)
+    with domain_lease(domain) as dom, MonitorSession(dom, namespace, rtf) as monitor:
+        launch = Launch(graph_env(dom), workdir, connect_timeout_s)
+        try:
+            launch.start_in_order(commands, monitor, record is not None)
+            t_start = launch.wait_for_window(monitor)
+            t_end = t_start + duration_s
+            launch.fly_until(monitor, t_end, duration_s, rtf)
+            launch.stop_in_order(record is not None)
+        finally:
+            launch.stop_all()
+        data = monitor.snapshot()
+        transmissions = dict(monitor.transmissions)
+    stats = read_node_stats(workdir)
+    if stats.get('attitude_controller'):
+        # The sender's own count at exit is complete even if its last diagnostic was missed.
+        transmissions = {**transmissions, **stats['attitude_controller']}
+    report = flight_report_of(s, mode, data, transmissions, t_start, t_end, rtf, launch, stats, record)
+    return Flight(report, launch.codes, stats, workdir)
+
+
+def write_parameters(
+    s: Scenario,
+    mode: str,
+    workdir: Path,
+    namespace: str,
+    rtf: float | None,
+    extra_params: dict[str, dict[str, Any]] | None,
+) -> Path:
+    """The scenario as one --params-file for the three nodes (simulated time and stats paths set)."""
     params = node_parameters(s, mode)
     params['plant']['stats_path'] = str(workdir / 'plant_stats.json')
     params['attitude_controller']['stats_path'] = str(workdir / 'attitude_stats.json')
@@ -183,9 +210,16 @@ def fly(
         params[node].update(extra)
     params_file = workdir / 'params.yaml'
     params_file.write_text(yaml.safe_dump(as_params_file(params, namespace), sort_keys=False))
+    return params_file
+
+
+def node_commands(
+    params_file: Path, workdir: Path, namespace: str, rtf: float | None, record: str | os.PathLike | None
+) -> list[tuple[str, list[str]]]:
+    """(name, argv) of every process in start order: the recorder first when recording."""
     ns_args = ['-r', f'__ns:={namespace}'] if namespace else []
     commands = [
-        (name, [executable(pkg, exe), '--ros-args', '--params-file', str(params_file)] + ns_args)
+        (name, [executable(pkg, exe), '--ros-args', '--params-file', str(params_file), *ns_args])
         for name, pkg, exe in NODES
     ]
     if record is not None:
@@ -198,127 +232,142 @@ def fly(
             rec['use_sim_time'] = True
         rec_file = workdir / 'recorder.yaml'
         rec_file.write_text(yaml.safe_dump(as_params_file({'recorder': rec}, namespace), sort_keys=False))
-        commands.insert(
-            0,
-            (
-                'recorder',
-                [executable('quad_msgs_util', 'recorder'), '--ros-args', '--params-file', str(rec_file)] + ns_args,
-            ),
-        )
+        argv = [executable('quad_msgs_util', 'recorder'), '--ros-args', '--params-file', str(rec_file), *ns_args]
+        commands.insert(0, ('recorder', argv))
+    return commands
 
-    with domain_lease(domain) as dom:
-        env = graph_env(dom)
+
+class MonitorSession:
+    """The in-process monitor node on its own rclpy context, spun on a background thread."""
+
+    def __init__(self, domain: int, namespace: str, rtf: float | None) -> None:
+        self.domain, self.namespace, self.rtf = domain, namespace, rtf
+
+    def __enter__(self) -> Any:
+        import rclpy
+        from rclpy.signals import SignalHandlerOptions
+
+        from .monitor import Monitor
+
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-        context = rclpy.Context()
-        rclpy.init(context=context, domain_id=dom, signal_handler_options=SignalHandlerOptions.NO)
-        monitor = Monitor(namespace, context=context, use_sim_time=rtf is not None)
-        executor = make_executor('events', context=context)
-        executor.add_node(monitor)
-        spinning = threading.Event()
-        spinning.set()
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=self.domain, signal_handler_options=SignalHandlerOptions.NO)
+        self.monitor = Monitor(self.namespace, context=self.context, use_sim_time=self.rtf is not None)
+        self.executor = make_executor('events', context=self.context)
+        self.executor.add_node(self.monitor)
+        self.spinning = threading.Event()
+        self.spinning.set()
+        self.spinner = threading.Thread(target=self._spin, daemon=True)
+        self.spinner.start()
+        return self.monitor
 
-        def spin() -> None:
-            while spinning.is_set() and context.ok():
-                executor.spin_once(timeout_sec=0.05)
+    def _spin(self) -> None:
+        while self.spinning.is_set() and self.context.ok():
+            self.executor.spin_once(timeout_sec=0.05)
 
-        spinner = threading.Thread(target=spin, daemon=True)
-        spinner.start()
-        procs: list[Proc] = []
-        codes: dict[str, int] = {}
-        timings: dict[str, float] = {}
-        t_launch = time.monotonic()
-        try:
-            deadline = time.monotonic() + connect_timeout_s
+    def __exit__(self, *exc: Any) -> None:
+        import rclpy
 
-            def wait_for(done: Any, what: str) -> None:
-                while not done():
-                    for p in procs:
-                        if p.popen.poll() is not None:
-                            raise GraphError(
-                                f'{p.name} exited with code {p.popen.returncode} before the '
-                                f'flight started:\n{p.log_tail()}'
-                            )
-                    if time.monotonic() > deadline:
-                        raise GraphError(f'{what} within {connect_timeout_s:g} s; logs in {workdir}')
-                    time.sleep(0.02)
+        self.spinning.clear()
+        self.spinner.join(timeout=2.0)
+        self.executor.shutdown()
+        self.monitor.destroy_node()
+        rclpy.try_shutdown(context=self.context)
 
-            for name, cmd in commands:
-                if name == 'plant' and record is not None:
-                    wait_for(lambda: monitor.recorder_ready([t for t, _ in RECORDED]), 'recorder not subscribed')
-                if name == 'position_controller':
-                    # Nothing moves before the first setpoint reaches the attitude loop; by then
-                    # the monitor must hear the plant and the attitude loop's publisher, or it
-                    # would miss the first commands.
-                    wait_for(
-                        lambda: monitor.count(interfaces.ODOM) > 0 and monitor.count_publishers(interfaces.CONTROL) > 0,
-                        'plant and attitude loop not discovered',
-                    )
-                log_path = workdir / f'{name}.log'
-                with open(log_path, 'w') as log:
-                    popen = subprocess.Popen(
-                        cmd,
-                        env=env,
-                        stdout=log,
-                        stderr=subprocess.STDOUT,
-                        stdin=subprocess.DEVNULL,
-                        start_new_session=True,
-                    )
-                procs.append(Proc(name, popen, log_path))
-            # The flight window opens once the monitor receives every topic: the position loop
-            # starts last, and a new participant can take a second or two to be discovered.
-            wait_for(
-                lambda: all(
-                    monitor.count(t) > 0
-                    for t in (interfaces.CONTROL, interfaces.ODOM, interfaces.REFERENCE, interfaces.ATTITUDE_SETPOINT)
-                ),
-                'not every topic heard',
-            )
-            timings['connected_s'] = time.monotonic() - t_launch
-            snap = monitor.snapshot()
-            t_start = max(
-                snap[t][0][0]
-                for t in (interfaces.CONTROL, interfaces.ODOM, interfaces.REFERENCE, interfaces.ATTITUDE_SETPOINT)
-            )
-            timings['flight_started_before_window_s'] = t_start - snap[interfaces.CONTROL][0][0]
-            cpu0 = {p.name: cpu_seconds(p.popen.pid) for p in procs}
-            cpu0['monitor'] = time.process_time()
-            wall0 = time.monotonic()
-            # On simulated time the flight lasts duration_s of /clock, however long that takes.
-            wall_deadline = time.monotonic() + duration_s / (rtf or 1.0) * 3 + 30
-            t_end = t_start + duration_s
-            while monitor.get_clock().now().nanoseconds * 1e-9 < t_end:
-                if time.monotonic() > wall_deadline:
-                    raise GraphError(f'the flight did not reach {duration_s:g} s of simulated time')
-                for p in procs:
-                    if p.popen.poll() is not None:
-                        raise GraphError(
-                            f'{p.name} exited with code {p.popen.returncode} during the flight:\n{p.log_tail()}'
-                        )
-                time.sleep(0.05)
-            wall = time.monotonic() - wall0
-            cpu1 = {p.name: cpu_seconds(p.popen.pid) for p in procs}
-            cpu1['monitor'] = time.process_time()
-            timings['cpu_pct'] = {
-                k: (100.0 * (cpu1[k] - cpu0[k]) / wall if cpu1[k] is not None and cpu0[k] is not None else None)
-                for k in cpu0
-            }
-            # The attitude loop first (no command after the end), the plant last.
-            by_name = {p.name: p for p in procs}
-            t_stop = time.monotonic()
-            order = ['attitude_controller', 'position_controller', 'plant'] + (['recorder'] if record else [])
-            codes = stop([by_name[n] for n in order])
-            timings['stop_s'] = time.monotonic() - t_stop
-            time.sleep(0.2)  # let the final transmission counters arrive
-        finally:
-            codes = {**stop(procs), **codes}
-            spinning.clear()
-            spinner.join(timeout=2.0)
-            executor.shutdown()
-            monitor.destroy_node()
-            rclpy.try_shutdown(context=context)
-        data = monitor.snapshot()
-        transmissions = dict(monitor.transmissions)
 
+class Launch:
+    """The processes of one flight: started in order, watched, stopped by their own pids."""
+
+    def __init__(self, env: dict[str, str], workdir: Path, connect_timeout_s: float) -> None:
+        self.env, self.workdir, self.connect_timeout_s = env, workdir, connect_timeout_s
+        self.procs: list[Proc] = []
+        self.codes: dict[str, int] = {}
+        self.timings: dict[str, Any] = {}
+        self.t_launch = time.monotonic()
+        self.deadline = self.t_launch + connect_timeout_s
+
+    def check_alive(self, when: str) -> None:
+        for p in self.procs:
+            if p.popen.poll() is not None:
+                raise GraphError(f'{p.name} exited with code {p.popen.returncode} {when}:\n{p.log_tail()}')
+
+    def wait_for(self, done: Any, what: str) -> None:
+        while not done():
+            self.check_alive('before the flight started')
+            if time.monotonic() > self.deadline:
+                raise GraphError(f'{what} within {self.connect_timeout_s:g} s; logs in {self.workdir}')
+            time.sleep(0.02)
+
+    def start_in_order(self, commands: list[tuple[str, list[str]]], monitor: Any, recording: bool) -> None:
+        """Recorder (subscribed before anything moves), plant, attitude loop, then the position
+        loop once the monitor hears the plant and the attitude loop's publisher: nothing moves
+        before the first setpoint, and the monitor must not miss the first commands."""
+        for name, cmd in commands:
+            if name == 'plant' and recording:
+                self.wait_for(lambda: monitor.recorder_ready([t for t, _ in RECORDED]), 'recorder not subscribed')
+            if name == 'position_controller':
+                self.wait_for(
+                    lambda: monitor.count(interfaces.ODOM) > 0 and monitor.count_publishers(interfaces.CONTROL) > 0,
+                    'plant and attitude loop not discovered',
+                )
+            log_path = self.workdir / f'{name}.log'
+            with open(log_path, 'w') as log:
+                popen = subprocess.Popen(
+                    cmd,
+                    env=self.env,
+                    stdout=log,
+                    stderr=subprocess.STDOUT,
+                    stdin=subprocess.DEVNULL,
+                    start_new_session=True,
+                )
+            self.procs.append(Proc(name, popen, log_path))
+
+    def wait_for_window(self, monitor: Any) -> float:
+        """The flight window opens once the monitor receives every topic (a new participant can
+        take a second or two to be discovered); its start on the monitor's clock."""
+        self.wait_for(lambda: all(monitor.count(t) > 0 for t in VEHICLE_TOPICS), 'not every topic heard')
+        self.timings['connected_s'] = time.monotonic() - self.t_launch
+        snap = monitor.snapshot()
+        t_start = max(snap[t][0][0] for t in VEHICLE_TOPICS)
+        self.timings['flight_started_before_window_s'] = t_start - snap[interfaces.CONTROL][0][0]
+        return t_start
+
+    def fly_until(self, monitor: Any, t_end: float, duration_s: float, rtf: float | None) -> None:
+        """Until the monitor's clock reaches t_end (on simulated time, however long that takes);
+        records each process's CPU share meanwhile."""
+        cpu0 = {p.name: cpu_seconds(p.popen.pid) for p in self.procs}
+        cpu0['monitor'] = time.process_time()
+        wall0 = time.monotonic()
+        wall_deadline = wall0 + duration_s / (rtf or 1.0) * 3 + 30
+        while monitor.get_clock().now().nanoseconds * 1e-9 < t_end:
+            if time.monotonic() > wall_deadline:
+                raise GraphError(f'the flight did not reach {duration_s:g} s of simulated time')
+            self.check_alive('during the flight')
+            time.sleep(0.05)
+        wall = time.monotonic() - wall0
+        cpu1 = {p.name: cpu_seconds(p.popen.pid) for p in self.procs}
+        cpu1['monitor'] = time.process_time()
+        self.timings['cpu_pct'] = {
+            k: (100.0 * (cpu1[k] - cpu0[k]) / wall if cpu1[k] is not None and cpu0[k] is not None else None)
+            for k in cpu0
+        }
+
+    def stop_in_order(self, recording: bool) -> None:
+        """The attitude loop first (no command after the end), the plant last, then the recorder."""
+        by_name = {p.name: p for p in self.procs}
+        t_stop = time.monotonic()
+        order = ['attitude_controller', 'position_controller', 'plant'] + (['recorder'] if recording else [])
+        self.codes = stop([by_name[n] for n in order])
+        self.timings['stop_s'] = time.monotonic() - t_stop
+        time.sleep(0.2)  # let the final transmission counters arrive
+
+    def stop_all(self) -> None:
+        """Whatever still runs (after a failure too); keeps the codes of an orderly stop."""
+        self.codes = {**stop(self.procs), **self.codes}
+
+
+def read_node_stats(workdir: Path) -> dict[str, Any]:
+    """The JSON counters plant and attitude loop write at exit (None if a node wrote none)."""
     stats = {}
     for name, path in (
         ('plant', workdir / 'plant_stats.json'),
@@ -328,17 +377,33 @@ def fly(
             stats[name] = json.loads(path.read_text())
         except (OSError, ValueError):
             stats[name] = None
-    if stats.get('attitude_controller'):
-        # The sender's own count at exit is complete even if its last diagnostic was missed.
-        transmissions = {**transmissions, **stats['attitude_controller']}
+    return stats
+
+
+def flight_report_of(
+    s: Scenario,
+    mode: str,
+    data: dict,
+    transmissions: dict,
+    t_start: float,
+    t_end: float,
+    rtf: float | None,
+    launch: Launch,
+    stats: dict[str, Any],
+    record: str | os.PathLike | None,
+) -> dict[str, Any]:
+    """The metrics of what the monitor received in the window, with clock, exit codes,
+    latency and timings (docs/cli.md: JSON keys)."""
+    from quad_msgs_util.flight_report import flight_report
+
     report = flight_report(data, transmissions, s.transient_s, mode, t_start, t_end)
     report['scenario'] = s.name
     report['clock'] = 'simulated' if rtf is not None else 'wall'
-    report['exit_codes'] = codes
+    report['exit_codes'] = launch.codes
     plant_stats = stats.get('plant') or {}
     report['latency_s'] = {'p50': plant_stats.get('latency_p50_s'), 'p99': plant_stats.get('latency_p99_s')}
     report['plant_rtf'] = plant_stats.get('rtf')
-    report['timings'] = timings
+    report['timings'] = launch.timings
     if record is not None:
         report['bag'] = str(Path(record).resolve())
-    return Flight(report, codes, stats, workdir)
+    return report
