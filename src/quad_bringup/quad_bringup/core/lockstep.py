@@ -23,7 +23,7 @@ from quad_core.state import Measurement, RefSample
 from quad_core.vehicles import Vehicle, get_vehicle
 from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
 from quad_plant.core.dynamics import QuadrotorPlant
-from quad_position_ctl.core.base import make_outer
+from quad_position_ctl.core.base import OuterController, make_outer
 from quad_position_ctl.core.references import make_reference
 
 from .scenarios import Scenario
@@ -158,6 +158,20 @@ class FullLog(Sink):
         )
 
 
+def build_loops(s: Scenario, mode: str, batch: int = 1) -> tuple[OuterController, InnerLoop]:
+    """The scenario's outer controller and inner loop (controller and the mode's trigger), both
+    on the nominal vehicle, for batch rows."""
+    nominal = get_vehicle(s.vehicle)
+    trigger_name, trigger_values = s.trigger_for(mode)
+    outer_period, inner_period = 1.0 / s.outer_rate_hz, 1.0 / s.inner_rate_hz
+    outer = make_outer(s.outer, nominal, s.outer_params, outer_period, batch)
+    inner = InnerLoop(
+        make_inner(s.inner, nominal, s.inner_params, inner_period, batch),
+        make_trigger(trigger_name, trigger_values, inner_period, batch),
+    )
+    return outer, inner
+
+
 def simulate(
     s: Scenario,
     mode: str = 'periodic',
@@ -175,20 +189,13 @@ def simulate(
     Carlo streams its metrics instead of keeping 1000 runs of logs). vehicles: one true vehicle
     per row (the controllers still get the scenario's nominal one). progress(t) is called about
     once per simulated second."""
-    trigger_name, trigger_values = s.trigger_for(mode)
-    nominal = get_vehicle(s.vehicle)
     if vehicles is not None:
         batch = len(vehicles)
     plant = build_plant(s, batch, seed, vehicles, disturbance_overrides)
     reference = make_reference(s.reference, s.reference_params)
-    outer_period, inner_period = 1.0 / s.outer_rate_hz, 1.0 / s.inner_rate_hz
-    outer = make_outer(s.outer, nominal, s.outer_params, outer_period, batch)
-    inner = InnerLoop(
-        make_inner(s.inner, nominal, s.inner_params, inner_period, batch),
-        make_trigger(trigger_name, trigger_values, inner_period, batch),
-    )
-    n_outer = _steps(outer_period, s.physics_dt, 'outer loop')
-    n_inner = _steps(inner_period, s.physics_dt, 'inner loop')
+    outer, inner = build_loops(s, mode, batch)
+    n_outer = _steps(1.0 / s.outer_rate_hz, s.physics_dt, 'outer loop')
+    n_inner = _steps(1.0 / s.inner_rate_hz, s.physics_dt, 'inner loop')
     duration = s.duration_s if duration_s is None else duration_s
     n_total = int(round(duration / s.physics_dt))
     n_progress = max(1, int(round(1.0 / s.physics_dt)))
