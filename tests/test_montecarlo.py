@@ -1,6 +1,6 @@
 """The Monte Carlo of paper 001 (docs/papers.md §2.6): draws, the vectorised chunks, the
 streaming metrics, and the comparison. The 1000-run figures and the time bound are measured by
-``bench/montecarlo.py`` and ``./quad reproduce 001`` (README); here 4 runs of the full 65 s
+``bench/montecarlo.py`` and ``./quad reproduce 001`` (docs/results.md); here 4 runs of the full 65 s
 mission per cascade (about 1 min), and shortened runs for the mechanics."""
 
 import json

@@ -17,7 +17,7 @@ def run():
     return simulate(get_scenario('paper001'), 'periodic')
 
 
-def test_gains_come_from_the_weights_as_papers_md_computes_them():
+def test_gains_come_from_the_weights_as_docs_papers_derives_them():
     from quad_position_ctl.core.controllers.hinf001 import hinf_gains
 
     kd, kp, ki = hinf_gains(1.2, 5.0, 2.0, 1.0, 0.74, np.array([0.01, 0.01, 0.01]))
