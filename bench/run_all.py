@@ -3,7 +3,7 @@ latency next to a bare rclpy ping-pong measured in the same run, recorder throug
 
     make bench          # or: ./quad python bench/run_all.py [--out bench/results.json]
 
-Prints a Markdown table (the README's "Measured" section) and writes the raw numbers as JSON.
+Prints a Markdown table (the tables of docs/results.md) and writes the raw numbers as JSON.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Parameter tables generated from the nodes and the core schemas (``./quad describe``).
 
-The README's parameter section is this output; a test keeps the two equal."""
+docs/parameters.md is this output; tests/test_docs.py keeps the two equal."""
 
 from __future__ import annotations
 

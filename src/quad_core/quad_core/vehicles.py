@@ -106,7 +106,7 @@ class Vehicle:
 
 
 SCALABLE = ('mass', 'inertia', 'drag_linear', 'drag_angular', 'thrust_gain', 'torque_gain', 'rotor_max')
-# Scaled by one factor or one per axis (the inertia's product term I_xy scales with a single factor only).
+# Scaled by one factor or one per axis; with one per axis the inertia's product term I_xy keeps its value.
 PER_AXIS_SCALES = ('inertia', 'drag_linear', 'drag_angular', 'torque_gain')
 
 # docs/papers.md §1.1: Quanser Qball-X4 (total thrust 125 N over four rotors).

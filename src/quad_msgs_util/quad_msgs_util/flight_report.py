@@ -47,7 +47,7 @@ def transmissions_counters(msg: Any) -> dict[str, int]:
 def flight_report(
     data: dict, transmissions: dict, transient_s: float, mode: str, t_start: float, t_end: float
 ) -> dict[str, Any]:
-    """Metrics (README: JSON keys) from monitor data between t_start and t_end (arrival times)."""
+    """Metrics (docs/cli.md: JSON keys) from monitor data between t_start and t_end (arrival times)."""
     duration = t_end - t_start
     topics = {}
     for topic, (arrival, _, _, _) in data.items():

@@ -44,7 +44,7 @@ class SimResult:
     reason: np.ndarray  # (N, B) NONE / EVENT / HEARTBEAT
 
     def report(self, row: int = 0) -> dict[str, Any]:
-        """The metrics keys shared with ``./quad fly`` (README: JSON keys)."""
+        """The metrics keys shared with ``./quad fly`` (docs/cli.md: JSON keys)."""
         s = self.scenario
         sends = self.reason[:, row] != 0
         out = {

@@ -66,7 +66,7 @@ def _add(s: Scenario) -> None:
 
 
 _CIRCLE = {'start': (0.0, 0.0, 1.0), 'radius': 1.0, 'period': 20.0, 'ramp_s': 4.0}
-# Threshold on the command, measured on the circle over the graph (README, "Why the demo flies
+# Threshold on the command, measured on the circle over the graph (docs/results.md, "Why the demo flies
 # the PD cascade"): 0.25 N of thrust is 1.6 % of hover, 0.02 N m about 3 % of the largest torque
 # the circle needs. delta = 0: a relative term acts on |thrust| ~ 16 N, so even delta = 0.1 left
 # a 2 N dead band on thrust and cost 10-22 % of tracking RMS over the graph.
