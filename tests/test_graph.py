@@ -106,3 +106,26 @@ def test_the_plant_measured_the_loop_latency(flights):
     lat = flights['periodic'].report['latency_s']
     assert lat['p50'] is not None and 0 < lat['p50'] < 0.05
     assert lat['p99'] >= lat['p50']
+
+
+@pytest.mark.parametrize('mode', ['periodic', 'event'])
+def test_every_loop_reports_its_sampling_and_accounts_for_every_instant(flights, mode):
+    """Missed samples are measured, never hidden: each loop's samples plus the instants it
+    skipped span the time it ran. The loops run from their first sample (before the window
+    opens) to SIGINT, so the span is at least the flight and at most the whole run."""
+    r = flights[mode].report
+    s = get_scenario('demo')
+    run_s = r['timings']['connected_s'] + DURATION_S + r['timings']['stop_s'] + 2.0
+    for name, rate in (('position_controller', s.outer_rate_hz), ('attitude_controller', s.inner_rate_hz)):
+        loop = r['loops'][name]
+        assert loop is not None, diagnosis(flights[mode])
+        instants = loop['samples'] + loop['missed']
+        assert DURATION_S * rate - 2 <= instants <= run_s * rate, (name, loop, r['timings'])
+        assert loop['missed_share'] == pytest.approx(loop['missed'] / instants)
+        assert loop['jitter_p50_s'] is not None and loop['jitter_p99_s'] is not None
+    attitude, control = r['loops']['attitude_controller'], r['control']
+    assert attitude['samples'] >= control['sender_sent']
+    # In periodic mode every sample is sent and stamped with its instant: a gap of 1.5 periods or
+    # more between two stamps the monitor received is a skipped sample the loop must have counted.
+    if mode == 'periodic' and control['max_inter_event_s'] >= 1.5 / s.inner_rate_hz:
+        assert attitude['missed'] >= 1, (attitude, control)

@@ -9,19 +9,18 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402
-
-from quad_msgs_util.bag.report import flight_data  # noqa: E402
-from quad_msgs_util.bag.store import read_bag  # noqa: E402
-
+from quad_msgs_util.bag.report import flight_data
+from quad_msgs_util.bag.store import read_bag
 
 WINDOW_S = (6.0, 10.0)
 
 
 def main(bags: Path, out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
     runs = {mode: flight_data(read_bag(bags / mode, allow_incomplete=False)) for mode in ('periodic', 'event')}
     fig = plt.figure(figsize=(11, 4.4))
     grid = fig.add_gridspec(2, 2, width_ratios=[1, 1.7], height_ratios=[3, 1])

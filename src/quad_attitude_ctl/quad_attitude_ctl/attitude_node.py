@@ -17,6 +17,7 @@ from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
 
 from quad_core.params import ParameterError
+from quad_core.timing import LoopTiming
 from quad_core.vehicles import VEHICLES, get_vehicle
 from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
@@ -72,6 +73,7 @@ class AttitudeNode(QuadNode):
         self.create_subscription(JointState, interfaces.ATTITUDE_SETPOINT, self.on_setpoint, interfaces.COMMAND_QOS)
         self.setpoint = None
         self.t_start: float | None = None
+        self.timing = LoopTiming(period)
         self.create_timer(period, self.on_sample)
         self.create_timer(1.0, self.publish_stats)
         self.get_logger().info(
@@ -87,8 +89,15 @@ class AttitudeNode(QuadNode):
         self.setpoint = sp
 
     def all_counters(self) -> dict[str, int]:
+        """Transmissions, dropped input and the loop's timing, as integers (jitter in us)."""
+        timing = self.timing.report()
+        p50, p99 = timing['jitter_p50_s'], timing['jitter_p99_s']
         return {
             **self.loop.counters(),
+            'samples_missed': timing['missed'],
+            'samples_late': timing['late'],
+            'jitter_p50_us': -1 if p50 is None else round(1e6 * p50),
+            'jitter_p99_us': -1 if p99 is None else round(1e6 * p99),
             'dropped_odom': self.dropped.get('odom', 0),
             'dropped_setpoint': self.dropped.get('setpoint', 0),
         }
@@ -116,7 +125,7 @@ class AttitudeNode(QuadNode):
         self.get_logger().info('transmissions ' + json.dumps(counters))
         if self.stats_path:
             with open(self.stats_path, 'w') as fh:
-                json.dump({'mode': self.mode, **counters}, fh)
+                json.dump({'mode': self.mode, **counters, 'loop': self.timing.report()}, fh)
 
 
 def main(args: list[str] | None = None) -> None:

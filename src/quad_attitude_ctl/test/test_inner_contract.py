@@ -1,16 +1,14 @@
 """Every registered inner controller and trigger through its interface, and the one inner-loop
 step (docs/architecture.md: one interface per kind of part, a contract test runs every part)."""
 
-import dataclasses
-
 import numpy as np
 import pytest
 
 from quad_attitude_ctl.core.base import InnerController, inner_registry, make_inner
 from quad_attitude_ctl.core.inner_loop import InnerLoop
 from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, NONE, TRIGGERS, make_trigger
-from quad_core.params import ParameterError, build, fields_of
-from quad_core.testing import hover_measurement
+from quad_core.params import ParameterError
+from quad_core.testing import hover_measurement, schema_problems
 from quad_core.vehicles import PAPER002
 
 INNER = sorted(inner_registry())
@@ -87,18 +85,8 @@ def test_trigger_interface(name):
 
 @pytest.mark.parametrize('kind,registry', [('inner', inner_registry()), ('trigger', TRIGGERS)])
 def test_every_parameter_is_described_and_bounded_gains_refuse_negatives(kind, registry):
-    for name, cls in registry.items():
-        assert cls.description, f'{kind} {name} has no description'
-        fields = fields_of(cls.Params)
-        assert len(fields) == len(dataclasses.fields(cls.Params)), f'{kind} {name}: undocumented field'
-        build(cls.Params, {})  # defaults validate
-        for f in fields:
-            lo = f.metadata['lo']
-            if lo is not None and lo >= 0 and not isinstance(f.default, bool):
-                default = f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
-                bad = tuple(-1.0 for _ in default) if isinstance(default, tuple) else -1.0
-                with pytest.raises(ParameterError, match=f.name):
-                    build(cls.Params, {f.name: bad}, prefix=f'{name}.')
+    problems = [line for name, part in registry.items() for line in schema_problems(f'{kind} {name}', part)]
+    assert not problems, '\n'.join(problems)
 
 
 def test_unknown_names_fail_with_the_known_ones():

@@ -185,7 +185,8 @@ def fly(
     stats = read_node_stats(workdir)
     if stats.get('attitude_controller'):
         # The sender's own count at exit is complete even if its last diagnostic was missed.
-        transmissions = {**transmissions, **stats['attitude_controller']}
+        counters = {k: v for k, v in stats['attitude_controller'].items() if k != 'loop'}
+        transmissions = {**transmissions, **counters}
     report = flight_report_of(s, mode, data, transmissions, t_start, t_end, rtf, launch, stats, record)
     return Flight(report, launch.codes, stats, workdir)
 
@@ -202,6 +203,7 @@ def write_parameters(
     params = node_parameters(s, mode)
     params['plant']['stats_path'] = str(workdir / 'plant_stats.json')
     params['attitude_controller']['stats_path'] = str(workdir / 'attitude_stats.json')
+    params['position_controller']['stats_path'] = str(workdir / 'position_stats.json')
     if rtf is not None:
         for node in params.values():
             node['use_sim_time'] = True
@@ -367,11 +369,12 @@ class Launch:
 
 
 def read_node_stats(workdir: Path) -> dict[str, Any]:
-    """The JSON counters plant and attitude loop write at exit (None if a node wrote none)."""
+    """The JSON counters the nodes write at exit (None if a node wrote none)."""
     stats = {}
     for name, path in (
         ('plant', workdir / 'plant_stats.json'),
         ('attitude_controller', workdir / 'attitude_stats.json'),
+        ('position_controller', workdir / 'position_stats.json'),
     ):
         try:
             stats[name] = json.loads(path.read_text())
@@ -404,6 +407,10 @@ def flight_report_of(
     report['latency_s'] = {'p50': plant_stats.get('latency_p50_s'), 'p99': plant_stats.get('latency_p99_s')}
     report['plant_rtf'] = plant_stats.get('rtf')
     report['timings'] = launch.timings
+    # Missed samples are measured, never hidden: each loop's own count of its sampling instants.
+    report['loops'] = {
+        name: (stats.get(name) or {}).get('loop') for name in ('position_controller', 'attitude_controller')
+    }
     if record is not None:
         report['bag'] = str(Path(record).resolve())
     return report

@@ -3,8 +3,11 @@ every registered part, and for anyone writing a new one (docs/architecture.md)."
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
+from .params import ParameterError, build, fields_of
 from .rotations import euler_to_quat
 from .state import Measurement
 
@@ -28,3 +31,30 @@ def perturbed_measurement(batch: int, seed: int = 0) -> Measurement:
         euler_to_quat(euler),
         rng.normal(0, 0.5, (batch, 3)),
     )
+
+
+def schema_problems(name: str, part: type) -> list[str]:
+    """What is wrong with a registered part's schema, as lines (empty: nothing): a part needs a
+    description, every Params field a description (param()), defaults that validate, and every
+    field bounded below by 0 must refuse -1 with an error that names it."""
+    problems = [] if part.description else [f'{name} has no description']
+    described = fields_of(part.Params)
+    if len(described) != len(dataclasses.fields(part.Params)):
+        problems.append(f'{name}: a Params field has no description')
+    try:
+        build(part.Params, {})
+    except ParameterError as e:
+        problems.append(f'{name}: defaults do not validate ({e})')
+    for f in described:
+        lo = f.metadata['lo']
+        if lo is None or lo < 0 or isinstance(f.default, bool):
+            continue
+        default = f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
+        bad = tuple(-1.0 for _ in default) if isinstance(default, tuple) else -1.0
+        try:
+            build(part.Params, {f.name: bad}, prefix=f'{name}.')
+            problems.append(f'{name}.{f.name} accepts {bad}')
+        except ParameterError as e:
+            if f.name not in str(e):
+                problems.append(f'{name}.{f.name}: the error does not name the field ({e})')
+    return problems

@@ -17,6 +17,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from quad_core.params import ParameterError, build, fields_of
+from quad_core.timing import LoopTiming
 
 _BIG = 1.0e300
 SPIN_WAKE_S = 0.1
@@ -215,14 +216,18 @@ class QuadNode(Node):
         super().__init__(name, **kwargs)
         self.dropped: dict[str, int] = {}
         self.meas = None
+        self.timing: LoopTiming | None = None
         self._last_sample_t: float | None = None
 
     def new_instant(self, now: float) -> bool:
         """True once per clock reading: on simulated time a late timer can fire twice at one
-        reading, and a second sample would integrate a controller twice on one measurement."""
+        reading, and a second sample would integrate a controller twice on one measurement.
+        Each sample taken is timed (self.timing: missed and late samples, jitter)."""
         if self._last_sample_t is not None and now <= self._last_sample_t:
             return False
         self._last_sample_t = now
+        if self.timing is not None:
+            self.timing.sample(now)
         return True
 
     def drop(self, what: str) -> None:

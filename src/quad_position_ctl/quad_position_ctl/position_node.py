@@ -10,6 +10,8 @@ nodes may come up in any order and at any speed.
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
@@ -17,6 +19,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from quad_core.params import ParameterError
 from quad_core.state import RefSample
+from quad_core.timing import LoopTiming
 from quad_core.vehicles import VEHICLES, get_vehicle
 from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
@@ -43,6 +46,7 @@ class PositionNode(QuadNode):
             f'built-in reference, or {TOPIC!r} to follow the reference topic',
             choices=tuple(sorted(REFERENCES)) + (TOPIC,),
         )
+        self.stats_path = declare(self, 'stats_path', '', 'write the loop counters and timing as JSON here on exit')
         cls = registry.get_class(name)
         params = declare_schema(self, cls.Params, f'{name}.')
         self.vehicle = get_vehicle(vehicle)
@@ -70,6 +74,7 @@ class PositionNode(QuadNode):
         self.t_start: float | None = None
         self.initialised = False
         self.published = 0
+        self.timing = LoopTiming(1.0 / self.rate)
         self.create_timer(1.0 / self.rate, self.on_timer)
         self.get_logger().info(f'controller {name} at {self.rate:g} Hz, reference {ref_name}')
 
@@ -114,6 +119,13 @@ class PositionNode(QuadNode):
         self.published += 1
         if self.builtin is not None:
             self.ref_pub.publish(interfaces.reference_to_msg(ref, now))
+
+    def close(self) -> None:
+        report = {'published': self.published, 'dropped': dict(self.dropped), 'loop': self.timing.report()}
+        self.get_logger().info('position loop ' + json.dumps(report))
+        if self.stats_path:
+            with open(self.stats_path, 'w') as fh:
+                json.dump(report, fh)
 
 
 def main(args: list[str] | None = None) -> None:

@@ -1,14 +1,12 @@
 """Every registered outer controller and reference through its interface (docs/architecture.md:
 one interface per kind of part, a contract test runs every part)."""
 
-import dataclasses
-
 import numpy as np
 import pytest
 
-from quad_core.params import ParameterError, build, fields_of
+from quad_core.params import ParameterError
 from quad_core.state import Measurement
-from quad_core.testing import hover_measurement, perturbed_measurement
+from quad_core.testing import hover_measurement, perturbed_measurement, schema_problems
 from quad_core.vehicles import PAPER002, VEHICLES
 from quad_position_ctl.core.base import make_outer, outer_registry
 from quad_position_ctl.core.references import REFERENCES, make_reference
@@ -71,18 +69,8 @@ def test_reference_derivatives_are_analytic(name):
 
 @pytest.mark.parametrize('kind,registry', [('outer', outer_registry()), ('reference', REFERENCES)])
 def test_every_parameter_is_described_and_bounded_gains_refuse_negatives(kind, registry):
-    for name, cls in registry.items():
-        assert cls.description, f'{kind} {name} has no description'
-        fields = fields_of(cls.Params)
-        assert len(fields) == len(dataclasses.fields(cls.Params)), f'{kind} {name}: undocumented field'
-        build(cls.Params, {})  # defaults validate
-        for f in fields:
-            lo = f.metadata['lo']
-            if lo is not None and lo >= 0 and not isinstance(f.default, bool):
-                default = f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
-                bad = tuple(-1.0 for _ in default) if isinstance(default, tuple) else -1.0
-                with pytest.raises(ParameterError, match=f.name):
-                    build(cls.Params, {f.name: bad}, prefix=f'{name}.')
+    problems = [line for name, part in registry.items() for line in schema_problems(f'{kind} {name}', part)]
+    assert not problems, '\n'.join(problems)
 
 
 def test_unknown_names_fail_with_the_known_ones():

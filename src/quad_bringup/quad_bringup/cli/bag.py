@@ -121,6 +121,13 @@ def traffic_text(tr: dict) -> str:
             f'inter-event min/mean/max {fmt(c["min_inter_event_s"])}/{fmt(c["mean_inter_event_s"])}/'
             f'{fmt(c["max_inter_event_s"])} s'
         )
+    loop = tr.get('attitude_loop')
+    if loop and 'samples_missed' in loop:
+        rows.append(
+            f'  attitude loop: {loop.get("samples")} samples, missed {loop["samples_missed"]}, '
+            f'late {loop.get("samples_late")}, '
+            f'jitter p50/p99 {loop.get("jitter_p50_us")}/{loop.get("jitter_p99_us")} us'
+        )
     return '\n'.join(rows)
 
 

@@ -95,6 +95,16 @@ def key_values(items: list[str] | None) -> dict[str, Any]:
     return out
 
 
+def loop_text(name: str, loop: dict[str, Any]) -> str:
+    """One loop's sampling: samples, missed and late ones, jitter."""
+    p50, p99 = loop['jitter_p50_s'], loop['jitter_p99_s']
+    jitter = '-' if p50 is None else f'{1e3 * p50:.2f}/{1e3 * p99:.2f} ms'
+    return (
+        f'  {name}: {loop["samples"]} samples, missed {loop["missed"]} ({100 * loop["missed_share"]:.1f} %), '
+        f'late {loop["late"]}, jitter p50/p99 {jitter}'
+    )
+
+
 def flight_text(r: dict[str, Any]) -> str:
     """One flight's report (``sim``, ``fly``) as text."""
     tr, c = r['tracking'], r['control']
@@ -111,6 +121,9 @@ def flight_text(r: dict[str, Any]) -> str:
         f'inter-event min/mean/max {fmt(c["min_inter_event_s"])}/{fmt(c["mean_inter_event_s"])}/'
         f'{fmt(c["max_inter_event_s"])} s'
     )
+    for name, loop in (r.get('loops') or {}).items():
+        if loop:
+            rows.append(loop_text(name, loop))
     if tr:
         rows.append(
             f'  tracking: rms {tr["rms_m"]:.4f} m, max {tr["max_m"]:.4f} m, rms xyz '

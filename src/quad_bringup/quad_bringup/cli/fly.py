@@ -44,4 +44,22 @@ def run(args: argparse.Namespace) -> int:
         print(f'flying {s.name} in {args.mode} mode for {duration:g} s over ROS 2 on {clock} ...', file=sys.stderr)
     flight = fly(s, args.mode, duration, workdir=args.workdir, rtf=rtf, namespace=args.namespace, record=args.record)
     print(json.dumps(flight.report) if args.json else flight_text(flight.report))
+    for line in missed_sample_warnings(flight.report):
+        print(f'quad: warning: {line}', file=sys.stderr)
     return 0 if all(c == 0 for c in flight.exit_codes.values()) else 1
+
+
+MISSED_WARNING_SHARE = 0.01
+
+
+def missed_sample_warnings(report: dict[str, Any]) -> list[str]:
+    """One line per loop that missed more than 1 % of its sampling instants."""
+    lines = []
+    for name, loop in (report.get('loops') or {}).items():
+        if loop and loop['missed_share'] > MISSED_WARNING_SHARE:
+            due = loop['samples'] + loop['missed']
+            lines.append(
+                f'{name} missed {100 * loop["missed_share"]:.1f} % of its samples ({loop["missed"]} of {due}): '
+                'the machine did not keep up, so this flight is not the experiment it claims to be'
+            )
+    return lines

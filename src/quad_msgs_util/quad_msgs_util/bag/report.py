@@ -91,6 +91,10 @@ def flight(bag: Bag, transient_s: float = DEFAULT_TRANSIENT_S) -> dict[str, Any]
     return report
 
 
+# The attitude loop's own sampling counters, as it published them on ~/transmissions.
+LOOP_COUNTERS = ('samples', 'samples_missed', 'samples_late', 'jitter_p50_us', 'jitter_p99_us')
+
+
 def traffic(bag: Bag) -> dict[str, Any]:
     """Per topic count, mean rate and bytes; for control the split into trigger sends and
     heartbeats (the sender's counters recorded in the bag) and inter-event times (stamps)."""
@@ -108,6 +112,7 @@ def traffic(bag: Bag) -> dict[str, Any]:
             np.array(stamps), heartbeats=tx.get('heartbeats'), events=tx.get('events')
         )
         out['control']['topic'] = topic
+        out['attitude_loop'] = {k: tx[k] for k in LOOP_COUNTERS if k in tx} or None
     return out
 
 
