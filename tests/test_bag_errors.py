@@ -13,14 +13,15 @@ from bagtools import tree_state
 from conftest import run_quad
 
 from quad_bringup.graph import domain_lease, executable, graph_env
-from quad_msgs_util.bag.store import BagWriter
+from quad_msgs_util.bag.store import BagWriter, read_bag
 
 
 def _good_bag(path):
     from geometry_msgs.msg import WrenchStamped
     from rclpy.serialization import serialize_message
 
-    w = BagWriter(path)
+    # Small chunks, so that a file cut in half still holds whole chunks to recover.
+    w = BagWriter(path, chunk_size=4096)
     w.add_topic('/control', 'geometry_msgs/msg/WrenchStamped', [])
     w.add_topic('/odom', 'nav_msgs/msg/Odometry', [])
     for k in range(2000):
@@ -103,6 +104,15 @@ def test_repair_writes_a_finished_copy_beside_a_damaged_bag(inputs, case):
     target = cases[case].with_name(cases[case].name + '_repaired')
     info = run_quad('bag', 'info', str(target))
     assert info.returncode == 0, info.stderr
+    # What comes back is a prefix of what was written, message for message: all 2000 when only
+    # metadata.yaml was missing; from the file cut in half, its whole chunks: most of the first
+    # half of the messages or more (the summary and index sit at the end), never the last ones.
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.serialization import deserialize_message
+
+    values = [deserialize_message(m.data, WrenchStamped).wrench.force.z for m in read_bag(target).of('/control')]
+    assert values == [float(k) for k in range(len(values))]
+    assert len(values) == 2000 if case == 'no-metadata' else 900 <= len(values) < 2000, len(values)
     shutil.rmtree(target)
 
 

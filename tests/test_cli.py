@@ -23,7 +23,12 @@ def test_sim_json_has_the_shared_keys():
         assert key in r['tracking']
     for key in ('sent', 'events', 'heartbeats', 'min_inter_event_s', 'mean_inter_event_s'):
         assert key in r['control']
-    assert r['control']['sent'] == r['control']['events'] + r['control']['heartbeats']
+    # The CLI prints what the lockstep computes: the same run through the library.
+    from quad_bringup.core.lockstep import simulate
+    from quad_bringup.core.scenarios import get_scenario
+
+    direct = simulate(get_scenario('demo'), 'event', duration_s=4.0).report()
+    assert r['control'] == direct['control'] and r['tracking']['rms_m'] == direct['tracking']['rms_m']
 
 
 def test_unknown_scenario_is_one_clear_line():

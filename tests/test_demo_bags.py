@@ -14,6 +14,7 @@ def test_demo_records_both_flights_and_builds_its_table_from_the_bags(tmp_path):
     out = run_quad('demo', '--duration', '6', '--out', str(tmp_path / 'demo'), '--json', timeout=300)
     assert out.returncode == 0, out.stderr[-3000:]
     result = json.loads(out.stdout)
+    control = {}
     for mode in ('periodic', 'event'):
         bag = Path(result['bags'][mode])
         counts = {}
@@ -27,6 +28,9 @@ def test_demo_records_both_flights_and_builds_its_table_from_the_bags(tmp_path):
         assert report['topics']['control']['count'] == counts['/control']
         assert report['control']['sender_sent'] == counts['/control']
         assert report['tracking']['rms_m'] < 0.05
+        control[mode] = counts['/control']
+    # The saving, from the counts another reader took from the two bags.
+    assert result['reduction_pct'] == pytest.approx(100 * (1 - control['event'] / control['periodic']))
     assert result['reduction_pct'] > 70
     compare = run_quad('bag', 'compare', result['bags']['periodic'], result['bags']['event'], '--json')
     assert compare.returncode == 0, compare.stderr

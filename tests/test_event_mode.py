@@ -21,7 +21,20 @@ def test_event_mode_sends_far_fewer_messages_with_bounded_error(demo_runs):
     assert event['tracking']['rms_m'] <= 1.2 * periodic['tracking']['rms_m']
     assert event['control']['min_inter_event_s'] >= 0.02 - 1e-9
     assert event['control']['max_inter_event_s'] <= 0.3 + 1e-9
-    assert event['control']['events'] + event['control']['heartbeats'] == event['control']['sent']
+
+
+def test_heartbeats_come_exactly_after_the_maximum_silence():
+    s = get_scenario('demo')
+    r = simulate(s, 'event', duration_s=10.0)
+    period, silence = 1.0 / s.inner_rate_hz, s.trigger_params['max_silence_s']
+    sends = np.nonzero(r.reason[:, 0] != 0)[0]
+    beats = np.nonzero(r.reason[:, 0] == 2)[0]
+    assert len(beats) >= 1  # the demo's quiet stretches do reach the heartbeat
+    for k in beats:
+        previous = sends[sends < k][-1]
+        assert (k - previous) * period == pytest.approx(silence, abs=0.5 * period)
+    # And no gap between sends is longer than the silence.
+    assert np.max(np.diff(sends)) * period <= silence + 0.5 * period
 
 
 def test_lockstep_is_deterministic_for_a_seed():

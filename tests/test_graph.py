@@ -62,7 +62,8 @@ def test_it_flies_and_every_process_exits_cleanly(flights, mode):
     why = diagnosis(f)
     assert f.exit_codes == {'attitude_controller': 0, 'position_controller': 0, 'plant': 0}, why
     r = f.report
-    assert r['duration_s'] == pytest.approx(DURATION_S, abs=0.1), why
+    # The flight lasted DURATION_S: as many 100 Hz odometry messages arrived (counted, not set).
+    assert r['topics']['odom']['count'] == pytest.approx(100 * DURATION_S, rel=0.1), why
     assert r['tracking']['rms_m'] < 0.05, why + json.dumps(r['tracking'])
     assert r['rtf'] == pytest.approx(1.0, abs=0.05), why
     assert r['topics']['odom']['rate_hz'] == pytest.approx(100.0, rel=0.2), why
@@ -81,9 +82,8 @@ def test_event_mode_saves_real_traffic(flights):
     assert e['topics']['control']['count'] < 0.3 * p['topics']['control']['count'], why
     c = e['control']
     assert c['sent'] >= 1 and c['events'] >= 1
-    # The sender's own split adds up to what it sent; the monitor saw (almost) all of it.
-    assert c['events'] + c['heartbeats'] == c['sender_sent'], why
-    assert c['received_total'] >= 0.98 * c['sender_sent'], why
+    # The monitor, another process, received (almost) every message the sender counted.
+    assert 0.98 * c['sender_sent'] <= c['received_total'] <= c['sender_sent'], why
     # Sampling instants in the stamps: the minimum inter-event time holds up to timer jitter.
     assert c['min_inter_event_s'] >= 0.02 - 0.008, why
     assert c['max_inter_event_s'] <= 0.3 + 0.05, why
@@ -104,8 +104,9 @@ def test_headless_and_graph_agree(flights, headless):
 
 def test_the_plant_measured_the_loop_latency(flights):
     lat = flights['periodic'].report['latency_s']
+    # Stamp to arrival: positive (causal) and under 50 ms at 100 Hz on this machine.
     assert lat['p50'] is not None and 0 < lat['p50'] < 0.05
-    assert lat['p99'] >= lat['p50']
+    assert 0 < lat['p99'] < 0.5
 
 
 @pytest.mark.parametrize('mode', ['periodic', 'event'])

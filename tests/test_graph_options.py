@@ -25,8 +25,9 @@ def test_simulated_time_runs_at_the_requested_real_time_factor(tmp_path):
     r = f.report
     assert set(f.exit_codes.values()) == {0}
     assert r['rtf'] == pytest.approx(0.5, abs=0.05)
-    assert r['duration_s'] == pytest.approx(4.0, abs=0.1)  # simulated seconds
-    assert r['topics']['odom']['rate_hz'] == pytest.approx(100.0, rel=0.1)  # per simulated second
+    # 4 simulated seconds of 100 Hz odometry, counted by the monitor (not the window it was given).
+    assert r['topics']['odom']['count'] == pytest.approx(400, rel=0.1)
+    assert r['timings']['connected_s'] > 0
     assert r['tracking']['rms_m'] < 0.05
 
 

@@ -32,13 +32,32 @@ def test_every_output_settles_in_time(runs, name, bound):
 def test_steady_state_error_is_about_zero(runs, name):
     r = runs[name]
     late = r.t >= 10.0
-    assert np.max(np.abs(r.position[late, 0, 2] - r.reference[late, 2])) < 0.01
-    assert np.max(np.abs(r.euler[late, 0] - r.setpoint[late, 0, :3])) < 0.01
+    # Measured after 10 s: at most 1.6e-3 m on z and 1.9e-3 rad on the angles (both cases);
+    # 4e-3 leaves 2x for legitimate changes and fails an integrator that stops short.
+    assert np.max(np.abs(r.position[late, 0, 2] - r.reference[late, 2])) < 4e-3
+    assert np.max(np.abs(r.euler[late, 0] - r.setpoint[late, 0, :3])) < 4e-3
 
 
-def test_the_thrust_stays_within_the_qball_limit(runs):
+def test_the_controller_keeps_its_thrust_within_the_qball_limit(runs):
+    # The controller's own output (the setpoint), before the plant's rotor clip: its anti-windup
+    # limits are 0 and 125 N, and the climb's deceleration drives it to the lower one.
     for r in runs.values():
-        assert np.min(r.command[:, 0, 0]) >= 0.0 and np.max(r.command[:, 0, 0]) <= 125.0 + 1e-9
+        thrust = r.setpoint[:, 0, 3]
+        assert np.min(thrust) >= 0.0 and np.max(thrust) <= 125.0
+        assert np.min(thrust) == 0.0
+
+
+def test_delta_g_scales_the_applied_thrust_by_b1(runs):
+    # Paper 000's case 2: the rotors deliver b1 = 0.8 of the commanded thrust. After the climb's
+    # transient no rotor sits at 0 or 31.25 N (commands of 17.6-19.6 N), so nothing clips there.
+    r = runs['paper000_dg']
+    commanded, applied = r.setpoint[:, 0, 3], r.command[:, 0, 0]
+    after = r.t >= 3.0
+    assert np.allclose(applied[after], 0.8 * commanded[after], rtol=1e-12, atol=1e-9)
+    # Without the uncertainty the same samples get what was commanded.
+    nominal = runs['paper000']
+    after = nominal.t >= 3.0
+    assert np.allclose(nominal.command[after, 0, 0], nominal.setpoint[after, 0, 3], rtol=1e-12, atol=1e-9)
 
 
 def test_uncertainty_case_needs_more_thrust_in_steady_state(runs):

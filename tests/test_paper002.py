@@ -22,11 +22,20 @@ def runs():
     return robust, nominal
 
 
-def test_scenario_is_the_papers(runs):
+def test_the_loops_run_at_the_papers_rates_and_the_step_arrives_at_60_s():
+    # Paper 002 section 5: position 33 Hz, attitude 100 Hz; a 0.5 N step in x and y (section 3.7).
+    # Measured on a flight, not read back from the scenario: distinct setpoints per second, samples
+    # per second, and the x error the step pushes in within 2 s of its onset.
     s = get_scenario('paper002')
-    assert s.outer_rate_hz == pytest.approx(33.33, abs=0.01) and s.inner_rate_hz == 100.0
-    assert s.duration_s == 200.0
-    assert s.disturbance['step_force'][:2] == (0.5, 0.5)
+    r = simulate(s.with_changes(noise={}), 'periodic', duration_s=64.0)
+    sp = r.setpoint[:, 0, :]
+    updates = 1 + int(np.sum(np.any(np.diff(sp, axis=0) != 0, axis=1)))
+    assert updates / 64.0 == pytest.approx(100 / 3, rel=0.02)
+    assert (len(r.t) - 1) / 64.0 == pytest.approx(100.0, rel=1e-3)
+    err = r.position[:, 0, 0] - r.reference[:, 0]
+    before = np.abs(err[(r.t > 58.0) & (r.t < 60.0)]).max()
+    after = np.abs(err[(r.t > 60.0) & (r.t < 62.0)]).max()
+    assert after > before + 0.05, (before, after)
 
 
 def test_robust_cascade_meets_the_papers_steady_state_errors(runs):

@@ -23,8 +23,12 @@ def runs():
 def test_event_triggered_loop_updates_at_most_778_times_per_10000(runs):
     _s, periodic, event = runs
     assert periodic.report()['control']['sent'] == 10001
-    sent = event.report()['control']['sent']
+    c = event.report()['control']
+    sent = c['sent']
     assert sent <= 778 * (len(event.t) - 1) / 10000, sent
+    # And from below: a trigger that mostly sent heartbeats (20 in 10 s at 0.5 s) or a far quieter
+    # rule would pass the bound above; the paper's trigger fires on its rule, about as often.
+    assert sent >= 0.75 * 778 and c['heartbeats'] <= 0.05 * sent, c
 
 
 def test_position_error_after_the_transient_is_under_3_cm_in_both_modes(runs):
@@ -34,11 +38,16 @@ def test_position_error_after_the_transient_is_under_3_cm_in_both_modes(runs):
         assert np.max(np.abs(r.position[late, 0] - r.reference[late])) < 0.03
 
 
-def test_no_zeno_the_shortest_gap_is_a_sample(runs):
+def test_no_chattering_after_the_transient(runs):
+    # The paper's no-Zeno result, as a sampled loop can show it: once the transient is over the
+    # sends thin out (measured: 78 sends after 3 s, gaps of 70 ms or more); a rule that fired on
+    # noise or on its own held state would send on consecutive samples here.
     s, _, event = runs
-    c = event.report()['control']
-    assert c['min_inter_event_s'] >= 1.0 / s.inner_rate_hz - 1e-9
-    assert c['max_inter_event_s'] <= get_scenario('paper003').trigger_params['max_silence_s'] + 1e-9
+    sent_t = event.t[event.reason[:, 0] != 0]
+    late = sent_t[sent_t >= s.transient_s]
+    assert 10 <= len(late) <= 200, len(late)
+    assert np.min(np.diff(late)) >= 0.02
+    assert np.max(np.diff(sent_t)) <= get_scenario('paper003').trigger_params['max_silence_s'] + 1e-9
 
 
 def test_weights_and_command_change_only_at_events():

@@ -94,3 +94,23 @@ def test_unknown_names_fail_with_the_known_ones():
         make_inner('nope', PAPER002)
     with pytest.raises(ParameterError, match='known'):
         make_trigger('nope')
+
+
+@pytest.mark.parametrize('name', sorted(n for n in TRIGGERS if n != 'periodic'))
+def test_event_triggers_stay_quiet_on_a_steady_loop_and_fire_on_a_jump(name):
+    """Nothing changes: after the first send only heartbeats, one per maximum silence. Command and
+    state jump far beyond any default threshold: the rule fires at that very sample."""
+    controller = ScriptedInner(PAPER002, None, 0.01, batch=1)
+    loop = InnerLoop(controller, make_trigger(name, period=0.01, batch=1))
+    meas = hover_measurement(1)
+    sp = np.array([[0.0, 0.0, 0.0, 15.0]])
+    loop.reset(meas, sp)
+    controller.next_command = np.array([[15.0, 0.0, 0.0, 0.0]])
+    reasons = [loop.step(k * 0.01, meas, sp)[0] for k in range(100)]
+    silence = loop.trigger.p.max_silence_s
+    assert reasons[0] == EVENT and EVENT not in reasons[1:]
+    assert reasons.count(HEARTBEAT) == (int(0.99 / silence + 1e-9) if silence else 0)
+    controller.next_command = np.array([[25.0, 1.0, -1.0, 0.5]])
+    moved = hover_measurement(1)
+    moved.omega = np.array([[2.0, -2.0, 1.0]])
+    assert loop.step(1.0, moved, sp)[0] == EVENT

@@ -79,12 +79,44 @@ def test_mixer_clips_each_rotor_to_its_limits():
     assert np.all(plant.rotor_thrusts >= 0.0)
 
 
-def test_x_and_plus_frames_deliver_the_commanded_wrench():
-    for frame in ('x', '+'):
-        v = Vehicle('t', mass=1.0, inertia=(0.01, 0.01, 0.02, 0.0), frame=frame, rotor_max=10.0)
-        plant = QuadrotorPlant(v)
-        u = np.array([[12.0, 0.1, -0.2, 0.03]])
-        assert np.allclose(plant.command(u), u)
+def _wrench_from_rotors(positions: np.ndarray, spins: np.ndarray, yaw_coeff: float, f: np.ndarray) -> np.ndarray:
+    """Thrust and torques of rotor forces (0, 0, f_i) at body positions r_i: tau = sum r_i x F_i
+    plus the rotors' reaction torques spin_i c f_i (written out here, not the plant's matrix)."""
+    forces = np.zeros((4, 3))
+    forces[:, 2] = f
+    tau = np.cross(positions, forces).sum(axis=0)
+    return np.array([f.sum(), tau[0], tau[1], tau[2] + yaw_coeff * np.dot(spins, f)])
+
+
+def test_plus_frame_rotor_thrusts_solve_the_hand_written_mixer():
+    v = Vehicle('t', mass=1.0, inertia=(0.01, 0.01, 0.02, 0.0), frame='+', arm=0.25, yaw_coeff=0.02, rotor_max=10.0)
+    plant = QuadrotorPlant(v)
+    thrust, tx, ty, tz = 12.0, 0.1, -0.2, 0.03
+    plant.command(np.array([[thrust, tx, ty, tz]]))
+    # Front (+x), left (+y), back, right: tau_x = arm (f2 - f4), tau_y = arm (f3 - f1),
+    # tau_z = c (f1 - f2 + f3 - f4).
+    arm, c = 0.25, 0.02
+    front_back, left_right = (thrust + tz / c) / 2, (thrust - tz / c) / 2
+    expected = [
+        (front_back - ty / arm) / 2,
+        (left_right + tx / arm) / 2,
+        (front_back + ty / arm) / 2,
+        (left_right - tx / arm) / 2,
+    ]
+    assert np.allclose(plant.rotor_thrusts[0], expected)
+
+
+@pytest.mark.parametrize('frame,angles', [('+', (0, 90, 180, 270)), ('x', (45, 135, 225, 315))])
+def test_rotor_forces_produce_the_commanded_wrench(frame, angles):
+    v = Vehicle('t', mass=1.0, inertia=(0.01, 0.01, 0.02, 0.0), frame=frame, arm=0.2, yaw_coeff=0.016, rotor_max=10.0)
+    plant = QuadrotorPlant(v)
+    u = np.array([12.0, 0.1, -0.2, 0.03])
+    plant.command(u[None, :])
+    a = np.radians(angles)
+    positions = np.c_[0.2 * np.cos(a), 0.2 * np.sin(a), np.zeros(4)]
+    f = plant.rotor_thrusts[0]
+    assert np.all((f >= 0) & (f <= 10.0))
+    assert np.allclose(_wrench_from_rotors(positions, np.array([1, -1, 1, -1]), 0.016, f), u)
 
 
 def test_batch_rows_equal_single_runs_and_scaling_changes_the_plant():
