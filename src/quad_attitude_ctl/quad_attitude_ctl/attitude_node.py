@@ -52,6 +52,14 @@ class AttitudeNode(QuadNode):
             choices=('sample', 'odom'),
         )
         self.stats_path = declare(self, 'stats_path', '', 'write the transmission counters as JSON here on exit')
+        self.outer_rate = declare(
+            self,
+            'sync_outer_rate_hz',
+            0.0,
+            'with sync: rate of the outer loop whose setpoint an instant waits for (0: none)',
+            0.0,
+            10000.0,
+        )
         cls = registry.get_class(name)
         params = declare_schema(self, cls.Params, f'{name}.')
         trig_cls = TRIGGERS.get_class(trigger_name)
@@ -69,12 +77,17 @@ class AttitudeNode(QuadNode):
             raise StartupError(str(e)) from None
         self.control_pub = self.create_publisher(WrenchStamped, interfaces.CONTROL, interfaces.COMMAND_QOS)
         self.stats_pub = self.create_publisher(DiagnosticStatus, interfaces.TRANSMISSIONS, interfaces.STATE_QOS)
-        self.subscribe_odometry()
+        self.sync = self.declare_sync(period)
+        self.subscribe_odometry(self.on_sync_odometry if self.sync else None)
         self.create_subscription(JointState, interfaces.ATTITUDE_SETPOINT, self.on_setpoint, interfaces.COMMAND_QOS)
         self.setpoint = None
+        self.setpoint_t = -float('inf')
+        self.pending_t: float | None = None
+        self.sent = 0
         self.t_start: float | None = None
         self.timing = LoopTiming(period)
-        self.create_timer(period, self.on_sample)
+        if not self.sync:
+            self.create_timer(period, self.on_sample)
         self.create_timer(1.0, self.publish_stats)
         self.get_logger().info(
             f'controller {name} at {self.rate:g} Hz, mode {self.mode}'
@@ -87,6 +100,27 @@ class AttitudeNode(QuadNode):
             self.drop('setpoint')
             return
         self.setpoint = sp
+        self.setpoint_t = interfaces.stamp_to_sec(msg.header.stamp)
+        if self.pending_t is not None and self.setpoint_t >= self.pending_t - 1e-6:
+            self.sync_sample()
+
+    def on_sync_odometry(self) -> None:
+        """Synchronous simulated time: odometry stamped at one of this loop's instants is its
+        sample; at an instant the outer loop shares, only once that instant's setpoint is here
+        (outer before inner, as in the lockstep)."""
+        t = self.meas.t
+        if not self.is_instant(t, 1.0 / self.rate):
+            return
+        self.pending_t = t
+        outer_due = self.outer_rate > 0 and self.is_instant(t, 1.0 / self.outer_rate)
+        if self.setpoint is not None and (not outer_due or self.setpoint_t >= t - 1e-6):
+            self.sync_sample()
+
+    def sync_sample(self) -> None:
+        t, self.pending_t = self.pending_t, None
+        if self.new_instant(t):
+            self.sample(t)
+        self.sync_done(t, self.sent)
 
     def all_counters(self) -> dict[str, int]:
         """Transmissions, dropped input and the loop's timing, as integers (jitter in us)."""
@@ -108,6 +142,10 @@ class AttitudeNode(QuadNode):
         now = self.get_clock().now().nanoseconds * 1e-9
         if not self.new_instant(now):
             return
+        self.sample(now)
+
+    def sample(self, now: float) -> None:
+        """One inner-loop step at clock time now; control out when the trigger sends."""
         if self.t_start is None:
             self.t_start = now
             self.loop.reset(self.meas, self.setpoint)
@@ -115,6 +153,7 @@ class AttitudeNode(QuadNode):
         if reason[0]:
             stamp = self.meas.t if self.command_stamp == 'odom' else now
             self.control_pub.publish(interfaces.wrench_to_msg(self.loop.held, stamp))
+            self.sent += 1
 
     def publish_stats(self) -> None:
         self.stats_pub.publish(interfaces.transmissions_to_msg(self.get_fully_qualified_name(), self.all_counters()))

@@ -159,24 +159,32 @@ def fly(
     extra_params: dict[str, dict[str, Any]] | None = None,
     rtf: float | None = None,
     record: str | os.PathLike | None = None,
+    sync: bool = False,
 ) -> Flight:
     """Fly scenario s over the ROS graph for duration_s seconds of flight (after connection).
 
     rtf: run every node on simulated time, the plant publishing /clock at this real-time
     factor (durations are then simulated seconds); None: wall time.
     record: a bag folder to create; the recorder runs as its own process, started before
-    anything moves and stopped last, so the bag holds the whole flight."""
+    anything moves and stopped last, so the bag holds the whole flight.
+    sync: synchronous simulated time (the plant advances when every due loop is done, as fast
+    as the nodes go; the headless lockstep's schedule); rtf is then ignored."""
+    if sync:
+        rtf = None
     workdir = Path(workdir or tempfile.mkdtemp(prefix=f'quad-fly-{mode}-'))
     workdir.mkdir(parents=True, exist_ok=True)
-    params_file = write_parameters(s, mode, workdir, namespace, rtf, extra_params)
-    commands = node_commands(params_file, workdir, namespace, rtf, record)
-    with domain_lease(domain) as dom, MonitorSession(dom, namespace, rtf) as monitor:
+    params_file = write_parameters(s, mode, workdir, namespace, rtf, extra_params, sync, record is not None, duration_s)
+    commands = node_commands(params_file, workdir, namespace, rtf is not None or sync, record)
+    simulated = rtf is not None or sync
+    with domain_lease(domain) as dom, MonitorSession(dom, namespace, simulated, odom_last=sync) as monitor:
         launch = Launch(graph_env(dom), workdir, connect_timeout_s)
         try:
-            launch.start_in_order(commands, monitor, record is not None)
+            launch.start_in_order(commands, monitor, record is not None, sync)
             t_start = launch.wait_for_window(monitor)
+            if sync:  # the plant's clock starts at 0 once every loop and observer listens
+                t_start = 0.0
             t_end = t_start + duration_s
-            launch.fly_until(monitor, t_end, duration_s, rtf)
+            launch.fly_until(monitor, t_end, duration_s, rtf, sync)
             launch.stop_in_order(record is not None)
         finally:
             launch.stop_all()
@@ -188,6 +196,9 @@ def fly(
         counters = {k: v for k, v in stats['attitude_controller'].items() if k != 'loop'}
         transmissions = {**transmissions, **counters}
     report = flight_report_of(s, mode, data, transmissions, t_start, t_end, rtf, launch, stats, record)
+    if sync:
+        report['clock'] = 'synchronous'
+        report['sync'] = (stats.get('plant') or {}).get('sync')
     return Flight(report, launch.codes, stats, workdir)
 
 
@@ -198,9 +209,21 @@ def write_parameters(
     namespace: str,
     rtf: float | None,
     extra_params: dict[str, dict[str, Any]] | None,
+    sync: bool = False,
+    recording: bool = False,
+    duration_s: float = 0.0,
 ) -> Path:
     """The scenario as one --params-file for the three nodes (simulated time and stats paths set)."""
     params = node_parameters(s, mode)
+    if sync:
+        for node in params.values():
+            node.update(use_sim_time=True, sync=True)
+        params['plant']['sync_loops'] = ['position_controller', 'attitude_controller']
+        params['plant']['sync_rates_hz'] = [float(s.outer_rate_hz), float(s.inner_rate_hz)]
+        # Both loops, the runner's monitor and the recorder hear odometry from t = 0.
+        params['plant']['sync_subscribers'] = 3 + int(recording)
+        params['plant']['sync_stop_s'] = float(duration_s)
+        params['attitude_controller']['sync_outer_rate_hz'] = float(s.outer_rate_hz)
     params['plant']['stats_path'] = str(workdir / 'plant_stats.json')
     params['attitude_controller']['stats_path'] = str(workdir / 'attitude_stats.json')
     params['position_controller']['stats_path'] = str(workdir / 'position_stats.json')
@@ -216,7 +239,7 @@ def write_parameters(
 
 
 def node_commands(
-    params_file: Path, workdir: Path, namespace: str, rtf: float | None, record: str | os.PathLike | None
+    params_file: Path, workdir: Path, namespace: str, simulated: bool, record: str | os.PathLike | None
 ) -> list[tuple[str, list[str]]]:
     """(name, argv) of every process in start order: the recorder first when recording."""
     ns_args = ['-r', f'__ns:={namespace}'] if namespace else []
@@ -230,7 +253,7 @@ def node_commands(
             'topics': [t for t, _ in RECORDED],
             'types': [ty for _, ty in RECORDED],
         }
-        if rtf is not None:
+        if simulated:
             rec['use_sim_time'] = True
         rec_file = workdir / 'recorder.yaml'
         rec_file.write_text(yaml.safe_dump(as_params_file({'recorder': rec}, namespace), sort_keys=False))
@@ -242,8 +265,8 @@ def node_commands(
 class MonitorSession:
     """The in-process monitor node on its own rclpy context, spun on a background thread."""
 
-    def __init__(self, domain: int, namespace: str, rtf: float | None) -> None:
-        self.domain, self.namespace, self.rtf = domain, namespace, rtf
+    def __init__(self, domain: int, namespace: str, simulated: bool, odom_last: bool = False) -> None:
+        self.domain, self.namespace, self.simulated, self.odom_last = domain, namespace, simulated, odom_last
 
     def __enter__(self) -> Any:
         import rclpy
@@ -254,7 +277,9 @@ class MonitorSession:
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=self.domain, signal_handler_options=SignalHandlerOptions.NO)
-        self.monitor = Monitor(self.namespace, context=self.context, use_sim_time=self.rtf is not None)
+        self.monitor = Monitor(
+            self.namespace, context=self.context, use_sim_time=self.simulated, odom_last=self.odom_last
+        )
         self.executor = make_executor('events', context=self.context)
         self.executor.add_node(self.monitor)
         self.spinning = threading.Event()
@@ -300,14 +325,16 @@ class Launch:
                 raise GraphError(f'{what} within {self.connect_timeout_s:g} s; logs in {self.workdir}')
             time.sleep(0.02)
 
-    def start_in_order(self, commands: list[tuple[str, list[str]]], monitor: Any, recording: bool) -> None:
+    def start_in_order(
+        self, commands: list[tuple[str, list[str]]], monitor: Any, recording: bool, sync: bool = False
+    ) -> None:
         """Recorder (subscribed before anything moves), plant, attitude loop, then the position
         loop once the monitor hears the plant and the attitude loop's publisher: nothing moves
         before the first setpoint, and the monitor must not miss the first commands."""
         for name, cmd in commands:
             if name == 'plant' and recording:
                 self.wait_for(lambda: monitor.recorder_ready([t for t, _ in RECORDED]), 'recorder not subscribed')
-            if name == 'position_controller':
+            if name == 'position_controller' and not sync:  # on sync the plant waits for every loop
                 self.wait_for(
                     lambda: monitor.count(interfaces.ODOM) > 0 and monitor.count_publishers(interfaces.CONTROL) > 0,
                     'plant and attitude loop not discovered',
@@ -334,14 +361,16 @@ class Launch:
         self.timings['flight_started_before_window_s'] = t_start - snap[interfaces.CONTROL][0][0]
         return t_start
 
-    def fly_until(self, monitor: Any, t_end: float, duration_s: float, rtf: float | None) -> None:
+    def fly_until(self, monitor: Any, t_end: float, duration_s: float, rtf: float | None, sync: bool = False) -> None:
         """Until the monitor's clock reaches t_end (on simulated time, however long that takes);
         records each process's CPU share meanwhile."""
         cpu0 = {p.name: cpu_seconds(p.popen.pid) for p in self.procs}
         cpu0['monitor'] = time.process_time()
         wall0 = time.monotonic()
-        wall_deadline = wall0 + duration_s / (rtf or 1.0) * 3 + 30
-        while monitor.get_clock().now().nanoseconds * 1e-9 < t_end:
+        # Synchronous time runs as fast as the nodes go: far slower than real time on a busy machine.
+        wall_deadline = wall0 + (duration_s * 40 + 60 if sync else duration_s / (rtf or 1.0) * 3 + 30)
+        # A microsecond of slack: the plant's clock is a sum of physics steps, rounded to nanoseconds.
+        while monitor.get_clock().now().nanoseconds * 1e-9 < t_end - 1e-6:
             if time.monotonic() > wall_deadline:
                 raise GraphError(f'the flight did not reach {duration_s:g} s of simulated time')
             self.check_alive('during the flight')

@@ -24,7 +24,12 @@ from quad_msgs_util.flight_report import TOPICS, TRANSMISSIONS_TOPIC, message_ro
 class Monitor(Node):
     """Records (arrival time, stamp, values) per topic; thread-safe snapshot()."""
 
-    def __init__(self, namespace: str = '', context: Any = None, use_sim_time: bool = False) -> None:
+    def __init__(
+        self, namespace: str = '', context: Any = None, use_sim_time: bool = False, odom_last: bool = False
+    ) -> None:
+        """odom_last: subscribe to odometry only once every other topic's publisher is matched; a
+        plant on synchronous time starts when its odometry has every subscriber, so the monitor
+        then misses nothing of the flight."""
         from rclpy.parameter import Parameter
 
         super().__init__(
@@ -37,14 +42,39 @@ class Monitor(Node):
         self.rows: dict[str, list] = {t: [] for t in TOPICS}
         self.transmissions: dict[str, int] = {}
         qos = interfaces.MONITOR_QOS
-        for topic, cls in (
-            (interfaces.ODOM, Odometry),
-            (interfaces.REFERENCE, MultiDOFJointTrajectory),
-            (interfaces.ATTITUDE_SETPOINT, JointState),
-            (interfaces.CONTROL, WrenchStamped),
-        ):
+        self.others = [
             self.create_subscription(cls, topic, lambda m, t=topic: self._on(t, m), qos)
+            for topic, cls in (
+                (interfaces.REFERENCE, MultiDOFJointTrajectory),
+                (interfaces.ATTITUDE_SETPOINT, JointState),
+                (interfaces.CONTROL, WrenchStamped),
+            )
+        ]
         self.create_subscription(DiagnosticStatus, TRANSMISSIONS_TOPIC, lambda m: self._stats(m), qos)
+        self.odom_sub = None
+        if odom_last:
+            self.matched_at: float | None = None
+            from rclpy.clock import Clock, ClockType
+
+            # A steady clock: on simulated time there is no /clock before the plant starts.
+            steady = Clock(clock_type=ClockType.STEADY_TIME)
+            self.odom_timer = self.create_timer(0.05, self._subscribe_odom_when_matched, clock=steady)
+        else:
+            self._subscribe_odom()
+
+    def _subscribe_odom(self) -> None:
+        qos = interfaces.MONITOR_QOS
+        self.odom_sub = self.create_subscription(Odometry, interfaces.ODOM, lambda m: self._on(interfaces.ODOM, m), qos)
+
+    def _subscribe_odom_when_matched(self) -> None:
+        # The writers match a moment after this reader does: a few tenths of a second of margin.
+        if not all(s.get_publisher_count() > 0 for s in self.others):
+            return
+        now = time.monotonic()
+        self.matched_at = self.matched_at or now
+        if now - self.matched_at >= 0.3:
+            self.odom_timer.cancel()
+            self._subscribe_odom()
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9

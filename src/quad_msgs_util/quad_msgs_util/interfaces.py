@@ -36,6 +36,8 @@ REFERENCE = 'reference'
 ATTITUDE_SETPOINT = 'attitude_setpoint'
 CONTROL = 'control'
 TRANSMISSIONS = '~/transmissions'
+# Synchronous simulated time only (docs/architecture.md): each loop says it finished an instant.
+SYNC_DONE = 'sync/done'
 SETPOINT_NAMES = ['roll', 'pitch', 'yaw', 'thrust']
 WORLD_FRAME = 'odom'
 BODY_FRAME = 'base_link'
@@ -53,6 +55,13 @@ STATE_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
     depth=10,
     durability=DurabilityPolicy.VOLATILE,
+)
+# A loop's 'done' must reach a plant that starts later: kept for late joiners, never dropped.
+SYNC_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE,
+    history=HistoryPolicy.KEEP_LAST,
+    depth=20,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
 # A recorder or monitor that must see every message queues more on its side.
 MONITOR_QOS = QoSProfile(
@@ -209,6 +218,24 @@ def reference_from_msg(msg: MultiDOFJointTrajectory) -> RefSample | None:
         yaw_acc = a.angular.z
     ref = RefSample(stamp_to_sec(msg.header.stamp), pos, vel, acc, yaw, yaw_rate, yaw_acc, roll, pitch)
     return ref if ref.is_finite() else None
+
+
+def sync_done_to_msg(t: float, loop: str, published: int):
+    """Loop `loop` finished instant t having published `published` messages in all."""
+    from std_msgs.msg import Header
+
+    msg = Header()
+    sec_to_stamp(t, msg.stamp)
+    msg.frame_id = f'{loop} {published}'
+    return msg
+
+
+def sync_done_from_msg(msg) -> tuple[float, str, int] | None:
+    """(instant, loop, messages published) of a sync/done message, or None if malformed."""
+    parts = msg.frame_id.split()
+    if len(parts) != 2 or not parts[1].isdigit():
+        return None
+    return stamp_to_sec(msg.stamp), parts[0], int(parts[1])
 
 
 def transmissions_to_msg(node_name: str, counters: dict) -> DiagnosticStatus:

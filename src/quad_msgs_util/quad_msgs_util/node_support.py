@@ -37,6 +37,8 @@ def _descriptor(f: dataclasses.Field, default: Any) -> ParameterDescriptor:
         d.type = ParameterType.PARAMETER_STRING
         if choices:
             d.additional_constraints = 'one of: ' + ', '.join(choices)
+    elif isinstance(default, (tuple, list)) and default and all(isinstance(x, str) for x in default):
+        d.type = ParameterType.PARAMETER_STRING_ARRAY
     elif isinstance(default, (tuple, list)):
         d.type = ParameterType.PARAMETER_DOUBLE_ARRAY
         if lo is not None or hi is not None:
@@ -93,7 +95,7 @@ def _declare_field(node: Node, name: str, f: dataclasses.Field, default: Any) ->
     if isinstance(default, float) and isinstance(v, int) and not isinstance(v, bool):
         v = float(v)
     if isinstance(default, tuple):
-        v = tuple(float(x) for x in v)
+        v = tuple(str(x) for x in v) if default and isinstance(default[0], str) else tuple(float(x) for x in v)
     lo, hi, choices = f.metadata['lo'], f.metadata['hi'], f.metadata['choices']
     if choices is not None and v not in choices:
         raise StartupError(f'parameter {name}={v!r} is not one of {", ".join(choices)}')
@@ -237,8 +239,8 @@ class QuadNode(Node):
             f'dropped malformed {what} message ({self.dropped[what]} so far)', throttle_duration_sec=5.0
         )
 
-    def subscribe_odometry(self) -> None:
-        """Keep the newest valid odometry in self.meas (a one-row Measurement)."""
+    def subscribe_odometry(self, on_new: Callable[[], None] | None = None) -> None:
+        """Keep the newest valid odometry in self.meas (a one-row Measurement); on_new() after each."""
         from nav_msgs.msg import Odometry
 
         from . import interfaces
@@ -249,8 +251,35 @@ class QuadNode(Node):
                 self.drop('odom')
             else:
                 self.meas = m
+                if on_new is not None:
+                    on_new()
 
         self.create_subscription(Odometry, interfaces.ODOM, on_odom, interfaces.STATE_QOS)
+
+    def declare_sync(self, period: float) -> bool:
+        """The ``sync`` parameter: on synchronous simulated time the loop samples on each odometry
+        stamped at one of its instants (multiples of its period) and then reports on sync/done."""
+        sync = declare(
+            self, 'sync', False, "synchronous simulated time: sample on odometry at this loop's instants, report done"
+        )
+        if sync:
+            from std_msgs.msg import Header
+
+            from . import interfaces
+
+            self.sync_period = period
+            self.sync_pub = self.create_publisher(Header, interfaces.SYNC_DONE, interfaces.SYNC_QOS)
+        return sync
+
+    def is_instant(self, t: float, period: float) -> bool:
+        """t is a multiple of period (to a microsecond: stamps are rounded to nanoseconds)."""
+        k = round(t / period)
+        return abs(k * period - t) < 1e-6
+
+    def sync_done(self, t: float, published: int) -> None:
+        from . import interfaces
+
+        self.sync_pub.publish(interfaces.sync_done_to_msg(t, self.get_name(), published))
 
     def close(self) -> None:
         """Called once after spinning stops, before destroy_node: flush counters and files."""

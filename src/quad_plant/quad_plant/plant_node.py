@@ -27,6 +27,7 @@ from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare
 
 from .core.disturbances import DisturbanceParams, NoiseParams
 from .core.dynamics import QuadrotorPlant
+from .core.sync import SyncDigest, SyncSchedule
 
 # Longest stretch of physics one tick may integrate: if the process is starved, simulated time
 # falls behind (the achieved real-time factor reports it) instead of jumping.
@@ -53,6 +54,7 @@ class PlantNode(QuadNode):
         noise = declare_schema(self, NoiseParams, 'noise.')
         self.stats_path = declare(self, 'stats_path', '', 'write counters and latencies as JSON here on exit')
         self.use_sim_time = self.get_parameter('use_sim_time').value
+        self.schedule = self._declare_sync()
         if len(position) != 3:
             raise StartupError('initial_position needs 3 values')
         try:
@@ -66,6 +68,10 @@ class PlantNode(QuadNode):
         self.odom_pub = self.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10) if self.use_sim_time else None
         self.create_subscription(WrenchStamped, interfaces.CONTROL, self.on_control, interfaces.COMMAND_QOS)
+        if self.schedule is not None:
+            from std_msgs.msg import Header
+
+            self.create_subscription(Header, interfaces.SYNC_DONE, self.on_sync_done, interfaces.SYNC_QOS)
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.t0_ros = self.get_clock().now().nanoseconds * 1e-9 if not self.use_sim_time else 0.0
         self.started = False
@@ -77,7 +83,10 @@ class PlantNode(QuadNode):
         self.received = 0
         self.odom_published = 0
         self.latency: list[float] = []
-        self.create_timer(1.0 / self.tick_rate, self.on_tick, clock=self.wall)
+        if self.schedule is None:
+            self.create_timer(1.0 / self.tick_rate, self.on_tick, clock=self.wall)
+        else:
+            self.sync_start_timer = self.create_timer(0.05, self.on_sync_start, clock=self.wall)
         self.get_logger().info(
             f'vehicle {vehicle.name} ({vehicle.mass:.3g} kg), physics {1 / self.dt:.0f} Hz, odom '
             f'{self.odom_rate:g} Hz, {"sim time x" + format(self.rtf, "g") if self.use_sim_time else "wall time"};'
@@ -114,6 +123,67 @@ class PlantNode(QuadNode):
         else:
             self.plant.t += n * self.dt
 
+    def _declare_sync(self) -> SyncSchedule | None:
+        """sync, sync_loops, sync_rates_hz, sync_subscribers: the schedule, or None off sync."""
+        sync = declare(self, 'sync', False, 'synchronous simulated time: advance when every due loop is done')
+        loops = declare(self, 'sync_loops', ('position_controller', 'attitude_controller'), 'with sync: the loops')
+        rates = declare(self, 'sync_rates_hz', (50.0, 100.0), 'with sync: their rates (Hz)', 0.1, 10000.0)
+        self.sync_subscribers = declare(
+            self, 'sync_subscribers', 2, 'with sync: odometry subscribers to wait for before t = 0', 0, 1000
+        )
+        self.sync_stop_s = declare(
+            self, 'sync_stop_s', 0.0, 'with sync: hold the clock at this time (s; 0: run until stopped)', 0.0, 1e6
+        )
+        if not sync:
+            return None
+        if not self.use_sim_time:
+            raise StartupError('sync needs use_sim_time:=true (the plant publishes /clock)')
+        if len(loops) != len(rates):
+            raise StartupError(f'sync_loops has {len(loops)} names but sync_rates_hz {len(rates)} rates')
+        try:
+            schedule = SyncSchedule(dict(zip(loops, rates)), self.dt, commanders=('attitude_controller',))
+        except ValueError as e:
+            raise StartupError(str(e)) from None
+        self.digest = SyncDigest()
+        return schedule
+
+    def on_sync_start(self) -> None:
+        """t = 0 once every loop and observer listens (so nothing of the flight is missed)."""
+        if self.odom_pub.get_subscription_count() < self.sync_subscribers:
+            return
+        if self.count_publishers(interfaces.SYNC_DONE) < len(self.schedule.steps):
+            return
+        self.sync_start_timer.cancel()
+        self.started = True
+        self.wall_start = time.monotonic()
+        self.get_logger().info('synchronous simulated time: every loop is here, t = 0')
+        self.publish_instant()
+
+    def publish_instant(self) -> None:
+        self.digest.instant(self.plant.true_state().position[0])
+        c = ClockMsg()
+        interfaces.sec_to_stamp(self.plant.t, c.clock)
+        self.clock_pub.publish(c)
+        self.odom_pub.publish(interfaces.odom_to_msg(self.plant.measure(), self.plant.t))
+        self.odom_published += 1
+
+    def on_sync_done(self, msg) -> None:
+        done = interfaces.sync_done_from_msg(msg)
+        if done is None:
+            self.drop('sync_done')
+            return
+        self.schedule.done(*done)
+        self.sync_advance()
+
+    def sync_advance(self) -> None:
+        """Integrate to the next instant once the current one is complete (and hold at sync_stop_s)."""
+        if not self.started or not self.schedule.complete(self.received):
+            return
+        if self.sync_stop_s and self.plant.t >= self.sync_stop_s - 0.5 * self.dt:
+            return
+        self.plant.step(self.schedule.advance())
+        self.publish_instant()
+
     def _declare_scale(self, key: str) -> float | tuple[float, ...]:
         """scale.<key>: one factor, or for a per-axis parameter one factor or one per axis."""
         if key not in PER_AXIS_SCALES:
@@ -130,7 +200,7 @@ class PlantNode(QuadNode):
         if u is None:
             self.drop('control')
             return
-        if not self.started:
+        if not self.started and self.schedule is None:
             self.started = True
             self.next_odom = self.plant.t
             if not self.use_sim_time:
@@ -138,6 +208,12 @@ class PlantNode(QuadNode):
             self.wall_start = time.monotonic()
             self.sim_at_start = self.plant.t
             self.get_logger().info('first control command: integrating')
+        if self.schedule is not None:
+            self.received += 1
+            self.digest.command(interfaces.stamp_to_sec(msg.header.stamp), u[0])
+            self.plant.command(u)
+            self.sync_advance()
+            return
         self.advance()
         self.received += 1
         arrival = self.get_clock().now().nanoseconds * 1e-9
@@ -186,6 +262,8 @@ class PlantNode(QuadNode):
             'latency_p50_s': float(np.percentile(lat, 50)) if len(lat) else None,
             'latency_p99_s': float(np.percentile(lat, 99)) if len(lat) else None,
         }
+        if self.schedule is not None:
+            stats['sync'] = self.digest.report()
         self.get_logger().info('stats ' + json.dumps(stats))
         if self.stats_path:
             with open(self.stats_path, 'w') as fh:

@@ -64,9 +64,10 @@ class PositionNode(QuadNode):
                 MultiDOFJointTrajectory, interfaces.REFERENCE, self.on_reference, interfaces.STATE_QOS
             )
         self.setpoint_pub = self.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_QOS)
-        self.subscribe_odometry()
+        self.sync = self.declare_sync(1.0 / self.rate)
+        self.subscribe_odometry(self.on_sync_odometry if self.sync else None)
         self.armed_sub = None
-        if self.builtin is not None:
+        if self.builtin is not None and not self.sync:
             self.armed_sub = self.create_subscription(
                 WrenchStamped, interfaces.CONTROL, self.on_first_control, interfaces.COMMAND_QOS
             )
@@ -75,7 +76,8 @@ class PositionNode(QuadNode):
         self.initialised = False
         self.published = 0
         self.timing = LoopTiming(1.0 / self.rate)
-        self.create_timer(1.0 / self.rate, self.on_timer)
+        if not self.sync:
+            self.create_timer(1.0 / self.rate, self.on_timer)
         self.get_logger().info(f'controller {name} at {self.rate:g} Hz, reference {ref_name}')
 
     def on_first_control(self, msg: WrenchStamped) -> None:
@@ -102,12 +104,27 @@ class PositionNode(QuadNode):
         z = np.zeros(3)
         return RefSample(t, self.meas.position[0].copy(), z, z.copy(), float(self.meas.euler[0, 2]))
 
+    def on_sync_odometry(self) -> None:
+        """Synchronous simulated time: odometry stamped at one of this loop's instants is its
+        sample; the flight, and the reference, start at the first one."""
+        t = self.meas.t
+        if not self.is_instant(t, 1.0 / self.rate) or not self.new_instant(t):
+            return
+        if self.t_start is None:
+            self.t_start = t
+        self.sample(t)
+        self.sync_done(t, self.published)
+
     def on_timer(self) -> None:
         if self.meas is None:
             return
         now = self.get_clock().now().nanoseconds * 1e-9
         if not self.new_instant(now):
             return
+        self.sample(now)
+
+    def sample(self, now: float) -> None:
+        """One outer-loop sample at clock time now: setpoint (and a built-in reference) out."""
         if self.builtin is None and self.t_start is None:
             self.t_start = now
         ref = self.current_reference(0.0 if self.t_start is None else now - self.t_start)

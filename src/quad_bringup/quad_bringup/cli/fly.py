@@ -29,6 +29,12 @@ def register(sub: Any) -> None:
         help='run on simulated time (use_sim_time), the plant publishing /clock at F x real time '
         "(default: the scenario's; the 1 kHz paper scenarios fly at 0.25)",
     )
+    p.add_argument(
+        '--sync',
+        action='store_true',
+        help='synchronous simulated time: the plant advances when every due loop has finished its sample, '
+        'as fast as the nodes go; the flight is then the headless run, sample for sample',
+    )
     p.add_argument('--namespace', default='', metavar='NS', help='push the whole vehicle into namespace NS')
     p.add_argument('--record', metavar='DIR', help='record the flight into the bag folder DIR (must not exist)')
 
@@ -41,8 +47,18 @@ def run(args: argparse.Namespace) -> int:
     rtf = args.rtf if args.rtf is not None else s.graph_rtf
     if not args.json:
         clock = f'simulated time at {rtf:g} x real time' if rtf else 'wall time'
+        clock = 'synchronous simulated time' if args.sync else clock
         print(f'flying {s.name} in {args.mode} mode for {duration:g} s over ROS 2 on {clock} ...', file=sys.stderr)
-    flight = fly(s, args.mode, duration, workdir=args.workdir, rtf=rtf, namespace=args.namespace, record=args.record)
+    flight = fly(
+        s,
+        args.mode,
+        duration,
+        workdir=args.workdir,
+        rtf=rtf,
+        namespace=args.namespace,
+        record=args.record,
+        sync=args.sync,
+    )
     print(json.dumps(flight.report) if args.json else flight_text(flight.report))
     for line in missed_sample_warnings(flight.report):
         print(f'quad: warning: {line}', file=sys.stderr)

@@ -201,26 +201,22 @@ def simulate(
     n_progress = max(1, int(round(1.0 / s.physics_dt)))
 
     plant.reset(np.array(s.initial_position, float), s.initial_yaw)
-    ref = reference.sample(0.0)
-    meas = plant.measure()
-    outer.reset(meas, ref)
-    setpoint = outer.update(meas, ref)
-    inner.reset(meas, setpoint)
-
     log = FullLog() if sink is None else sink
     log.start(n_total // n_inner + 1, batch)
-    first_outer = True
     k = 0
     while k <= n_total:
         t = k * s.physics_dt
         # One odometry sample per instant, shared by both loops as over the graph (both nodes
-        # hear the same message).
+        # hear the same message); the first one also starts both controllers, as a node starts
+        # from the first odometry it receives.
         meas = plant.measure() if k % n_outer == 0 or k % n_inner == 0 else None
         if k % n_outer == 0:
             ref = reference.sample(t)
-            if not first_outer:
-                setpoint = outer.update(meas, ref)
-            first_outer = False
+            if k == 0:
+                outer.reset(meas, ref)
+            setpoint = outer.update(meas, ref)
+            if k == 0:
+                inner.reset(meas, setpoint)
         if k % n_inner == 0:
             reason = inner.step(t, meas, setpoint)
             plant.command(inner.held)

@@ -1,0 +1,91 @@
+"""Synchronous simulated time: a flight over the ROS graph is the headless lockstep, sample for
+sample. The plant advances only when every loop due at an instant has finished it, so the same
+instants are measured with the same noise draws, the same commands are sent at the same
+instants, and the vehicle flies the same path, whatever the load on the machine.
+
+Compared (docs/architecture.md): the number of instants and the sum of the true positions at
+them, the number of commands the plant received, the sum of their stamps and of their values,
+against the same sums of the headless run; and the flight report's count of control messages
+the sender sent and its split into rule sends and heartbeats."""
+
+import numpy as np
+import pytest
+
+from quad_attitude_ctl.core.inner_loop import InnerLoop
+from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, NONE
+from quad_bringup.core.lockstep import simulate
+from quad_bringup.core.scenarios import SCENARIOS, get_scenario
+from quad_bringup.graph import fly
+
+pytestmark = pytest.mark.graph
+
+
+def headless_digest(s, mode: str, duration_s: float) -> dict:
+    """The plant's sync digest, computed from a headless run of the same scenario."""
+    sent = []
+    original = InnerLoop.step
+
+    def step(self, t, meas, setpoint):
+        reason = original(self, t, meas, setpoint)
+        if reason[0] != NONE:
+            sent.append((t, self.held[0].copy(), int(reason[0])))
+        return reason
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(InnerLoop, 'step', step)
+    try:
+        r = simulate(s, mode, duration_s=duration_s)
+    finally:
+        mp.undo()
+    return {
+        'instants': len(r.t),
+        'position_sum': r.position[:, 0].sum(axis=0),
+        'commands': len(sent),
+        'stamp_sum': sum(t for t, _, _ in sent),
+        'command_sum': np.sum([u for _, u, _ in sent], axis=0),
+        'events': sum(1 for *_, why in sent if why == EVENT),
+        'heartbeats': sum(1 for *_, why in sent if why == HEARTBEAT),
+    }
+
+
+def assert_same_flight(f, h: dict) -> None:
+    g = f.report['sync']
+    why = (g, {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in h.items()})
+    assert set(f.exit_codes.values()) == {0}, f.exit_codes
+    assert g['instants'] == h['instants'] and g['commands'] == h['commands'], why
+    assert g['stamp_sum'] == pytest.approx(h['stamp_sum'], rel=1e-12, abs=1e-6), why
+    assert np.allclose(g['position_sum'], h['position_sum'], rtol=1e-9, atol=1e-9), why
+    assert np.allclose(g['command_sum'], h['command_sum'], rtol=1e-9, atol=1e-9), why
+    sender = f.node_stats['attitude_controller']
+    assert sender['sent'] == h['commands'] and sender['events'] == h['events'], (sender, h)
+    assert sender['heartbeats'] == h['heartbeats'], (sender, h)
+    assert sender['samples_missed'] == 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('mode', ['periodic', 'event'])
+def test_the_demo_over_the_graph_is_its_headless_run_full_length(mode, tmp_path):
+    s = get_scenario('demo')
+    f = fly(s, mode, s.duration_s, workdir=tmp_path, sync=True)
+    assert f.report['clock'] == 'synchronous'
+    assert_same_flight(f, headless_digest(s, mode, s.duration_s))
+
+
+@pytest.mark.slow
+def test_paper003_event_flight_is_its_headless_run_full_length(tmp_path):
+    s = get_scenario('paper003')
+    f = fly(s, 'event', s.duration_s, workdir=tmp_path, sync=True)
+    h = headless_digest(s, 'event', s.duration_s)
+    assert_same_flight(f, h)
+    assert h['commands'] <= 778 * (h['instants'] - 1) / 10000  # the paper's count, over real topics
+
+
+SHORT_S = {name: (0.5 if SCENARIOS[name].inner_rate_hz >= 1000 else 2.0) for name in SCENARIOS}
+
+
+@pytest.mark.parametrize('name', sorted(SCENARIOS))
+@pytest.mark.parametrize('mode', ['periodic', 'event'])
+def test_every_scenario_over_the_graph_is_its_headless_run(name, mode, tmp_path):
+    s = get_scenario(name)
+    f = fly(s, mode, SHORT_S[name], workdir=tmp_path, sync=True)
+    assert_same_flight(f, headless_digest(s, mode, SHORT_S[name]))
