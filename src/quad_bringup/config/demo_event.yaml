@@ -11,6 +11,12 @@
     - 1.0
     initial_yaw: 0.0
     seed: 1
+    sync_loops:
+    - position_controller
+    - attitude_controller
+    sync_rates_hz:
+    - 50.0
+    - 100.0
     disturbance.force_std: 0.05
     disturbance.hold_s: 0.05
     noise.position_std:
@@ -39,6 +45,7 @@
     vehicle: paper002
     rate_hz: 100.0
     mode: event
+    sync_outer_rate_hz: 50.0
     trigger: relative
     relative.min_inter_event_s: 0.02
     relative.max_silence_s: 0.3

@@ -11,6 +11,12 @@
     - 1.0
     initial_yaw: 0.0
     seed: 1
+    sync_loops:
+    - position_controller
+    - attitude_controller
+    sync_rates_hz:
+    - 50.0
+    - 100.0
     disturbance.force_std: 0.05
     disturbance.hold_s: 0.05
     noise.position_std:
@@ -39,3 +45,4 @@
     vehicle: paper002
     rate_hz: 100.0
     mode: periodic
+    sync_outer_rate_hz: 50.0

@@ -3,6 +3,7 @@
     ros2 launch quad_bringup cascade.launch.py                      # demo scenario, periodic
     ros2 launch quad_bringup cascade.launch.py mode:=event namespace:=uav1
     ros2 launch quad_bringup cascade.launch.py params_file:=/path/to/my_params.yaml
+    ros2 launch quad_bringup cascade.launch.py sync:=true    # synchronous simulated time
 
 The parameter files in share/quad_bringup/config are ``./quad params --scenario demo --mode M``.
 (This workspace's own runner, ``./quad fly``, starts the same executables without launch,
@@ -24,8 +25,11 @@ def generate_launch_description() -> LaunchDescription:
     params_file = LaunchConfiguration('params_file')
     namespace = LaunchConfiguration('namespace')
     use_sim_time = LaunchConfiguration('use_sim_time')
+    sync = LaunchConfiguration('sync')
     default_params = PythonExpression(["'", config, "/demo_' + '", mode, "' + '.yaml'"])
-    common = [params_file, {'use_sim_time': use_sim_time}]
+    on_sync = PythonExpression(["'", sync, "'.lower() == 'true'"])
+    sim_time = PythonExpression(["'", use_sim_time, "'.lower() == 'true' or '", sync, "'.lower() == 'true'"])
+    common = [params_file, {'use_sim_time': sim_time, 'sync': on_sync}]
     return LaunchDescription(
         [
             DeclareLaunchArgument(
@@ -40,6 +44,12 @@ def generate_launch_description() -> LaunchDescription:
             DeclareLaunchArgument('namespace', default_value='', description='namespace of the vehicle'),
             DeclareLaunchArgument(
                 'use_sim_time', default_value='false', description='run on /clock published by the plant'
+            ),
+            DeclareLaunchArgument(
+                'sync',
+                default_value='false',
+                choices=['true', 'false'],
+                description='synchronous simulated time: the plant advances when every loop finished its instant',
             ),
             Node(
                 package='quad_plant',

@@ -218,12 +218,9 @@ def write_parameters(
     if sync:
         for node in params.values():
             node.update(use_sim_time=True, sync=True)
-        params['plant']['sync_loops'] = ['position_controller', 'attitude_controller']
-        params['plant']['sync_rates_hz'] = [float(s.outer_rate_hz), float(s.inner_rate_hz)]
         # Both loops, the runner's monitor and the recorder hear odometry from t = 0.
         params['plant']['sync_subscribers'] = 3 + int(recording)
         params['plant']['sync_stop_s'] = float(duration_s)
-        params['attitude_controller']['sync_outer_rate_hz'] = float(s.outer_rate_hz)
     params['plant']['stats_path'] = str(workdir / 'plant_stats.json')
     params['attitude_controller']['stats_path'] = str(workdir / 'attitude_stats.json')
     params['position_controller']['stats_path'] = str(workdir / 'position_stats.json')

@@ -49,6 +49,9 @@ def node_parameters(s: Scenario, mode: str) -> dict[str, dict[str, Any]]:
         'seed': int(s.seed),
     }
     plant.update({f'scale.{k}': _scale_value(k, v) for k, v in s.uncertainty.items()})
+    # Used with sync:=true only (synchronous simulated time): which loops the plant waits for.
+    plant['sync_loops'] = ['position_controller', 'attitude_controller']
+    plant['sync_rates_hz'] = [float(s.outer_rate_hz), float(s.inner_rate_hz)]
     plant.update(_typed(DisturbanceParams, s.disturbance, 'disturbance.'))
     plant.update(_typed(NoiseParams, s.noise, 'noise.'))
     outer_cls = outer_registry().get_class(s.outer)
@@ -66,6 +69,7 @@ def node_parameters(s: Scenario, mode: str) -> dict[str, dict[str, Any]]:
         'vehicle': s.vehicle,
         'rate_hz': float(s.inner_rate_hz),
         'mode': mode,
+        'sync_outer_rate_hz': float(s.outer_rate_hz),
     }
     if mode == 'event':
         attitude['trigger'] = trigger
