@@ -70,6 +70,14 @@ def _wait_matched(pub, proc, timeout=20.0):
     time.sleep(0.3)
 
 
+def _acked(pub) -> None:
+    # Depth-1 topics keep only the newest sample: the next one is published once this one was
+    # acknowledged, so a busy receiver cannot lose one (the counts below are exact).
+    from rclpy.duration import Duration
+
+    assert pub.wait_for_all_acked(Duration(seconds=10))
+
+
 def test_attitude_node_drops_and_counts_malformed_odometry_and_setpoints(tmp_path):
     def publish(node, proc):
         odom_pub = node.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
@@ -84,11 +92,12 @@ def test_attitude_node_drops_and_counts_malformed_odometry_and_setpoints(tmp_pat
             if bad == 2:
                 m.pose.pose.orientation.w = 0.5  # not a unit quaternion
             odom_pub.publish(m)
-            time.sleep(0.05)
+            _acked(odom_pub)
         sp = JointState(name=['roll', 'pitch'], position=[0.0, 0.0])
         sp_pub.publish(sp)
-        time.sleep(0.05)
+        _acked(sp_pub)
         sp_pub.publish(JointState(name=['roll', 'pitch', 'yaw', 'thrust'], position=[0.0, math.nan, 0.0, 15.0]))
+        _acked(sp_pub)
         time.sleep(0.5)
 
     stats, out = _publish_and_stop('quad_attitude_ctl', 'attitude_controller', tmp_path / 's.json', publish)
@@ -105,7 +114,7 @@ def test_plant_drops_malformed_commands_and_stays_held(tmp_path):
             m = WrenchStamped()
             m.wrench.force.z = value
             pub.publish(m)
-            time.sleep(0.1)
+            _acked(pub)
         time.sleep(0.3)
 
     stats, _out = _publish_and_stop('quad_plant', 'plant', tmp_path / 'p.json', publish)

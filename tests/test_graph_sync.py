@@ -89,3 +89,10 @@ def test_every_scenario_over_the_graph_is_its_headless_run(name, mode, tmp_path)
     s = get_scenario(name)
     f = fly(s, mode, SHORT_S[name], workdir=tmp_path, sync=True)
     assert_same_flight(f, headless_digest(s, mode, SHORT_S[name]))
+
+
+def test_the_nodes_may_start_in_any_order(tmp_path):
+    s = get_scenario('demo')
+    order = ('position_controller', 'attitude_controller', 'plant')
+    f = fly(s, 'event', 2.0, workdir=tmp_path, sync=True, start_order=order)
+    assert_same_flight(f, headless_digest(s, 'event', 2.0))

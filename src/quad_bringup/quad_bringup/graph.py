@@ -160,6 +160,7 @@ def fly(
     rtf: float | None = None,
     record: str | os.PathLike | None = None,
     sync: bool = False,
+    start_order: tuple[str, ...] | None = None,
 ) -> Flight:
     """Fly scenario s over the ROS graph for duration_s seconds of flight (after connection).
 
@@ -168,13 +169,18 @@ def fly(
     record: a bag folder to create; the recorder runs as its own process, started before
     anything moves and stopped last, so the bag holds the whole flight.
     sync: synchronous simulated time (the plant advances when every due loop is done, as fast
-    as the nodes go; the headless lockstep's schedule); rtf is then ignored."""
+    as the nodes go; the headless lockstep's schedule); rtf is then ignored.
+    start_order: the three nodes' names in the order to start them (on sync any order flies the
+    same flight; on other clocks the default order keeps the monitor from missing the start)."""
     if sync:
         rtf = None
     workdir = Path(workdir or tempfile.mkdtemp(prefix=f'quad-fly-{mode}-'))
     workdir.mkdir(parents=True, exist_ok=True)
     params_file = write_parameters(s, mode, workdir, namespace, rtf, extra_params, sync, record is not None, duration_s)
     commands = node_commands(params_file, workdir, namespace, rtf is not None or sync, record)
+    if start_order is not None:
+        rank = {name: k for k, name in enumerate(('recorder', *start_order))}
+        commands.sort(key=lambda c: rank[c[0]])
     simulated = rtf is not None or sync
     with domain_lease(domain) as dom, MonitorSession(dom, namespace, simulated, odom_last=sync) as monitor:
         launch = Launch(graph_env(dom), workdir, connect_timeout_s)
