@@ -75,7 +75,7 @@ class AttitudeNode(QuadNode):
             self.loop = InnerLoop(controller, trigger)
         except (ValueError, ParameterError) as e:
             raise StartupError(str(e)) from None
-        self.control_pub = self.create_publisher(WrenchStamped, interfaces.CONTROL, interfaces.COMMAND_QOS)
+        self.control_pub = self.create_publisher(WrenchStamped, interfaces.CONTROL, interfaces.COMMAND_PUB_QOS)
         self.stats_pub = self.create_publisher(DiagnosticStatus, interfaces.TRANSMISSIONS, interfaces.STATE_QOS)
         self.sync = self.declare_sync(period)
         self.subscribe_odometry(self.on_sync_odometry if self.sync else None)

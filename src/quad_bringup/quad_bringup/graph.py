@@ -190,7 +190,8 @@ def fly(
             if sync:  # the plant's clock starts at 0 once every loop and observer listens
                 t_start = 0.0
             t_end = t_start + duration_s
-            launch.fly_until(monitor, t_end, duration_s, rtf, sync)
+            # On sync the plant's clock passes the end only once the last instant is complete.
+            launch.fly_until(monitor, t_end + (0.5 * s.physics_dt if sync else 0.0), duration_s, rtf, sync)
             launch.stop_in_order(record is not None)
         finally:
             launch.stop_all()

@@ -42,11 +42,20 @@ SETPOINT_NAMES = ['roll', 'pitch', 'yaw', 'thrust']
 WORLD_FRAME = 'odom'
 BODY_FRAME = 'base_link'
 
-# A lost event is never resent: the command topics keep only the newest sample, reliably.
+# A lost event is never resent: a command subscriber keeps only the newest sample, reliably.
 COMMAND_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     history=HistoryPolicy.KEEP_LAST,
     depth=1,
+    durability=DurabilityPolicy.VOLATILE,
+)
+# The command publishers keep a few more: a reliable writer that keeps one sample replaces it
+# before a slow reader (a recorder on a busy machine) acknowledged it, and that reader loses it.
+# The controllers' own subscriptions still keep only the newest (COMMAND_QOS).
+COMMAND_PUB_QOS = QoSProfile(
+    reliability=ReliabilityPolicy.RELIABLE,
+    history=HistoryPolicy.KEEP_LAST,
+    depth=20,
     durability=DurabilityPolicy.VOLATILE,
 )
 # Reliable publishers match both reliable and best-effort subscribers of other stacks.

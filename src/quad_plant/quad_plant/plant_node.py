@@ -145,6 +145,7 @@ class PlantNode(QuadNode):
         except ValueError as e:
             raise StartupError(str(e)) from None
         self.digest = SyncDigest()
+        self.sync_finished = False
         return schedule
 
     def on_sync_start(self) -> None:
@@ -167,6 +168,16 @@ class PlantNode(QuadNode):
         self.odom_pub.publish(interfaces.odom_to_msg(self.plant.measure(), self.plant.t))
         self.odom_published += 1
 
+    def finish_sync(self) -> None:
+        """The last instant is complete: the clock moves one step past it (the physics holds),
+        which tells observers that every command of the flight has arrived."""
+        if not self.sync_finished:
+            self.sync_finished = True
+            c = ClockMsg()
+            interfaces.sec_to_stamp(self.plant.t + self.dt, c.clock)
+            self.clock_pub.publish(c)
+            self.get_logger().info(f'synchronous flight complete at t = {self.plant.t:.3f} s')
+
     def on_sync_done(self, msg) -> None:
         done = interfaces.sync_done_from_msg(msg)
         if done is None:
@@ -180,6 +191,7 @@ class PlantNode(QuadNode):
         if not self.started or not self.schedule.complete(self.received):
             return
         if self.sync_stop_s and self.plant.t >= self.sync_stop_s - 0.5 * self.dt:
+            self.finish_sync()
             return
         self.plant.step(self.schedule.advance())
         self.publish_instant()

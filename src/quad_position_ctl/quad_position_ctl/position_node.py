@@ -63,7 +63,7 @@ class PositionNode(QuadNode):
             self.create_subscription(
                 MultiDOFJointTrajectory, interfaces.REFERENCE, self.on_reference, interfaces.STATE_QOS
             )
-        self.setpoint_pub = self.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_QOS)
+        self.setpoint_pub = self.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_PUB_QOS)
         self.sync = self.declare_sync(1.0 / self.rate)
         self.subscribe_odometry(self.on_sync_odometry if self.sync else None)
         self.armed_sub = None
