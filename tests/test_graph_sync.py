@@ -45,12 +45,13 @@ def headless_digest(s, mode: str, duration_s: float) -> dict:
         'command_sum': np.sum([u for _, u, _ in sent], axis=0),
         'events': sum(1 for *_, why in sent if why == EVENT),
         'heartbeats': sum(1 for *_, why in sent if why == HEARTBEAT),
+        'sends': sent,
     }
 
 
 def assert_same_flight(f, h: dict) -> None:
     g = f.report['sync']
-    why = (g, {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in h.items()})
+    why = (g, {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in h.items() if k != 'sends'})
     assert set(f.exit_codes.values()) == {0}, f.exit_codes
     assert g['instants'] == h['instants'] and g['commands'] == h['commands'], why
     assert g['stamp_sum'] == pytest.approx(h['stamp_sum'], rel=1e-12, abs=1e-6), why
@@ -96,3 +97,20 @@ def test_the_nodes_may_start_in_any_order(tmp_path):
     order = ('position_controller', 'attitude_controller', 'plant')
     f = fly(s, 'event', 2.0, workdir=tmp_path, sync=True, start_order=order)
     assert_same_flight(f, headless_digest(s, 'event', 2.0))
+
+
+@pytest.mark.parametrize('mode', ['periodic', 'event'])
+def test_the_bag_of_a_sync_flight_holds_the_headless_commands(mode, tmp_path):
+    """Recorded over the topics, message for message: the instants and values the headless run sent."""
+    from quad_msgs_util.bag.report import flight_data
+    from quad_msgs_util.bag.store import read_bag
+
+    s = get_scenario('demo')
+    f = fly(s, mode, 2.0, workdir=tmp_path / 'work', sync=True, record=tmp_path / 'bag')
+    h = headless_digest(s, mode, 2.0)
+    assert_same_flight(f, h)
+    control = flight_data(read_bag(tmp_path / 'bag', allow_incomplete=False))['control']
+    stamps, values = control[2], control[3]
+    assert len(stamps) == len(h['sends'])
+    assert np.allclose(stamps, [t for t, _, _ in h['sends']], rtol=0, atol=1e-8)
+    assert np.allclose(values, [u for _, u, _ in h['sends']], rtol=1e-9, atol=1e-9)

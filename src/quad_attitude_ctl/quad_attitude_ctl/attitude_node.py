@@ -88,6 +88,13 @@ class AttitudeNode(QuadNode):
         self.timing = LoopTiming(period)
         if not self.sync:
             self.create_timer(period, self.on_sample)
+        else:
+            from rclpy.clock import Clock, ClockType
+
+            self.sync_wait_timer = self.create_timer(
+                0.05, self.on_sync_wait, clock=Clock(clock_type=ClockType.STEADY_TIME)
+            )
+            self.sync_wait_timer.cancel()
         self.create_timer(1.0, self.publish_stats)
         self.get_logger().info(
             f'controller {name} at {self.rate:g} Hz, mode {self.mode}'
@@ -101,8 +108,7 @@ class AttitudeNode(QuadNode):
             return
         self.setpoint = sp
         self.setpoint_t = interfaces.stamp_to_sec(msg.header.stamp)
-        if self.pending_t is not None and self.setpoint_t >= self.pending_t - 1e-6:
-            self.sync_sample()
+        self.try_sync_sample()
 
     def on_sync_odometry(self) -> None:
         """Synchronous simulated time: odometry stamped at one of this loop's instants is its
@@ -112,9 +118,23 @@ class AttitudeNode(QuadNode):
         if not self.is_instant(t, 1.0 / self.rate):
             return
         self.pending_t = t
+        self.try_sync_sample()
+
+    def try_sync_sample(self) -> None:
+        """Sample the pending instant once its setpoint is here and every observer of control listens."""
+        t = self.pending_t
+        if t is None or self.setpoint is None:
+            return
+        if not self.outputs_matched(self.control_pub):
+            self.sync_wait_timer.reset()  # look again shortly (a steady-clock timer)
+            return
         outer_due = self.outer_rate > 0 and self.is_instant(t, 1.0 / self.outer_rate)
-        if self.setpoint is not None and (not outer_due or self.setpoint_t >= t - 1e-6):
+        if not outer_due or self.setpoint_t >= t - 1e-6:
             self.sync_sample()
+
+    def on_sync_wait(self) -> None:
+        self.sync_wait_timer.cancel()
+        self.try_sync_sample()
 
     def sync_sample(self) -> None:
         t, self.pending_t = self.pending_t, None

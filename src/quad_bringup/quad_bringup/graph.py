@@ -228,6 +228,9 @@ def write_parameters(
         # Both loops, the runner's monitor and the recorder hear odometry from t = 0.
         params['plant']['sync_subscribers'] = 3 + int(recording)
         params['plant']['sync_stop_s'] = float(duration_s)
+        # Each loop's outputs wait for their readers: the next loop or the plant, the monitor, the recorder.
+        params['position_controller']['sync_readers'] = 2 + int(recording)
+        params['attitude_controller']['sync_readers'] = 2 + int(recording)
     params['plant']['stats_path'] = str(workdir / 'plant_stats.json')
     params['attitude_controller']['stats_path'] = str(workdir / 'attitude_stats.json')
     params['position_controller']['stats_path'] = str(workdir / 'position_stats.json')

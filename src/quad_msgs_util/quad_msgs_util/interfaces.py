@@ -7,8 +7,8 @@ Units SI, frames REP 103 (world ENU, body FLU), quaternions x, y, z, w.
 |--------------------|---------------------------------------|----------------------------|
 | odom               | nav_msgs/Odometry                     | reliable, keep last 10     |
 | reference          | trajectory_msgs/MultiDOFJointTrajectory | reliable, keep last 10   |
-| attitude_setpoint  | sensor_msgs/JointState (roll, pitch, yaw, thrust) | reliable, depth 1 |
-| control            | geometry_msgs/WrenchStamped           | reliable, depth 1          |
+| attitude_setpoint  | sensor_msgs/JointState (roll, pitch, yaw, thrust) | reliable, pub 20 / sub 1 |
+| control            | geometry_msgs/WrenchStamped           | reliable, pub 20 / sub 1   |
 | ~/transmissions    | diagnostic_msgs/DiagnosticStatus      | reliable, depth 10         |
 
 A converter that returns None has found the message malformed (wrong names, NaN, not a unit

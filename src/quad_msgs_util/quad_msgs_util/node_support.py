@@ -262,6 +262,14 @@ class QuadNode(Node):
         sync = declare(
             self, 'sync', False, "synchronous simulated time: sample on odometry at this loop's instants, report done"
         )
+        self.sync_readers = declare(
+            self,
+            'sync_readers',
+            1,
+            'with sync: matched subscribers each output needs before the first sample (observers miss nothing)',
+            0,
+            1000,
+        )
         if sync:
             from std_msgs.msg import Header
 
@@ -270,6 +278,12 @@ class QuadNode(Node):
             self.sync_period = period
             self.sync_pub = self.create_publisher(Header, interfaces.SYNC_DONE, interfaces.SYNC_QOS)
         return sync
+
+    def outputs_matched(self, *publishers: Any) -> bool:
+        """Every output has sync_readers matched subscribers (checked until true once)."""
+        if not getattr(self, '_outputs_matched', False):
+            self._outputs_matched = all(p.get_subscription_count() >= self.sync_readers for p in publishers)
+        return self._outputs_matched
 
     def is_instant(self, t: float, period: float) -> bool:
         """t is a multiple of period (to a microsecond: stamps are rounded to nanoseconds)."""

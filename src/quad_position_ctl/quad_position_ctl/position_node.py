@@ -78,6 +78,13 @@ class PositionNode(QuadNode):
         self.timing = LoopTiming(1.0 / self.rate)
         if not self.sync:
             self.create_timer(1.0 / self.rate, self.on_timer)
+        else:
+            from rclpy.clock import Clock, ClockType
+
+            self.sync_wait_timer = self.create_timer(
+                0.05, self.on_sync_wait, clock=Clock(clock_type=ClockType.STEADY_TIME)
+            )
+            self.sync_wait_timer.cancel()
         self.get_logger().info(f'controller {name} at {self.rate:g} Hz, reference {ref_name}')
 
     def on_first_control(self, msg: WrenchStamped) -> None:
@@ -104,11 +111,27 @@ class PositionNode(QuadNode):
         z = np.zeros(3)
         return RefSample(t, self.meas.position[0].copy(), z, z.copy(), float(self.meas.euler[0, 2]))
 
+    def outputs(self) -> list:
+        # The setpoint's readers (the attitude loop and the observers) are the ones to wait for:
+        # an observer subscribes to the reference from the same participant at the same time.
+        return [self.setpoint_pub]
+
+    def on_sync_wait(self) -> None:
+        """An instant waited for the observers of this loop's outputs: look again."""
+        self.sync_wait_timer.cancel()
+        if self.meas is not None:
+            self.on_sync_odometry()
+
     def on_sync_odometry(self) -> None:
         """Synchronous simulated time: odometry stamped at one of this loop's instants is its
         sample; the flight, and the reference, start at the first one."""
         t = self.meas.t
-        if not self.is_instant(t, 1.0 / self.rate) or not self.new_instant(t):
+        if not self.is_instant(t, 1.0 / self.rate):
+            return
+        if not self.outputs_matched(*self.outputs()):
+            self.sync_wait_timer.reset()  # look again shortly (a steady-clock timer)
+            return
+        if not self.new_instant(t):
             return
         if self.t_start is None:
             self.t_start = t
