@@ -73,6 +73,7 @@ from quad_msgs_util import interfaces
 params, path, t0 = json.loads(sys.argv[1]), sys.argv[2], 1000.0
 with open(path, 'rb') as fh:
     calls = pickle.load(fh)
+params['wait_readers'] = 0  # nothing listens here: publish() is replaced below
 args = ['--ros-args'] + [a for k, v in params.items() for a in ('-p', f'{k}:={json.dumps(v)}')]
 rclpy.init(args=args)
 node = AttitudeNode()

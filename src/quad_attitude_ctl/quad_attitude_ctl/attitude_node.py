@@ -78,6 +78,7 @@ class AttitudeNode(QuadNode):
         self.control_pub = self.create_publisher(WrenchStamped, interfaces.CONTROL, interfaces.COMMAND_PUB_QOS)
         self.stats_pub = self.create_publisher(DiagnosticStatus, interfaces.TRANSMISSIONS, interfaces.STATE_QOS)
         self.sync = self.declare_sync(period)
+        self.declare_wait_readers()
         self.subscribe_odometry(self.on_sync_odometry if self.sync else None)
         self.create_subscription(JointState, interfaces.ATTITUDE_SETPOINT, self.on_setpoint, interfaces.COMMAND_QOS)
         self.setpoint = None
@@ -157,7 +158,7 @@ class AttitudeNode(QuadNode):
         }
 
     def on_sample(self) -> None:
-        if self.meas is None or self.setpoint is None:
+        if self.meas is None or self.setpoint is None or not self.outputs_matched(self.control_pub):
             return
         now = self.get_clock().now().nanoseconds * 1e-9
         if not self.new_instant(now):

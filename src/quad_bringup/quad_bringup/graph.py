@@ -228,12 +228,13 @@ def write_parameters(
         # Both loops, the runner's monitor and the recorder hear odometry from t = 0.
         params['plant']['sync_subscribers'] = 3 + int(recording)
         params['plant']['sync_stop_s'] = float(duration_s)
-        # Each loop's outputs wait for their readers: the next loop or the plant, the monitor, the recorder.
-        params['position_controller']['sync_readers'] = 2 + int(recording)
-        params['attitude_controller']['sync_readers'] = 2 + int(recording)
     params['plant']['stats_path'] = str(workdir / 'plant_stats.json')
     params['attitude_controller']['stats_path'] = str(workdir / 'attitude_stats.json')
     params['position_controller']['stats_path'] = str(workdir / 'position_stats.json')
+    # Each loop's first sample waits for its output's readers: the next loop or the plant, the
+    # runner's monitor and the recorder, so none of them misses the start of the flight.
+    params['position_controller']['wait_readers'] = 2 + int(recording)
+    params['attitude_controller']['wait_readers'] = 2 + int(recording)
     if rtf is not None:
         for node in params.values():
             node['use_sim_time'] = True

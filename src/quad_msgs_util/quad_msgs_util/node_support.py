@@ -262,14 +262,6 @@ class QuadNode(Node):
         sync = declare(
             self, 'sync', False, "synchronous simulated time: sample on odometry at this loop's instants, report done"
         )
-        self.sync_readers = declare(
-            self,
-            'sync_readers',
-            1,
-            'with sync: matched subscribers each output needs before the first sample (observers miss nothing)',
-            0,
-            1000,
-        )
         if sync:
             from std_msgs.msg import Header
 
@@ -280,10 +272,21 @@ class QuadNode(Node):
         return sync
 
     def outputs_matched(self, *publishers: Any) -> bool:
-        """Every output has sync_readers matched subscribers (checked until true once)."""
+        """Every output has wait_readers matched subscribers (checked until true once): a loop's
+        first sample waits for them, so no listener misses the start of a flight."""
         if not getattr(self, '_outputs_matched', False):
-            self._outputs_matched = all(p.get_subscription_count() >= self.sync_readers for p in publishers)
+            self._outputs_matched = all(p.get_subscription_count() >= self.wait_readers for p in publishers)
         return self._outputs_matched
+
+    def declare_wait_readers(self) -> None:
+        self.wait_readers = declare(
+            self,
+            'wait_readers',
+            1,
+            'matched subscribers each output needs before the first sample (so listeners miss nothing)',
+            0,
+            1000,
+        )
 
     def is_instant(self, t: float, period: float) -> bool:
         """t is a multiple of period (to a microsecond: stamps are rounded to nanoseconds)."""

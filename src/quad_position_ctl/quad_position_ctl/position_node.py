@@ -65,6 +65,7 @@ class PositionNode(QuadNode):
             )
         self.setpoint_pub = self.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_PUB_QOS)
         self.sync = self.declare_sync(1.0 / self.rate)
+        self.declare_wait_readers()
         self.subscribe_odometry(self.on_sync_odometry if self.sync else None)
         self.armed_sub = None
         if self.builtin is not None and not self.sync:
@@ -139,7 +140,7 @@ class PositionNode(QuadNode):
         self.sync_done(t, self.published)
 
     def on_timer(self) -> None:
-        if self.meas is None:
+        if self.meas is None or not self.outputs_matched(*self.outputs()):
             return
         now = self.get_clock().now().nanoseconds * 1e-9
         if not self.new_instant(now):
