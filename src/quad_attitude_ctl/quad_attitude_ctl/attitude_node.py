@@ -89,13 +89,6 @@ class AttitudeNode(QuadNode):
         self.timing = LoopTiming(period)
         if not self.sync:
             self.create_timer(period, self.on_sample)
-        else:
-            from rclpy.clock import Clock, ClockType
-
-            self.sync_wait_timer = self.create_timer(
-                0.05, self.on_sync_wait, clock=Clock(clock_type=ClockType.STEADY_TIME)
-            )
-            self.sync_wait_timer.cancel()
         self.create_timer(1.0, self.publish_stats)
         self.get_logger().info(
             f'controller {name} at {self.rate:g} Hz, mode {self.mode}'
@@ -134,7 +127,6 @@ class AttitudeNode(QuadNode):
             self.sync_sample()
 
     def on_sync_wait(self) -> None:
-        self.sync_wait_timer.cancel()
         self.try_sync_sample()
 
     def sync_sample(self) -> None:

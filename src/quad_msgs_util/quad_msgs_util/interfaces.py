@@ -42,43 +42,26 @@ SETPOINT_NAMES = ['roll', 'pitch', 'yaw', 'thrust']
 WORLD_FRAME = 'odom'
 BODY_FRAME = 'base_link'
 
+
+def _reliable(depth: int, durability: DurabilityPolicy = DurabilityPolicy.VOLATILE) -> QoSProfile:
+    """Reliable, keep the last `depth` samples: every profile of the suite."""
+    return QoSProfile(
+        reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=depth, durability=durability
+    )
+
+
 # A lost event is never resent: a command subscriber keeps only the newest sample, reliably.
-COMMAND_QOS = QoSProfile(
-    reliability=ReliabilityPolicy.RELIABLE,
-    history=HistoryPolicy.KEEP_LAST,
-    depth=1,
-    durability=DurabilityPolicy.VOLATILE,
-)
+COMMAND_QOS = _reliable(1)
 # The command publishers keep a few more: a reliable writer that keeps one sample replaces it
 # before a slow reader (a recorder on a busy machine) acknowledged it, and that reader loses it.
 # The controllers' own subscriptions still keep only the newest (COMMAND_QOS).
-COMMAND_PUB_QOS = QoSProfile(
-    reliability=ReliabilityPolicy.RELIABLE,
-    history=HistoryPolicy.KEEP_LAST,
-    depth=20,
-    durability=DurabilityPolicy.VOLATILE,
-)
+COMMAND_PUB_QOS = _reliable(20)
 # Reliable publishers match both reliable and best-effort subscribers of other stacks.
-STATE_QOS = QoSProfile(
-    reliability=ReliabilityPolicy.RELIABLE,
-    history=HistoryPolicy.KEEP_LAST,
-    depth=10,
-    durability=DurabilityPolicy.VOLATILE,
-)
+STATE_QOS = _reliable(10)
 # A loop's 'done' must reach a plant that starts later: kept for late joiners, never dropped.
-SYNC_QOS = QoSProfile(
-    reliability=ReliabilityPolicy.RELIABLE,
-    history=HistoryPolicy.KEEP_LAST,
-    depth=20,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-)
+SYNC_QOS = _reliable(20, DurabilityPolicy.TRANSIENT_LOCAL)
 # A recorder or monitor that must see every message queues more on its side.
-MONITOR_QOS = QoSProfile(
-    reliability=ReliabilityPolicy.RELIABLE,
-    history=HistoryPolicy.KEEP_LAST,
-    depth=200,
-    durability=DurabilityPolicy.VOLATILE,
-)
+MONITOR_QOS = _reliable(200)
 
 
 def stamp_to_sec(stamp) -> float:

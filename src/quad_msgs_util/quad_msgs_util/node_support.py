@@ -263,13 +263,26 @@ class QuadNode(Node):
             self, 'sync', False, "synchronous simulated time: sample on odometry at this loop's instants, report done"
         )
         if sync:
+            from rclpy.clock import Clock, ClockType
             from std_msgs.msg import Header
 
             from . import interfaces
 
             self.sync_period = period
             self.sync_pub = self.create_publisher(Header, interfaces.SYNC_DONE, interfaces.SYNC_QOS)
+            # Armed when an instant waits for its output's readers; a steady clock, since on
+            # simulated time no /clock comes until the instant is done.
+            steady = Clock(clock_type=ClockType.STEADY_TIME)
+            self.sync_wait_timer = self.create_timer(0.05, self._on_sync_wait, clock=steady)
+            self.sync_wait_timer.cancel()
         return sync
+
+    def _on_sync_wait(self) -> None:
+        self.sync_wait_timer.cancel()
+        self.on_sync_wait()
+
+    def on_sync_wait(self) -> None:
+        """A sync loop's instant waited for its readers: look again (loops override)."""
 
     def outputs_matched(self, *publishers: Any) -> bool:
         """Every output has wait_readers matched subscribers (checked until true once): a loop's

@@ -79,13 +79,6 @@ class PositionNode(QuadNode):
         self.timing = LoopTiming(1.0 / self.rate)
         if not self.sync:
             self.create_timer(1.0 / self.rate, self.on_timer)
-        else:
-            from rclpy.clock import Clock, ClockType
-
-            self.sync_wait_timer = self.create_timer(
-                0.05, self.on_sync_wait, clock=Clock(clock_type=ClockType.STEADY_TIME)
-            )
-            self.sync_wait_timer.cancel()
         self.get_logger().info(f'controller {name} at {self.rate:g} Hz, reference {ref_name}')
 
     def on_first_control(self, msg: WrenchStamped) -> None:
@@ -119,7 +112,6 @@ class PositionNode(QuadNode):
 
     def on_sync_wait(self) -> None:
         """An instant waited for the observers of this loop's outputs: look again."""
-        self.sync_wait_timer.cancel()
         if self.meas is not None:
             self.on_sync_odometry()
 
