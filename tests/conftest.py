@@ -10,7 +10,8 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+# QUAD_ROOT (set by ./quad) wins, so a staged copy of the tests (tools/mutation.py) reads the repository.
+ROOT = Path(os.environ.get('QUAD_ROOT') or Path(__file__).resolve().parents[1])
 
 
 @pytest.fixture(scope='session')

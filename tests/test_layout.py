@@ -11,8 +11,8 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 PURE_DIRS = sorted(ROOT.glob('src/*/*/core')) + [ROOT / 'src/quad_core/quad_core']
 
 

@@ -89,6 +89,7 @@ class Disturbances:
         self.step_torque_time = np.where(self.step_torque_time < 0, np.inf, self.step_torque_time)
         self._random = np.zeros((batch, 6))
         self._next_sample = 0.0
+        self._held = 0
         self._steps_until = -np.inf
         # Accelerations (paper 000's d(t) acts on z'', phi'', ...) become forces and torques of
         # this vehicle's true mass and inertia.
@@ -122,7 +123,9 @@ class Disturbances:
         if self.random_on:
             while t >= self._next_sample - 1e-12:
                 self._random = self.rng.standard_normal((self.batch, 6)) * self._random_std
-                self._next_sample += self.p.hold_s
+                # k hold_s rather than a running sum, which drifts off the grid over a long flight.
+                self._held += 1
+                self._next_sample = self._held * self.p.hold_s
                 self._steps_until = -np.inf
         if not self.sine_on and t < self._steps_until:
             return self._cached
