@@ -43,3 +43,22 @@ def test_lockstep_is_deterministic_for_a_seed():
     assert np.array_equal(a.position, b.position) and np.array_equal(a.reason, b.reason)
     c = simulate(s.with_changes(seed=2), 'event')
     assert not np.array_equal(a.position, c.position)
+
+
+def test_state_error_trigger_in_closed_loop_and_its_sigma1():
+    # The demo flown with the state-error rule instead of its relative rule (docs/triggers.md).
+    s = get_scenario('demo').with_changes(duration_s=10.0)
+    periodic = simulate(s, 'periodic').report()
+
+    def fly(sigma1: float) -> dict:
+        params = {'sigma0': 1e-3, 'sigma1': sigma1, 'min_inter_event_s': 0.02, 'max_silence_s': 0.3}
+        return simulate(s.with_changes(trigger='state_error', trigger_params=params), 'event').report()
+
+    plain, relative = fly(0.0), fly(10.0)
+    for r in (plain, relative):
+        # Measured 116 and 88 of 1001 sends at 1.19x and 1.27x the periodic RMS: a rule that
+        # fires on noise sends most samples, one that never fires drifts away.
+        assert 0.03 * periodic['control']['sent'] < r['control']['sent'] < 0.2 * periodic['control']['sent']
+        assert r['tracking']['rms_m'] < 1.5 * periodic['tracking']['rms_m']
+    # sigma1 raises the threshold where the tracking error is large: fewer sends.
+    assert relative['control']['sent'] < 0.9 * plain['control']['sent']

@@ -73,3 +73,60 @@ def test_relative_rule_fires_exactly_at_its_threshold(change, fires):
     base = np.array([15.0, 0.0, 0.0, 0.0])
     reasons = _drive(trig, np.array([base, base + change]))
     assert reasons.tolist() == [EVENT, EVENT if fires else 0]
+
+
+def _sample(k: int, roll: float, rate: float) -> Measurement:
+    zero = np.zeros((1, 3))
+    quat = np.array([[np.sin(roll / 2), 0.0, 0.0, np.cos(roll / 2)]])
+    return Measurement(k * PERIOD, zero, zero, quat, np.array([[rate, 0.0, 0.0]]))
+
+
+@pytest.mark.parametrize(
+    'sigma1,setpoint_roll,fires',
+    [
+        (0.5, 0.0, True),  # gap 4e-4 + 1e-4 = 5e-4 >= 1e-4 + 0.5 * 4e-4 = 3e-4
+        (1.0, 0.0, True),  # 5e-4 >= 1e-4 + 4e-4: exactly at the threshold fires
+        (1.5, 0.0, False),  # 5e-4 < 1e-4 + 6e-4
+        (1.5, 0.02, True),  # the error is now 0: 5e-4 >= 1e-4
+    ],
+)
+def test_state_error_rule_weighs_the_squared_tracking_error_by_sigma1(sigma1, setpoint_roll, fires):
+    trig = make_trigger('state_error', {'sigma0': 1e-4, 'sigma1': sigma1, 'max_silence_s': 0.0}, PERIOD)
+    held, u = np.zeros((1, 4)), np.zeros((1, 4))
+    assert trig.decide(0.0, u, held, _sample(0, 0.0, 0.0), np.zeros((1, 4)))[0] == EVENT
+    setpoint = np.array([[setpoint_roll, 0.0, 0.0, 0.0]])
+    # x moved by (0.02 rad, 0.01 rad/s) from the last send: ||x - x_held||^2 = 5e-4.
+    assert trig.decide(PERIOD, u, held, _sample(1, 0.02, 0.01), setpoint)[0] == (EVENT if fires else 0)
+
+
+def test_adaptive_rule_weighs_the_terms_held_at_the_last_send_by_sigma1_and_sigma2():
+    trig = make_trigger('adaptive', {'sigma0': 1e-4, 'sigma1': 0.1, 'sigma2': 0.01, 'max_silence_s': 0.0}, PERIOD)
+    held, u, sp = np.zeros((1, 4)), np.zeros((1, 4)), np.zeros((1, 4))
+
+    def terms(error_sq, weights_sq):
+        return {'error_sq': np.array([error_sq]), 'weights_sq': np.array([weights_sq])}
+
+    # Sent at t = 0 holding ||z||^2 = 2e-3 and ||Theta||^2 = 0.03: threshold 1e-4 + 2e-4 + 3e-4 = 6e-4.
+    assert trig.decide(0.0, u, held, _sample(0, 0.0, 0.0), sp, terms(2e-3, 0.03))[0] == EVENT
+    # Gap 5e-4 < 6e-4; the current terms (zero) do not matter, only the held ones.
+    assert trig.decide(PERIOD, u, held, _sample(1, 0.02, 0.01), sp, terms(0.0, 0.0))[0] == 0
+    # Gap 6.4e-4 >= 6e-4: fires, and holds this sample's terms (zero) for the next decision.
+    assert trig.decide(2 * PERIOD, u, held, _sample(2, 0.02, 0.0152), sp, terms(0.0, 0.0))[0] == EVENT
+    assert trig.held_terms['error_sq'][0] == 0.0 and trig.held_terms['weights_sq'][0] == 0.0
+    # Now the threshold is sigma0 alone: a gap of 1.1e-4 from the new held state fires.
+    assert trig.decide(3 * PERIOD, u, held, _sample(3, 0.02, 0.0152 + 0.0105), sp, terms(0.0, 0.0))[0] == EVENT
+
+
+def test_adaptive_weights_without_controller_terms_use_the_setpoint_error():
+    trig = make_trigger('adaptive', {'sigma0': 1e-4, 'sigma1': 1.0, 'max_silence_s': 0.0}, PERIOD)
+    held, u = np.zeros((1, 4)), np.zeros((1, 4))
+    # First send with roll error 0.03 (setpoint 0.03 away): held ||z||^2 = 9e-4, threshold 1e-3.
+    assert trig.decide(0.0, u, held, _sample(0, 0.0, 0.0), np.array([[0.03, 0, 0, 0]]))[0] == EVENT
+    assert trig.decide(PERIOD, u, held, _sample(1, 0.0, 0.03), np.zeros((1, 4)))[0] == 0  # 9e-4 < 1e-3
+    assert trig.decide(2 * PERIOD, u, held, _sample(2, 0.0, 0.032), np.zeros((1, 4)))[0] == EVENT
+
+
+def test_periodic_sends_every_sample_whatever_the_signal():
+    trig = make_trigger('periodic', {}, PERIOD)
+    signal = np.tile([15.0, 0.0, 0.0, 0.0], (50, 1))
+    assert np.all(_drive(trig, signal) == EVENT)
