@@ -2,6 +2,7 @@
 
 import json
 
+import pytest
 from conftest import run_quad
 
 
@@ -35,3 +36,29 @@ def test_unknown_scenario_is_one_clear_line():
     out = run_quad('sim', '--scenario', 'nope')
     assert out.returncode == 2
     assert 'Traceback' not in out.stderr and 'nope' in out.stderr
+
+
+@pytest.mark.parametrize(
+    'args,named',
+    [
+        (('sim', '--duration', '-1'), '--duration'),
+        (('sim', '--duration', 'nan'), '--duration'),
+        (('sim', '--seed', 'x'), '--seed'),
+        (('sim', '--inner', 'nope'), '--inner'),
+        (('fly', '--duration', '0'), '--duration'),
+        (('fly', '--rtf', '-2'), '--rtf'),
+        (('fly', '--sync', '--rtf', '2'), '--sync'),
+        (('demo', '--duration', '-3'), '--duration'),
+        (('demo', '--scenario', 'nope'), '--scenario'),
+        (('replay',), 'bag'),
+        (('replay', '/nonexistent/flight'), '/nonexistent/flight'),
+        (('replay', 'bags/demo/periodic', '--rate', '0'), '--rate'),
+        (('montecarlo', '--runs', '0'), '--runs'),
+        (('montecarlo', '--workers', '-1'), '--workers'),
+    ],
+)
+def test_bad_arguments_fail_before_anything_runs_with_the_culprit_named(args, named):
+    out = run_quad(*args, timeout=60)
+    assert out.returncode == 2, (out.stdout, out.stderr)
+    assert 'Traceback' not in out.stderr and named in out.stderr.splitlines()[-1]
+    assert out.stdout == ''  # nothing flew, nothing was printed as a result

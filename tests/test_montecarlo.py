@@ -96,4 +96,6 @@ def test_cli_json_and_bad_arguments(tmp_path):
     assert (tmp_path / 'box.png').stat().st_size > 10000
     for args in (['--runs', '0'], ['--controllers', 'nope'], ['--duration', '-1']):
         bad = run_quad('montecarlo', *args)
-        assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1, bad.stderr
+        # argparse's usage lines, then one line naming the culprit (and nothing ran).
+        assert bad.returncode == 2 and args[1] in bad.stderr.strip().splitlines()[-1], bad.stderr
+        assert bad.stdout == '' and 'Traceback' not in bad.stderr

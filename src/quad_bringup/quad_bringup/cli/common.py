@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -10,6 +11,28 @@ from ..core.scenarios import DEFAULT_SCENARIO, SCENARIOS, Scenario, get_scenario
 
 MODES = ('periodic', 'event')
 Command = Callable[[argparse.Namespace], int]
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a finite number above zero (durations, rates, real-time factors)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not a number') from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f'must be a finite number above 0, got {text}')
+    return value
+
+
+def positive_int(text: str) -> int:
+    """argparse type: a whole number above zero (counts of runs, workers)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not a whole number') from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f'must be at least 1, got {text}')
+    return value
 
 
 def scenario_help() -> str:
@@ -51,7 +74,9 @@ def add_scenario_options(p: argparse.ArgumentParser, mode: bool = True) -> None:
             choices=MODES,
             help='attitude-loop transmissions: every sample, or on events (default: periodic)',
         )
-    p.add_argument('--duration', type=float, default=None, metavar='S', help="seconds to fly (default: the scenario's)")
+    p.add_argument(
+        '--duration', type=positive_float, default=None, metavar='S', help="seconds to fly (default: the scenario's)"
+    )
     p.add_argument('--outer', choices=sorted(outer_registry()), help='override the outer controller')
     p.add_argument('--inner', choices=sorted(inner_registry()), help='override the inner controller')
     p.add_argument('--seed', type=int, help='override the scenario seed')

@@ -7,7 +7,7 @@ import json
 import sys
 from typing import Any
 
-from .common import add_command, add_scenario_options, flight_text, scenario_from
+from .common import add_command, add_scenario_options, flight_text, positive_float, scenario_from
 
 
 def register(sub: Any) -> None:
@@ -24,7 +24,7 @@ def register(sub: Any) -> None:
     p.add_argument('--workdir', help='keep parameter file, node logs and stats here (default: a temp dir)')
     p.add_argument(
         '--rtf',
-        type=float,
+        type=positive_float,
         metavar='F',
         help='run on simulated time (use_sim_time), the plant publishing /clock at F x real time '
         "(default: the scenario's; the 1 kHz paper scenarios fly at 0.25)",
@@ -42,6 +42,12 @@ def register(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..graph import fly
 
+    if args.sync and args.rtf is not None:
+        print(
+            'quad fly: --rtf and --sync exclude each other (a sync flight runs as fast as the nodes go)',
+            file=sys.stderr,
+        )
+        return 2
     s = scenario_from(args)
     duration = args.duration if args.duration is not None else s.duration_s
     rtf = args.rtf if args.rtf is not None else s.graph_rtf

@@ -6,10 +6,8 @@ import argparse
 import json
 from typing import Any
 
-from quad_core.params import ParameterError
-
 from ..core.scenarios import SCENARIOS, get_scenario
-from .common import MODES, add_command
+from .common import MODES, add_command, positive_float, positive_int
 
 
 def short_scenario(name: str) -> str:
@@ -37,7 +35,7 @@ def register(sub: Any) -> None:
         metavar='NAME',
         help='scenario (default paper001; 001 is short for paper001)',
     )
-    p.add_argument('--runs', type=int, default=1000, help='number of draws (default 1000)')
+    p.add_argument('--runs', type=positive_int, default=1000, help='number of draws (default 1000)')
     p.add_argument(
         '--controllers',
         default='',
@@ -48,9 +46,9 @@ def register(sub: Any) -> None:
     p.add_argument('--seed', type=int, default=1, help='seed of the draws (default 1)')
     p.add_argument('--mode', default='periodic', choices=MODES, help='attitude-loop transmissions (default periodic)')
     p.add_argument(
-        '--duration', type=float, default=None, metavar='S', help="seconds per run (default: the scenario's)"
+        '--duration', type=positive_float, default=None, metavar='S', help="seconds per run (default: the scenario's)"
     )
-    p.add_argument('--workers', type=int, default=None, help='worker processes (default: one per core)')
+    p.add_argument('--workers', type=positive_int, default=None, help='worker processes (default: one per core)')
     p.add_argument('--plot', metavar='FILE.png', help='write box plots of ISE, IADU and steady-state errors')
     p.add_argument('--json', action='store_true', help='print one JSON object')
 
@@ -60,10 +58,6 @@ def run(args: argparse.Namespace) -> int:
     from ..core.montecarlo import parse_controllers
 
     s = get_scenario(args.scenario)
-    if args.runs < 1:
-        raise ParameterError(f'--runs must be at least 1, got {args.runs}')
-    if args.duration is not None and not args.duration > 0:
-        raise ParameterError(f'--duration must be positive, got {args.duration}')
     result = mc_runner.run(
         s,
         parse_controllers(args.controllers, s),

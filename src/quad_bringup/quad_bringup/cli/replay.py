@@ -10,7 +10,7 @@ from typing import Any
 from quad_core.params import ParameterError
 
 from ..core.scenarios import DEFAULT_SCENARIO, SCENARIOS, get_scenario
-from .common import fmt, key_values
+from .common import fmt, key_values, positive_float
 
 
 def register(sub: Any) -> None:
@@ -36,7 +36,7 @@ def register(sub: Any) -> None:
     p.add_argument('--controller', choices=sorted(inner_registry()), help='inner controller')
     p.add_argument('--trigger', choices=sorted(TRIGGERS), help='trigger')
     p.add_argument('--vehicle', help='nominal vehicle of the controller')
-    p.add_argument('--rate', type=float, metavar='HZ', help='sampling rate')
+    p.add_argument('--rate', type=positive_float, metavar='HZ', help='sampling rate')
     p.add_argument('--trigger-param', action='append', metavar='KEY=VALUE', help='trigger parameter, repeatable')
     p.add_argument('--controller-param', action='append', metavar='KEY=VALUE', help='controller parameter')
     p.add_argument('--json', action='store_true', help='print one JSON object')
