@@ -250,3 +250,115 @@ def test_sigkill_then_repair_gives_a_finished_copy_with_every_complete_chunk(tmp
     with AnyReader([Path(target)]) as reader:
         assert sum(1 for _ in reader.messages()) == 300
     assert hashlib.sha256(mcap.read_bytes()).hexdigest() == digest  # the original is untouched
+
+
+def _play(out, params: dict, topics=('/control', '/attitude_setpoint', '/odom'), clock=False, until=None):
+    """Play the bag with params; return what arrived per topic, with arrival times."""
+    from rosgraph_msgs.msg import Clock
+
+    got = {t: [] for t in topics}
+    with ros_domain() as (dom, node):
+        types = {'/control': WrenchStamped, '/attitude_setpoint': JointState, '/odom': Odometry}
+        for t in topics:
+            node.create_subscription(
+                types[t], t, lambda m, t=t: got[t].append((time.monotonic(), m)), interfaces.MONITOR_QOS
+            )
+        clocks = []
+        if clock:
+            node.create_subscription(
+                Clock, '/clock', lambda m: clocks.append(m.clock.sec * 10**9 + m.clock.nanosec), 100
+            )
+        player = start(dom, 'quad_msgs_util', 'player', {'bag': str(out), **params})
+        if until is None:
+            text = spin_until_exit(node, player)
+        else:
+            from rclpy.executors import SingleThreadedExecutor
+
+            ex = SingleThreadedExecutor(context=node.context)
+            ex.add_node(node)
+            deadline = time.monotonic() + 30
+            while not until(got) and time.monotonic() < deadline:
+                ex.spin_once(timeout_sec=0.01)
+            text = stop(player)
+    return player, text, got, clocks
+
+
+def test_player_rate_offset_exclude_and_clock(recorded):
+    out = recorded[0]
+    bag = read_bag(out)
+    offset_ns = bag.start_ns + 200_000_000
+    kept = [m for m in bag.messages if m.topic == '/control' and m.log_ns >= offset_ns]
+    assert any(m.topic == '/odom' and m.log_ns >= offset_ns for m in bag.messages)
+    player, text, got, clocks = _play(
+        out, {'rate': 4.0, 'start_offset_s': 0.2, 'exclude': ['/odom'], 'clock': True}, clock=True
+    )
+    assert player.returncode == 0, text
+    # start_offset_s: exactly the messages logged 0.2 s or more after the start, in order.
+    assert 0 < len(kept) < COUNTS['/control']
+    sent = recorded[1]['/control'][-len(kept) :]
+    assert [m.wrench.torque.z for _, m in got['/control']] == [m.wrench.torque.z for m in sent]
+    assert got['/odom'] == [] and len(got['/attitude_setpoint']) > 0  # exclude
+    # rate 4: the 0.8 s of bag left plays in 0.2 s of wall time (it cannot be early; 0.25 s of
+    # slack for a loaded machine is still well below rate 1's 0.8 s).
+    span = got['/control'][-1][0] - got['/control'][0][0]
+    recorded_span = (kept[-1].log_ns - kept[0].log_ns) / 1e9
+    assert recorded_span / 4 - 0.01 <= span < recorded_span / 4 + 0.25
+    # clock: bag time from the offset on, every 10 ms (clock_rate_hz 100), never past the end.
+    assert len(clocks) >= 0.9 * recorded_span * 100
+    assert clocks == sorted(clocks) and clocks[0] >= offset_ns - 10_000_000 and clocks[-1] <= bag.messages[-1].log_ns
+    assert np.allclose(np.diff(clocks), 10_000_000)
+
+
+def test_player_loop_starts_again_at_the_end(recorded):
+    out = recorded[0]
+    player, text, got, _ = _play(
+        out,
+        {'loop': True, 'rate': 5.0, 'topics': ['/control']},
+        topics=('/control',),
+        until=lambda g: len(g['/control']) >= 2 * COUNTS['/control'] + 10,
+    )
+    values = [m.wrench.torque.z for _, m in got['/control']]
+    assert len(values) >= 2 * COUNTS['/control'] + 10, text
+    assert player.returncode == 0, text  # a looping player stops cleanly on SIGINT
+    n = COUNTS['/control']
+    assert values[n : 2 * n] == values[:n] and values[2 * n] == values[0]
+
+
+def test_recorder_on_simulated_time_logs_the_sim_clock_and_honours_exclude(tmp_path):
+    from rosgraph_msgs.msg import Clock
+
+    out = tmp_path / 'simtime'
+    with ros_domain() as (dom, node):
+        clock = node.create_publisher(Clock, '/clock', 10)
+        control = node.create_publisher(WrenchStamped, '/control', interfaces.COMMAND_QOS)
+        odom = node.create_publisher(Odometry, '/odom', interfaces.STATE_QOS)
+        rec = start(dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'use_sim_time': True, 'exclude': ['/odom']})
+        wait_subscribed(node, ['/clock'], 'recorder', rec)
+
+        def tick(sec: int) -> None:
+            c = Clock()
+            c.clock.sec = sec
+            for _ in range(5):  # the recorder's clock follows the latest /clock it received
+                clock.publish(c)
+                time.sleep(0.02)
+
+        tick(100)
+        wait_subscribed(node, ['/control'], 'recorder', rec)
+        for k in range(10):
+            control.publish(_wrench(k))
+            odom.publish(_odom(k))
+        time.sleep(0.5)
+        tick(101)
+        time.sleep(0.3)
+        for k in range(10, 20):
+            control.publish(_wrench(k))
+        time.sleep(0.5)
+        log = stop(rec)
+    assert rec.returncode == 0, log
+    bag = read_bag(out)
+    logged = [m.log_ns for m in bag.messages if m.topic == '/control']
+    assert len(logged) == 20, log
+    # Log time is the sim clock at arrival: 100 s for the first ten, 101 s after the tick.
+    assert all(100 * 10**9 <= t < 101 * 10**9 for t in logged[:10]), logged
+    assert all(101 * 10**9 <= t < 102 * 10**9 for t in logged[10:]), logged
+    assert '/odom' not in bag.topics

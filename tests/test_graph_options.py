@@ -7,6 +7,7 @@ import signal
 import subprocess
 import time
 
+import numpy as np
 import pytest
 import rclpy
 from geometry_msgs.msg import WrenchStamped
@@ -15,6 +16,7 @@ from sensor_msgs.msg import JointState
 
 from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.graph import domain_lease, executable, fly, graph_env
+from quad_core.state import RefSample
 from quad_msgs_util import interfaces
 
 pytestmark = pytest.mark.graph
@@ -39,10 +41,11 @@ def test_a_namespace_moves_the_whole_vehicle(tmp_path):
     assert 'uav7.plant' in (tmp_path / 'plant.log').read_text()
 
 
-def _publish_and_stop(exe_pkg, exe, stats, publish):
+def _publish_and_stop(exe_pkg, exe, stats, publish, *params: str):
     with domain_lease() as dom:
+        extra = [a for p in params for a in ('-p', p)]
         proc = subprocess.Popen(
-            [executable(exe_pkg, exe), '--ros-args', '-p', f'stats_path:={stats}'],
+            [executable(exe_pkg, exe), '--ros-args', '-p', f'stats_path:={stats}', *extra],
             env=graph_env(dom),
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
@@ -103,6 +106,37 @@ def test_attitude_node_drops_and_counts_malformed_odometry_and_setpoints(tmp_pat
     stats, out = _publish_and_stop('quad_attitude_ctl', 'attitude_controller', tmp_path / 's.json', publish)
     assert stats['dropped_odom'] == 3 and stats['dropped_setpoint'] == 2, stats
     assert stats['sent'] == 0  # nothing valid arrived: nothing computed, nothing sent
+    assert 'Traceback' not in out
+
+
+def test_position_node_drops_and_counts_malformed_odometry_and_references(tmp_path):
+    from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+    def publish(node, proc):
+        odom_pub = node.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
+        ref_pub = node.create_publisher(MultiDOFJointTrajectory, interfaces.REFERENCE, interfaces.STATE_QOS)
+        _wait_matched(odom_pub, proc)
+        _wait_matched(ref_pub, proc)
+        for bad in range(2):
+            m = Odometry()
+            m.pose.pose.orientation.w = 1.0 if bad == 0 else 2.0  # NaN velocity; not a unit quaternion
+            m.twist.twist.linear.z = math.nan if bad == 0 else 0.0
+            odom_pub.publish(m)
+            _acked(odom_pub)
+        ref_pub.publish(MultiDOFJointTrajectory())  # no points
+        _acked(ref_pub)
+        nan_point = interfaces.reference_to_msg(
+            RefSample(0.0, np.array([0.0, math.nan, 1.0]), np.zeros(3), np.zeros(3)), 0.0
+        )
+        ref_pub.publish(nan_point)
+        _acked(ref_pub)
+        time.sleep(0.5)
+
+    stats, out = _publish_and_stop(
+        'quad_position_ctl', 'position_controller', tmp_path / 'pos.json', publish, 'reference:=topic'
+    )
+    assert stats['dropped'] == {'odom': 2, 'reference': 2}, stats
+    assert stats['published'] == 0  # no valid odometry: no sample, no setpoint
     assert 'Traceback' not in out
 
 
