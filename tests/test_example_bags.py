@@ -61,13 +61,24 @@ def test_replay_of_a_periodic_flight():
     )
     # Zero thresholds send at every sample (the first always; then any change fires).
     assert periodic['would_send']['sent'] >= 0.95 * periodic['samples']
-    # Same controller, same inputs: the replayed commands track the recorded ones. (Open loop
-    # the live node used slightly different odometry samples, so not exactly.)
-    assert periodic['command_difference']['rms']['thrust'] < 0.2
+    # Each recorded command's stamp is its sampling instant: the same controller on the inputs
+    # logged before it gives the same command, bit for bit but where two topics raced (measured
+    # 1938 of 1942 samples).
+    assert periodic['alignment'] == 'sample_stamps'
+    difference = periodic['command_difference']
+    assert difference['identical_samples'] >= 0.99 * periodic['samples'], difference
+    # A 10 % change of one gain is far from that: the replay tells controllers apart.
+    detuned = json.loads(
+        run_quad('replay', str(PERIODIC), '--trigger', 'periodic', '--controller-param', 'kp_rp=66', '--json').stdout
+    )
+    assert detuned['command_difference']['identical_samples'] < 0.1 * detuned['samples']
+    assert detuned['command_difference']['rms']['tau_x'] > 3 * difference['rms']['tau_x']
     demo = json.loads(run_quad('replay', str(PERIODIC), '--json').stdout)
     assert demo['would_send']['sent'] < 0.3 * demo['samples']
-    assert demo['would_send']['min_inter_event_s'] >= 0.02 - 1e-9
-    assert demo['would_send']['max_inter_event_s'] <= 0.3 + 1e-9
+    # On the recorded sampling instants (10 ms apart give or take the node's timer jitter) the
+    # trigger's bounds hold to its half-sample slack.
+    assert demo['would_send']['min_inter_event_s'] >= 0.02 - 0.005
+    assert demo['would_send']['max_inter_event_s'] <= 0.3 + 0.005
     assert len(demo['send_times_s']) == demo['would_send']['sent']
 
 

@@ -83,6 +83,8 @@ def replay_text(r: dict[str, Any]) -> str:
             f'{r["recorded"]["sent"]}',
             f'  inter-event min/mean/max {fmt(w["min_inter_event_s"])}/{fmt(w["mean_inter_event_s"])}/'
             f'{fmt(w["max_inter_event_s"])} s',
+            f'  held command equal to the recorded one at {d["identical_samples"]} of {r["samples"]} samples '
+            f'(inputs aligned by {r["alignment"].replace("_", " ")})',
             '  held command minus recorded, rms: ' + ', '.join(f'{k} {v:.4g}' for k, v in d['rms'].items()),
             '                               max: ' + ', '.join(f'{k} {v:.4g}' for k, v in d['max'].items()),
         ]
