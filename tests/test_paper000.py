@@ -12,8 +12,6 @@ from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.reproduce import settling_000
 from quad_core.rise import RULES_BETA, RULES_K, RiseChannels, fuzzy_gains
 
-pytestmark = pytest.mark.slow
-
 DURATION_S = 15.0
 
 
@@ -22,12 +20,14 @@ def runs():
     return {name: simulate(get_scenario(name), duration_s=DURATION_S) for name in ('paper000', 'paper000_dg')}
 
 
+@pytest.mark.slow  # flies the scenario
 @pytest.mark.parametrize('name, bound', [('paper000', 2.0), ('paper000_dg', 3.0)])
 def test_every_output_settles_in_time(runs, name, bound):
     settle = settling_000(runs[name])
     assert all(v is not None and v < bound for v in settle), settle
 
 
+@pytest.mark.slow  # flies the scenario
 @pytest.mark.parametrize('name', ['paper000', 'paper000_dg'])
 def test_steady_state_error_is_about_zero(runs, name):
     r = runs[name]
@@ -38,6 +38,7 @@ def test_steady_state_error_is_about_zero(runs, name):
     assert np.max(np.abs(r.euler[late, 0] - r.setpoint[late, 0, :3])) < 4e-3
 
 
+@pytest.mark.slow  # flies the scenario
 def test_the_controller_keeps_its_thrust_within_the_qball_limit(runs):
     # The controller's own output (the setpoint), before the plant's rotor clip: its anti-windup
     # limits are 0 and 125 N, and the climb's deceleration drives it to the lower one.
@@ -47,6 +48,7 @@ def test_the_controller_keeps_its_thrust_within_the_qball_limit(runs):
         assert np.min(thrust) == 0.0
 
 
+@pytest.mark.slow  # flies the scenario
 def test_delta_g_scales_the_applied_thrust_by_b1(runs):
     # Paper 000's case 2: the rotors deliver b1 = 0.8 of the commanded thrust. After the climb's
     # transient no rotor sits at 0 or 31.25 N (commands of 17.6-19.6 N), so nothing clips there.
@@ -60,6 +62,7 @@ def test_delta_g_scales_the_applied_thrust_by_b1(runs):
     assert np.allclose(nominal.command[after, 0, 0], nominal.setpoint[after, 0, 3], rtol=1e-12, atol=1e-9)
 
 
+@pytest.mark.slow  # flies the scenario
 def test_uncertainty_case_needs_more_thrust_in_steady_state(runs):
     # b1 = 0.8: the same lift needs 1/0.8 of the command (docs/papers.md §1.5: 14.3 N vs 17.9 N).
     nominal = np.mean(runs['paper000'].setpoint[-1000:, 0, 3])

@@ -9,8 +9,6 @@ import pytest
 from quad_bringup.core.lockstep import simulate
 from quad_bringup.core.scenarios import get_scenario
 
-pytestmark = pytest.mark.slow
-
 
 @pytest.fixture(scope='module')
 def run():
@@ -25,6 +23,7 @@ def test_gains_come_from_the_weights_as_docs_papers_derives_them():
     assert ki == pytest.approx(2.275, abs=1e-3)
 
 
+@pytest.mark.slow  # flies the scenario
 def test_mission_meets_the_steady_state_spec(run):
     s = get_scenario('paper001')
     steady = run.t >= s.transient_s

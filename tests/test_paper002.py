@@ -9,8 +9,6 @@ import pytest
 from quad_bringup.core.lockstep import simulate
 from quad_bringup.core.scenarios import get_scenario
 
-pytestmark = pytest.mark.slow
-
 PAPER_STEADY_STATE_M = (0.2, 0.3, 0.04)
 
 
@@ -38,12 +36,14 @@ def test_the_loops_run_at_the_papers_rates_and_the_step_arrives_at_60_s():
     assert after > before + 0.05, (before, after)
 
 
+@pytest.mark.slow  # flies the scenario
 def test_robust_cascade_meets_the_papers_steady_state_errors(runs):
     robust, _ = runs
     ss = robust['tracking']['steady_state_xyz_m']
     assert all(e <= bound for e, bound in zip(ss, PAPER_STEADY_STATE_M)), ss
 
 
+@pytest.mark.slow  # flies the scenario
 def test_robust_beats_nominal_only(runs):
     robust, nominal = runs
     r, n = np.array(robust['tracking']['steady_state_xyz_m']), np.array(nominal['tracking']['steady_state_xyz_m'])
