@@ -3,6 +3,7 @@
 #   make test   lint, then the whole test suite
 #   make lint   ruff check and ruff format --check (make format rewrites)
 #   make bench  the benchmarks under bench/ (not part of the tests)
+#   make mutation  mutation score of the pure core against the fast tests (tools/mutation.py)
 SHELL := /bin/bash
 ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
 VENV := $(ROOT)/.venv
@@ -12,7 +13,7 @@ VENV_STAMP := $(VENV)/.pins-$(PINS_HASH)
 BUILD_STAMP := $(ROOT)/install/.quad-built
 SOURCES := $(shell find $(ROOT)/src -type f -not -path '*/__pycache__/*' -not -name '*.pyc')
 
-.PHONY: env demo test lint format bench clean distclean
+.PHONY: env demo test lint format bench mutation clean distclean
 .DEFAULT_GOAL := demo
 
 env: $(BUILD_STAMP)
@@ -47,6 +48,10 @@ format: $(VENV_STAMP)
 
 bench: env
 	@cd $(ROOT) && ./quad python bench/run_all.py
+
+mutation: env
+	@$(VENV)/bin/python -m pip install -q --disable-pip-version-check -r $(ROOT)/requirements-mutation.txt
+	@cd $(ROOT) && ./quad python tools/mutation.py --json $(ROOT)/build/mutation-score.json
 
 clean:
 	rm -rf $(ROOT)/build $(ROOT)/install $(ROOT)/log $(ROOT)/log-colcon.txt

@@ -1,0 +1,105 @@
+"""Mutation score of the pure core against the fast tests (make mutation; not part of make test).
+
+mutmut wants one flat source tree (``src/<package>/...``), while the workspace keeps each ROS
+package in its own folder (``src/<package>/<package>/...``). This script stages the package
+folders flat under build/mutation, runs mutmut there against the repository's own fast tests
+(they import the staged copies, which mutmut puts first on sys.path), and prints the score per
+module. ``--report-only`` prints the table of the last run again.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+from collections import Counter, defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+STAGE = ROOT / 'build' / 'mutation'
+PACKAGES = ('quad_core', 'quad_plant', 'quad_attitude_ctl', 'quad_position_ctl', 'quad_msgs_util', 'quad_bringup')
+# The pure core the score is asked for: rotations, metrics, dynamics, triggers, the controllers.
+MUTATED = (
+    'src/quad_core/rotations.py',
+    'src/quad_core/metrics.py',
+    'src/quad_plant/core/dynamics.py',
+    'src/quad_attitude_ctl/core/triggers/*.py',
+    'src/quad_attitude_ctl/core/controllers/*.py',
+    'src/quad_position_ctl/core/controllers/*.py',
+)
+KILLED = {'killed', 'timeout', 'segfault', 'suspicious'}
+
+
+def stage() -> None:
+    """Copy the packages flat into build/mutation and write mutmut's configuration there."""
+    shutil.rmtree(STAGE, ignore_errors=True)
+    for package in PACKAGES:
+        shutil.copytree(ROOT / 'src' / package / package, STAGE / 'src' / package)
+    shutil.copytree(ROOT / 'tests', STAGE / 'tests', ignore=shutil.ignore_patterns('__pycache__'))
+    shutil.copy2(ROOT / 'pytest.ini', STAGE / 'pytest.ini')
+    for package in PACKAGES:
+        for test in (ROOT / 'src' / package / 'test').glob('test_*.py'):
+            shutil.copy2(test, STAGE / 'tests' / test.name)
+    mutated = ', '.join(f'"{m}"' for m in MUTATED)
+    (STAGE / 'pyproject.toml').write_text(
+        '[tool.mutmut]\n'
+        'source_paths = ["src"]\n'
+        f'only_mutate = [{mutated}]\n'
+        'pytest_add_cli_args_test_selection = ["tests"]\n'
+        'also_copy = ["pytest.ini"]\n'
+        'pytest_add_cli_args = ["-m", "not graph and not slow", "-p", "no:cacheprovider", "-p", "no:randomly",'
+        ' "--timeout=0"]\n'
+        'use_git_change_detection = false\n'
+    )
+
+
+def results() -> dict[str, Counter]:
+    """Mutant outcomes per module from mutmut's result list."""
+    out = subprocess.run(
+        [sys.executable, '-m', 'mutmut', 'results', '--all', 'true'], cwd=STAGE, capture_output=True, text=True
+    ).stdout
+    per_module: dict[str, Counter] = defaultdict(Counter)
+    for line in out.splitlines():
+        name, _, status = line.strip().rpartition(': ')
+        if not name:
+            continue
+        module = name.split('.x_')[0].split('.xǁ')[0]
+        per_module[module][status] += 1
+    return per_module
+
+
+def table(per_module: dict[str, Counter]) -> str:
+    rows = ['| module | mutants | killed | survived | no tests | score |', '|---|---:|---:|---:|---:|---:|']
+    for module, counts in sorted(per_module.items()):
+        total = sum(counts.values())
+        killed = sum(counts[s] for s in KILLED)
+        survived = counts['survived']
+        untested = counts['no tests']
+        rows.append(f'| {module} | {total} | {killed} | {survived} | {untested} | {killed / total:.0%} |')
+    return '\n'.join(rows)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--report-only', action='store_true', help='print the table of the last run')
+    parser.add_argument('--json', type=Path, help='also write the counts per module to this file')
+    parser.add_argument('--max-children', type=int, default=2, help='parallel test processes (default 2)')
+    args = parser.parse_args(argv)
+    if not args.report_only:
+        stage()
+        run = subprocess.run(
+            [sys.executable, '-m', 'mutmut', 'run', '--max-children', str(args.max_children)], cwd=STAGE
+        )
+        if run.returncode:
+            return run.returncode
+    per_module = results()
+    print(table(per_module))
+    if args.json:
+        args.json.write_text(json.dumps({m: dict(c) for m, c in per_module.items()}, indent=1, sort_keys=True))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
