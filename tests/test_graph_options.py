@@ -41,6 +41,32 @@ def test_a_namespace_moves_the_whole_vehicle(tmp_path):
     assert 'uav7.plant' in (tmp_path / 'plant.log').read_text()
 
 
+def test_one_process_hosts_the_three_nodes_under_a_namespace(tmp_path):
+    # Composition: one process, one executor, the same node names, topics and counters.
+    f = fly(get_scenario('demo'), 'periodic', 4.0, workdir=tmp_path, namespace='/uav8', one_process=True)
+    assert f.exit_codes == {'vehicle': 0}
+    assert set(f.node_stats) == {'plant', 'attitude_controller', 'position_controller'}
+    assert all(f.node_stats.values()), f.node_stats  # every node wrote its counters on exit
+    sent = f.node_stats['attitude_controller']['sent']
+    assert f.report['topics']['control']['count'] > 300 and sent >= f.report['topics']['control']['count']
+    assert f.report['tracking']['rms_m'] < 0.05
+    log = (tmp_path / 'vehicle.log').read_text()
+    assert all(f'uav8.{n}' in log for n in ('plant', 'attitude_controller', 'position_controller')), log
+
+
+def test_a_bad_parameter_of_a_composed_node_names_the_node(tmp_path):
+    with domain_lease() as dom:
+        out = subprocess.run(
+            [executable('quad_bringup', 'vehicle'), '--ros-args', '-p', 'plant:physics_dt:=-5.0'],
+            env=graph_env(dom),
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+    assert out.returncode == 2, out
+    assert 'plant' in out.stderr.strip().splitlines()[-1] and 'Traceback' not in out.stderr
+
+
 def _publish_and_stop(exe_pkg, exe, stats, publish, *params: str):
     with domain_lease() as dom:
         extra = [a for p in params for a in ('-p', p)]

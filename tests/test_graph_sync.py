@@ -61,6 +61,10 @@ def assert_same_flight(f, h: dict) -> None:
     assert sender['sent'] == h['commands'] and sender['events'] == h['events'], (sender, h)
     assert sender['heartbeats'] == h['heartbeats'], (sender, h)
     assert sender['samples_missed'] == 0
+    # What a user reads in the flight report (messages counted by the instant they belong to).
+    control = f.report['control']
+    assert control['sent'] == h['commands'] and control['events'] == h['events'], control
+    assert control['heartbeats'] == h['heartbeats'], control
 
 
 @pytest.mark.slow
@@ -114,3 +118,11 @@ def test_the_bag_of_a_sync_flight_holds_the_headless_commands(mode, tmp_path):
     assert len(stamps) == len(h['sends'])
     assert np.allclose(stamps, [t for t, _, _ in h['sends']], rtol=0, atol=1e-8)
     assert np.allclose(values, [u for _, u, _ in h['sends']], rtol=1e-9, atol=1e-9)
+
+
+def test_one_process_flies_the_headless_run(tmp_path):
+    # The three nodes composed in one process (quad_bringup vehicle) keep the barrier's order.
+    s = get_scenario('demo')
+    f = fly(s, 'event', 3.0, workdir=tmp_path, sync=True, one_process=True)
+    assert set(f.exit_codes) == {'vehicle'}
+    assert_same_flight(f, headless_digest(s, 'event', 3.0))

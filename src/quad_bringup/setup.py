@@ -23,6 +23,6 @@ setup(
     description='Composition root of quad-cascade: scenarios, lockstep, Monte Carlo, graph runner, launch, quad CLI.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': ['quad = quad_bringup.cli:main'],
+        'console_scripts': ['quad = quad_bringup.cli:main', 'vehicle = quad_bringup.vehicle:main'],
     },
 )

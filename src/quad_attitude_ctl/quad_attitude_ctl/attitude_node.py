@@ -75,9 +75,10 @@ class AttitudeNode(QuadNode):
             self.loop = InnerLoop(controller, trigger)
         except (ValueError, ParameterError) as e:
             raise StartupError(str(e)) from None
-        self.control_pub = self.create_publisher(WrenchStamped, interfaces.CONTROL, interfaces.COMMAND_PUB_QOS)
-        self.stats_pub = self.create_publisher(DiagnosticStatus, interfaces.TRANSMISSIONS, interfaces.STATE_QOS)
         self.sync = self.declare_sync(period)
+        control_qos = interfaces.output_qos(interfaces.COMMAND_PUB_QOS, self.sync)
+        self.control_pub = self.create_publisher(WrenchStamped, interfaces.CONTROL, control_qos)
+        self.stats_pub = self.create_publisher(DiagnosticStatus, interfaces.TRANSMISSIONS, interfaces.STATE_QOS)
         self.declare_wait_readers()
         self.subscribe_odometry(self.on_sync_odometry if self.sync else None)
         self.create_subscription(JointState, interfaces.ATTITUDE_SETPOINT, self.on_setpoint, interfaces.COMMAND_QOS)

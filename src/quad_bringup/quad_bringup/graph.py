@@ -30,6 +30,7 @@ from quad_msgs_util.node_support import make_executor
 from .core.scenarios import Scenario
 from .node_params import as_params_file, node_parameters
 
+VEHICLE_PROCESS = 'vehicle'  # the process that hosts all three nodes with one_process
 NODES = (  # (node name, package, executable), in start order (see fly()).
     ('plant', 'quad_plant', 'plant'),
     ('attitude_controller', 'quad_attitude_ctl', 'attitude_controller'),
@@ -161,6 +162,7 @@ def fly(
     record: str | os.PathLike | None = None,
     sync: bool = False,
     start_order: tuple[str, ...] | None = None,
+    one_process: bool = False,
 ) -> Flight:
     """Fly scenario s over the ROS graph for duration_s seconds of flight (after connection).
 
@@ -171,18 +173,19 @@ def fly(
     sync: synchronous simulated time (the plant advances when every due loop is done, as fast
     as the nodes go; the headless lockstep's schedule); rtf is then ignored.
     start_order: the three nodes' names in the order to start them (on sync any order flies the
-    same flight; on other clocks the default order keeps the monitor from missing the start)."""
+    same flight; on other clocks the default order keeps the monitor from missing the start).
+    one_process: the three nodes in one process, spun by one executor (quad_bringup vehicle)."""
     if sync:
         rtf = None
     workdir = Path(workdir or tempfile.mkdtemp(prefix=f'quad-fly-{mode}-'))
     workdir.mkdir(parents=True, exist_ok=True)
     params_file = write_parameters(s, mode, workdir, namespace, rtf, extra_params, sync, record is not None, duration_s)
-    commands = node_commands(params_file, workdir, namespace, rtf is not None or sync, record)
-    if start_order is not None:
+    commands = node_commands(params_file, workdir, namespace, rtf is not None or sync, record, one_process, sync)
+    if start_order is not None and not one_process:
         rank = {name: k for k, name in enumerate(('recorder', *start_order))}
         commands.sort(key=lambda c: rank[c[0]])
     simulated = rtf is not None or sync
-    with domain_lease(domain) as dom, MonitorSession(dom, namespace, simulated, odom_last=sync) as monitor:
+    with domain_lease(domain) as dom, MonitorSession(dom, namespace, simulated, sync=sync) as monitor:
         launch = Launch(graph_env(dom), workdir, connect_timeout_s)
         try:
             launch.start_in_order(commands, monitor, record is not None, sync)
@@ -196,6 +199,10 @@ def fly(
         finally:
             launch.stop_all()
         data = monitor.snapshot()
+        if sync:
+            # On synchronous time a message belongs to the instant it is stamped with; when it
+            # reached a monitor that lags behind the flight says nothing about the flight.
+            data = {topic: (stamp, wall, stamp, values) for topic, (_, wall, stamp, values) in data.items()}
         transmissions = dict(monitor.transmissions)
     stats = read_node_stats(workdir)
     if stats.get('attitude_controller'):
@@ -247,13 +254,20 @@ def write_parameters(
 
 
 def node_commands(
-    params_file: Path, workdir: Path, namespace: str, simulated: bool, record: str | os.PathLike | None
+    params_file: Path,
+    workdir: Path,
+    namespace: str,
+    simulated: bool,
+    record: str | os.PathLike | None,
+    one_process: bool = False,
+    sync: bool = False,
 ) -> list[tuple[str, list[str]]]:
     """(name, argv) of every process in start order: the recorder first when recording."""
     ns_args = ['-r', f'__ns:={namespace}'] if namespace else []
+    processes = [(VEHICLE_PROCESS, 'quad_bringup', 'vehicle')] if one_process else NODES
     commands = [
         (name, [executable(pkg, exe), '--ros-args', '--params-file', str(params_file), *ns_args])
-        for name, pkg, exe in NODES
+        for name, pkg, exe in processes
     ]
     if record is not None:
         rec = {
@@ -263,6 +277,8 @@ def node_commands(
         }
         if simulated:
             rec['use_sim_time'] = True
+        if sync:  # the flight does not wait for the recorder: it queues as much as the writers keep
+            rec['queue_depth'] = interfaces.SYNC_HISTORY
         rec_file = workdir / 'recorder.yaml'
         rec_file.write_text(yaml.safe_dump(as_params_file({'recorder': rec}, namespace), sort_keys=False))
         argv = [executable('quad_msgs_util', 'recorder'), '--ros-args', '--params-file', str(rec_file), *ns_args]
@@ -273,8 +289,8 @@ def node_commands(
 class MonitorSession:
     """The in-process monitor node on its own rclpy context, spun on a background thread."""
 
-    def __init__(self, domain: int, namespace: str, simulated: bool, odom_last: bool = False) -> None:
-        self.domain, self.namespace, self.simulated, self.odom_last = domain, namespace, simulated, odom_last
+    def __init__(self, domain: int, namespace: str, simulated: bool, sync: bool = False) -> None:
+        self.domain, self.namespace, self.simulated, self.sync = domain, namespace, simulated, sync
 
     def __enter__(self) -> Any:
         import rclpy
@@ -285,9 +301,7 @@ class MonitorSession:
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=self.domain, signal_handler_options=SignalHandlerOptions.NO)
-        self.monitor = Monitor(
-            self.namespace, context=self.context, use_sim_time=self.simulated, odom_last=self.odom_last
-        )
+        self.monitor = Monitor(self.namespace, context=self.context, use_sim_time=self.simulated, sync=self.sync)
         self.executor = make_executor('events', context=self.context)
         self.executor.add_node(self.monitor)
         self.spinning = threading.Event()
@@ -395,7 +409,10 @@ class Launch:
         """The attitude loop first (no command after the end), the plant last, then the recorder."""
         by_name = {p.name: p for p in self.procs}
         t_stop = time.monotonic()
-        order = ['attitude_controller', 'position_controller', 'plant'] + (['recorder'] if recording else [])
+        loops = (
+            [VEHICLE_PROCESS] if VEHICLE_PROCESS in by_name else ['attitude_controller', 'position_controller', 'plant']
+        )
+        order = loops + (['recorder'] if recording else [])
         self.codes = stop([by_name[n] for n in order])
         self.timings['stop_s'] = time.monotonic() - t_stop
         time.sleep(0.2)  # let the final transmission counters arrive

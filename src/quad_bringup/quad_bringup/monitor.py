@@ -25,11 +25,12 @@ class Monitor(Node):
     """Records (arrival time, stamp, values) per topic; thread-safe snapshot()."""
 
     def __init__(
-        self, namespace: str = '', context: Any = None, use_sim_time: bool = False, odom_last: bool = False
+        self, namespace: str = '', context: Any = None, use_sim_time: bool = False, sync: bool = False
     ) -> None:
-        """odom_last: subscribe to odometry only once every other topic's publisher is matched; a
-        plant on synchronous time starts when its odometry has every subscriber, so the monitor
-        then misses nothing of the flight."""
+        """sync: a flight on synchronous time. Odometry is then subscribed only once every other
+        topic's publisher is matched (the plant starts when its odometry has every subscriber, so
+        the monitor misses nothing), and every subscription queues SYNC_HISTORY samples (the
+        flight does not wait for the monitor)."""
         from rclpy.parameter import Parameter
 
         super().__init__(
@@ -41,7 +42,7 @@ class Monitor(Node):
         self.lock = threading.Lock()
         self.rows: dict[str, list] = {t: [] for t in TOPICS}
         self.transmissions: dict[str, int] = {}
-        qos = interfaces.MONITOR_QOS
+        qos = interfaces.output_qos(interfaces.MONITOR_QOS, sync)
         self.others = [
             self.create_subscription(cls, topic, lambda m, t=topic: self._on(t, m), qos)
             for topic, cls in (
@@ -52,7 +53,8 @@ class Monitor(Node):
         ]
         self.create_subscription(DiagnosticStatus, TRANSMISSIONS_TOPIC, lambda m: self._stats(m), qos)
         self.odom_sub = None
-        if odom_last:
+        self.sync = sync
+        if sync:
             self.matched_at: float | None = None
             from rclpy.clock import Clock, ClockType
 
@@ -63,7 +65,7 @@ class Monitor(Node):
             self._subscribe_odom()
 
     def _subscribe_odom(self) -> None:
-        qos = interfaces.MONITOR_QOS
+        qos = interfaces.output_qos(interfaces.MONITOR_QOS, self.sync)
         self.odom_sub = self.create_subscription(Odometry, interfaces.ODOM, lambda m: self._on(interfaces.ODOM, m), qos)
 
     def _subscribe_odom_when_matched(self) -> None:

@@ -62,6 +62,17 @@ STATE_QOS = _reliable(10)
 SYNC_QOS = _reliable(20, DurabilityPolicy.TRANSIENT_LOCAL)
 # A recorder or monitor that must see every message queues more on its side.
 MONITOR_QOS = _reliable(200)
+# On synchronous time the flight runs as fast as the loops go and waits for no observer: each
+# output keeps this many samples for readers that lag behind (a monitor or a recorder on a busy
+# machine), so none of them loses a message to a writer that moved on.
+SYNC_HISTORY = 10000
+
+
+def output_qos(base: QoSProfile, sync: bool) -> QoSProfile:
+    """The QoS of a vehicle output: base, or on synchronous time base with SYNC_HISTORY samples."""
+    if not sync:
+        return base
+    return _reliable(max(base.depth, SYNC_HISTORY), base.durability)
 
 
 def stamp_to_sec(stamp) -> float:

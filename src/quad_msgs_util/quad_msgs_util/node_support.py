@@ -159,49 +159,74 @@ def stop_requested() -> bool:
 
 
 def run_node(
-    factory: Callable[[], Node],
+    factory: Callable[[], Node | list[Node]],
     args: list[str] | None = None,
     loop: Callable[[Node, Any], None] | None = None,
     executor_kind: str = 'events',
 ) -> int:
     """rclpy main idiom: init, build, spin; SIGINT or SIGTERM shut down cleanly with exit 0;
     a StartupError or bad parameter prints one line and exits 2. loop(node, executor), if
-    given, replaces the plain spin (it must return once stop_requested()).
+    given, replaces the plain spin (it must return once stop_requested()). A factory may
+    return several nodes: they share the process and its executor (composition), and each is
+    closed in turn.
 
     rclpy's own signal handlers would invalidate the context before the node could publish its
     final counters, so the signals set a flag here instead; the spin loop wakes at least every
-    SPIN_WAKE_S to look at it."""
+    SPIN_WAKE_S to look at it.
+
+    With QUAD_PROFILE=DIR in the environment the process runs under cProfile and writes
+    DIR/<node name>.prof on exit (docs/results.md: where a sample's time goes)."""
+    import os
+
+    profile_dir = os.environ.get('QUAD_PROFILE')
+    profiler = None
+    if profile_dir:
+        import cProfile
+
+        profiler = cProfile.Profile()
+        profiler.enable()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     _StopRequest.requested = False
     signal.signal(signal.SIGINT, _StopRequest.handler)
     signal.signal(signal.SIGTERM, _StopRequest.handler)
-    node = None
+    nodes: list[Node] = []
+    name = _program()
     code = 0
     executor = make_executor(executor_kind)
     try:
-        node = factory()
-        executor.add_node(node)
+        built = factory()
+        nodes = list(built) if isinstance(built, (list, tuple)) else [built]
+        name = '+'.join(n.get_name() for n in nodes)
+        for node in nodes:
+            executor.add_node(node)
         if loop is not None:
-            loop(node, executor)
+            loop(nodes[0], executor)
         else:
             while rclpy.ok() and not _StopRequest.requested:
                 executor.spin_once(timeout_sec=SPIN_WAKE_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (StartupError, ParameterError) as e:
-        name = getattr(node, 'get_name', lambda: None)() or _program()
         print(f'{name}: {_one_line(e)}', file=sys.stderr)
         code = 2
     finally:
-        if node is not None:
-            try:
-                node.close()
-            finally:
-                executor.remove_node(node)
-                node.destroy_node()
+        _close(nodes, executor)
         executor.shutdown()
         rclpy.try_shutdown()
+        if profiler is not None:
+            profiler.disable()
+            profiler.dump_stats(os.path.join(profile_dir, f'{name}.prof'))
     return code
+
+
+def _close(nodes: list[Node], executor: Any) -> None:
+    """close() then destroy every node, even when one of them fails to close."""
+    for node in nodes:
+        try:
+            node.close()
+        finally:
+            executor.remove_node(node)
+            node.destroy_node()
 
 
 def _program() -> str:

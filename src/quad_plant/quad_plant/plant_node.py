@@ -65,8 +65,12 @@ class PlantNode(QuadNode):
         self.plant.reset(np.array(position), yaw)
         self.vehicle = vehicle
 
-        self.odom_pub = self.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
-        self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10) if self.use_sim_time else None
+        sync = self.schedule is not None
+        self.odom_pub = self.create_publisher(
+            Odometry, interfaces.ODOM, interfaces.output_qos(interfaces.STATE_QOS, sync)
+        )
+        clock_qos = interfaces.output_qos(interfaces.STATE_QOS, sync) if sync else 10
+        self.clock_pub = self.create_publisher(ClockMsg, '/clock', clock_qos) if self.use_sim_time else None
         self.create_subscription(WrenchStamped, interfaces.CONTROL, self.on_control, interfaces.COMMAND_QOS)
         if self.schedule is not None:
             from std_msgs.msg import Header

@@ -54,17 +54,19 @@ class PositionNode(QuadNode):
             self.controller = cls(self.vehicle, params, 1.0 / self.rate)
         except (ValueError, ParameterError) as e:
             raise StartupError(str(e)) from None
+        self.sync = self.declare_sync(1.0 / self.rate)
         self.builtin = None
         if ref_name != TOPIC:
             ref_cls = REFERENCES.get_class(ref_name)
             self.builtin = ref_cls(declare_schema(self, ref_cls.Params, f'{ref_name}.'))
-            self.ref_pub = self.create_publisher(MultiDOFJointTrajectory, interfaces.REFERENCE, interfaces.STATE_QOS)
+            ref_qos = interfaces.output_qos(interfaces.STATE_QOS, self.sync)
+            self.ref_pub = self.create_publisher(MultiDOFJointTrajectory, interfaces.REFERENCE, ref_qos)
         else:
             self.create_subscription(
                 MultiDOFJointTrajectory, interfaces.REFERENCE, self.on_reference, interfaces.STATE_QOS
             )
-        self.setpoint_pub = self.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_PUB_QOS)
-        self.sync = self.declare_sync(1.0 / self.rate)
+        setpoint_qos = interfaces.output_qos(interfaces.COMMAND_PUB_QOS, self.sync)
+        self.setpoint_pub = self.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, setpoint_qos)
         self.declare_wait_readers()
         self.subscribe_odometry(self.on_sync_odometry if self.sync else None)
         self.armed_sub = None

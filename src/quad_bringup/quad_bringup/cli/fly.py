@@ -35,6 +35,16 @@ def register(sub: Any) -> None:
         help='synchronous simulated time: the plant advances when every due loop has finished its sample, '
         'as fast as the nodes go; the flight is then the headless run, sample for sample',
     )
+    p.add_argument(
+        '--wall-clock',
+        action='store_true',
+        help="fly on wall time even where the scenario flies on simulated time (the 1 kHz papers' 0.25 x)",
+    )
+    p.add_argument(
+        '--one-process',
+        action='store_true',
+        help='the three nodes in one process with one executor (composition; ros2 run quad_bringup vehicle)',
+    )
     p.add_argument('--namespace', default='', metavar='NS', help='push the whole vehicle into namespace NS')
     p.add_argument('--record', metavar='DIR', help='record the flight into the bag folder DIR (must not exist)')
 
@@ -42,15 +52,17 @@ def register(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..graph import fly
 
-    if args.sync and args.rtf is not None:
-        print(
-            'quad fly: --rtf and --sync exclude each other (a sync flight runs as fast as the nodes go)',
-            file=sys.stderr,
-        )
+    clocks = [
+        flag
+        for flag, on in (('--rtf', args.rtf is not None), ('--sync', args.sync), ('--wall-clock', args.wall_clock))
+        if on
+    ]
+    if len(clocks) > 1:
+        print(f'quad fly: {" and ".join(clocks)} exclude each other (one clock per flight)', file=sys.stderr)
         return 2
     s = scenario_from(args)
     duration = args.duration if args.duration is not None else s.duration_s
-    rtf = args.rtf if args.rtf is not None else s.graph_rtf
+    rtf = None if args.wall_clock else args.rtf if args.rtf is not None else s.graph_rtf
     if not args.json:
         clock = f'simulated time at {rtf:g} x real time' if rtf else 'wall time'
         clock = 'synchronous simulated time' if args.sync else clock
@@ -64,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
         namespace=args.namespace,
         record=args.record,
         sync=args.sync,
+        one_process=args.one_process,
     )
     print(json.dumps(flight.report) if args.json else flight_text(flight.report))
     for line in missed_sample_warnings(flight.report):
