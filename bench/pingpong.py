@@ -119,7 +119,8 @@ def pong_back_to_back(domain: int) -> None:
         reply = WrenchStamped()
         reply.header.stamp.sec, reply.header.stamp.nanosec = divmod(now, 1_000_000_000)
         reply.wrench.force.z = msg.pose.pose.position.x  # the sequence number, echoed
-        pub.publish(reply)
+        if rclpy.ok():  # not once SIGINT has shut the context down
+            pub.publish(reply)
 
     node.create_subscription(Odometry, 'ping', on_ping, STATE_QOS)
     ex = make_executor()

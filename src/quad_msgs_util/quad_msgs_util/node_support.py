@@ -220,13 +220,19 @@ def run_node(
 
 
 def _close(nodes: list[Node], executor: Any) -> None:
-    """close() then destroy every node, even when one of them fails to close."""
+    """close() then destroy every node; one that fails to close does not keep the others from
+    closing (its error is raised after)."""
+    errors = []
     for node in nodes:
         try:
             node.close()
+        except Exception as e:  # re-raised below, once every node is closed
+            errors.append(e)
         finally:
             executor.remove_node(node)
             node.destroy_node()
+    if errors:
+        raise errors[0]
 
 
 def _program() -> str:
