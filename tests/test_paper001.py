@@ -21,6 +21,10 @@ def test_gains_come_from_the_weights_as_docs_papers_derives_them():
     kd, kp, ki = hinf_gains(1.2, 5.0, 2.0, 1.0, 0.74, np.array([0.01, 0.01, 0.01]))
     assert kd == pytest.approx(5.914, abs=1e-3) and kp == pytest.approx(7.876, abs=1e-3)
     assert ki == pytest.approx(2.275, abs=1e-3)
+    # r != 1 and drag: c = (K_xi + 1/r^2)/m = (0.1 + 0.25)/0.74, worked by hand from docs/papers.md
+    # §2.3: K_D = 4.5491 + 0.4730, K_P = 1.6667 + 4.5491 * 0.4730, K_I = 1.6667 * 0.4730.
+    kd, kp, ki = hinf_gains(1.2, 5.0, 2.0, 2.0, 0.74, np.array([0.1, 0.1, 0.1]))
+    assert np.allclose([kd, kp, ki], [[5.0221] * 3, [3.8183] * 3, [0.7883] * 3], atol=1e-4)
 
 
 @pytest.mark.slow  # flies the scenario

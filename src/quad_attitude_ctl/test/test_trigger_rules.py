@@ -130,3 +130,38 @@ def test_periodic_sends_every_sample_whatever_the_signal():
     trig = make_trigger('periodic', {}, PERIOD)
     signal = np.tile([15.0, 0.0, 0.0, 0.0], (50, 1))
     assert np.all(_drive(trig, signal) == EVENT)
+
+
+def test_relative_rule_fires_at_exact_equality():
+    # |15.5 - 15| = 0.5 = 0 * 15.5 + 0.5: the threshold itself fires (>=, docs/triggers.md).
+    trig = make_trigger('relative', {'delta': 0.0, 'margin_thrust': 0.5, 'max_silence_s': 0.0}, PERIOD)
+    reasons = _drive(trig, np.array([[15.0, 0, 0, 0], [15.5, 0, 0, 0]]))
+    assert reasons.tolist() == [EVENT, EVENT]
+
+
+@pytest.mark.parametrize(
+    'name,values',
+    [
+        ('relative', {'delta': 0.0, 'margin_thrust': 0.5, 'margin_torque': 0.01}),
+        ('state_error', {'sigma0': 1e-4, 'sigma1': 0.5}),
+        ('adaptive', {'sigma0': 1e-4, 'sigma1': 0.5, 'sigma2': 0.1}),
+        ('periodic', {}),
+    ],
+)
+def test_rows_of_a_batch_decide_alone(name, values):
+    # Three vehicles in one batch: only row 1 moves, so only row 1 may fire (periodic: all).
+    trig = make_trigger(name, {**values, 'max_silence_s': 0.0} if name != 'periodic' else {}, PERIOD, batch=3)
+    zero = np.zeros((3, 3))
+    level = np.tile([0.0, 0.0, 0.0, 1.0], (3, 1))
+    u = np.tile([15.0, 0.0, 0.0, 0.0], (3, 1))
+    sp = np.zeros((3, 4))
+    trig.decide(0.0, u, u.copy(), Measurement(0.0, zero, zero, level, zero), sp)
+    omega = zero.copy()
+    omega[1] = [0.05, 0.0, 0.0]
+    moved_u = u.copy()
+    moved_u[1, 0] = 16.0
+    fires = trig.fires(moved_u, u, np.concatenate([zero, omega], axis=1), zero)
+    assert fires.shape == (3,)
+    expected = [True, True, True] if name == 'periodic' else [False, True, False]
+    reasons = trig.decide(PERIOD, moved_u, u, Measurement(PERIOD, zero, zero, level, omega), sp)
+    assert (reasons != 0).tolist() == expected and fires.tolist() == expected

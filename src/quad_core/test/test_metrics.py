@@ -58,3 +58,4 @@ def test_transmission_metrics_and_reduction():
     assert metrics.transmission_metrics(np.array([]))['min_inter_event_s'] is None
     assert metrics.reduction_pct(400, 30) == pytest.approx(92.5)
     assert metrics.reduction_pct(0, 0) == 0.0
+    assert metrics.reduction_pct(1, 0) == 100.0  # one periodic message is still a baseline

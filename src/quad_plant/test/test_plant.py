@@ -148,3 +148,33 @@ def test_disturbances_and_noise_are_seeded():
         runs.append((p.x[0].copy(), p.measure().position[0]))
     assert np.array_equal(runs[0][0], runs[1][0]) and np.array_equal(runs[0][1], runs[1][1])
     assert not np.allclose(runs[0][0], runs[2][0])
+
+
+def test_batch_integrator_equals_the_single_vehicle_one_while_tilted_rotating_and_disturbed():
+    # The batch path (B > 1) and the one-vehicle path are separate implementations of one model:
+    # each row of a batch must be the single run, with force and torque steps acting and the
+    # quaternion away from the identity (so its normalisation matters).
+    from quad_core.rotations import euler_to_quat
+    from quad_plant.core.disturbances import DisturbanceParams
+
+    d = DisturbanceParams(
+        step_force=(0.3, -0.2, 0.5), step_force_time=0.05, step_torque=(0.01, -0.02, 0.005), step_torque_time=0.1
+    )
+    vehicles = [PAPER001, PAPER001.scaled(mass=1.2)]
+    u = np.array([[1.05 * PAPER001.hover_thrust, 2e-3, -1e-3, 5e-4]] * 2)
+
+    def start(plant: QuadrotorPlant) -> QuadrotorPlant:
+        plant.reset([0.0, 0.0, 1.0], velocity=[0.4, -0.1, 0.2])
+        plant.x[:, 6:10] = euler_to_quat(np.array([0.3, -0.2, 0.8]))
+        plant.x[:, 10:13] = [1.0, -0.5, 0.7]
+        plant.command(u[: plant.batch])
+        plant.step(300)
+        return plant
+
+    batch = start(QuadrotorPlant(vehicles, disturbance=d))
+    for row, v in enumerate(vehicles):
+        single = start(QuadrotorPlant(v, disturbance=d))
+        assert np.allclose(batch.x[row], single.x[0], rtol=1e-12, atol=1e-12), row
+    undisturbed = start(QuadrotorPlant(vehicles[0]))
+    moved = batch.x[0] - undisturbed.x[0]
+    assert np.linalg.norm(moved[3:6]) > 1e-3 and np.linalg.norm(moved[10:13]) > 1e-3  # both steps acted

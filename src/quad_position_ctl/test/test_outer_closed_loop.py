@@ -8,7 +8,7 @@ import pytest
 
 from quad_core.rotations import euler_to_quat, euler_to_rotmat
 from quad_core.state import Measurement
-from quad_core.vehicles import PAPER002
+from quad_core.vehicles import PAPER001, PAPER002
 from quad_position_ctl.core.base import make_outer
 from quad_position_ctl.core.references import make_reference
 
@@ -84,3 +84,49 @@ def test_adaptive_fuzzy_keeps_the_error_below_the_pd_static_error():
     # 1.1e-2 m in z, against the PD's 1.6e-2 and 4.7e-2.
     e = _settled(_fly('afdsc003'))
     assert np.all(np.abs(e) < np.array([5e-3, 5e-3, 2.5e-2])), e
+
+
+def test_pd_with_an_integral_gain_removes_the_error():
+    e = _settled(_fly('pd', {'ki': 0.5}))
+    assert np.all(np.abs(e) < 1e-6), e  # its spring alone leaves 1.6e-2 and 4.7e-2 m
+
+
+def _track_helix(name: str, vehicle, with_drag: bool, seconds: float = 40.0) -> float:
+    """Largest distance to a climbing circle (1 m, 10 s per turn, 0.63 m/s) after 20 s; with_drag:
+    the point mass feels the vehicle's linear drag (for the law that models it)."""
+    ctl = make_outer(name, vehicle, period=PERIOD)
+    ref = make_reference('helix', {'radius': 1.0, 'period': 10.0, 'climb_rate': 0.1, 'ramp_s': 2.0})
+    p, vel = np.array(ref.sample(0.0).position, float), np.zeros(3)
+    quat = euler_to_quat(np.zeros((1, 3)))
+
+    def measure(t: float) -> Measurement:
+        return Measurement(t, p[None].copy(), vel[None].copy(), quat.copy(), np.zeros((1, 3)))
+
+    ctl.reset(measure(0.0), ref.sample(0.0))
+    drag, h, errors = np.array(vehicle.drag_linear) * with_drag, PERIOD / 10, []
+    for k in range(int(seconds / PERIOD)):
+        sp = ctl.update(measure(k * PERIOD), ref.sample(k * PERIOD))[0]
+        quat = euler_to_quat(sp[None, :3])
+        thrust = euler_to_rotmat(sp[:3])[:, 2] * sp[3] / vehicle.mass - [0.0, 0.0, vehicle.gravity]
+        for _ in range(10):
+            vel += h * (thrust - drag * vel / vehicle.mass)
+            p += h * vel
+        errors.append(np.linalg.norm(p - ref.sample((k + 1) * PERIOD).position))
+    return max(errors[int(20.0 / PERIOD) :])
+
+
+@pytest.mark.parametrize(
+    'name, vehicle, with_drag, bound',
+    [
+        # Twice the largest error measured: 1.1e-3, 4.3e-4 (paper 001's vehicle and its drag,
+        # which hinf001 feeds forward), 6.9e-3, 8.8e-3 and 8.6e-3 m; a velocity error of the wrong
+        # sign, a feed-forward missing or a drag term turned around is tens of millimetres.
+        ('pd', PAPER002, False, 2.2e-3),
+        ('hinf001', PAPER001, True, 9e-4),
+        ('rct002', PAPER002, False, 1.4e-2),
+        ('rct002_nominal', PAPER002, False, 1.8e-2),
+        ('afdsc003', PAPER002, False, 1.7e-2),
+    ],
+)
+def test_a_climbing_circle_is_tracked(name, vehicle, with_drag, bound):
+    assert _track_helix(name, vehicle, with_drag) < bound

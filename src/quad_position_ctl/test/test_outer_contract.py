@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from quad_core.params import ParameterError
+from quad_core.rotations import euler_to_rotmat
 from quad_core.state import Measurement
 from quad_core.testing import hover_measurement, perturbed_measurement, schema_problems
 from quad_core.vehicles import PAPER002, VEHICLES
@@ -78,3 +79,41 @@ def test_unknown_names_fail_with_the_known_ones():
         make_outer('nope', PAPER002)
     with pytest.raises(ParameterError, match='known'):
         make_reference('nope')
+
+
+LIMITED = [
+    n
+    for n in OUTER
+    if {'max_tilt', 'min_thrust_ratio'} <= set(outer_registry().get_class(n).Params.__dataclass_fields__)
+]
+
+
+@pytest.mark.parametrize('name', LIMITED)
+@pytest.mark.parametrize('yaw', [0.0, 0.9])
+def test_tilt_saturates_at_max_tilt_along_the_error(name, yaw):
+    # 500 m behind the reference in x: the loop asks for all the tilt it may have, toward +x.
+    ctl = make_outer(name, PAPER002, {'max_tilt': 0.3}, period=0.02)
+    ref = make_reference('hover', {'position': (500.0, 0.0, 1.0), 'yaw': yaw}).sample(0.0)
+    meas = hover_measurement(1)
+    meas.quat[:] = [0.0, 0.0, np.sin(yaw / 2), np.cos(yaw / 2)]
+    ctl.reset(meas, ref)
+    roll, pitch, sp_yaw, thrust = ctl.update(meas, ref)[0]
+    body_z = euler_to_rotmat(np.array([roll, pitch, sp_yaw]))[:, 2]
+    # Saturated, not beyond. rct002 maps tilts to angles to first order (paper 002's theta = u_x):
+    # at this yaw 1.1e-3 rad off the exact tilt and 3.5e-3 off the exact direction.
+    first_order = name.startswith('rct002')
+    assert np.arccos(body_z[2]) == pytest.approx(0.3, abs=2e-3 if first_order else 1e-9)
+    assert body_z[0] > 0.29 and abs(body_z[1]) < (5e-3 if first_order else 1e-9)  # toward world +x
+    assert thrust > 0
+
+
+@pytest.mark.parametrize('name', LIMITED)
+def test_thrust_never_drops_below_the_floor(name):
+    # 20 m above the reference: the loop wants to fall, the floor keeps min_thrust_ratio of hover.
+    ctl = make_outer(name, PAPER002, {'min_thrust_ratio': 0.4}, period=0.02)
+    ref = make_reference('hover', {'position': (0.0, 0.0, 1.0)}).sample(0.0)
+    meas = hover_measurement(1, z=21.0)
+    ctl.reset(meas, ref)
+    for _ in range(3):
+        sp = ctl.update(meas, ref)[0]
+    assert sp[3] == pytest.approx(0.4 * PAPER002.hover_thrust, rel=1e-9)

@@ -64,9 +64,10 @@ class RobustCompensationPosition(OuterController):
         u = (drive - k1 * (y - ref.position) - k2 * (self.velocity - ref.velocity)) / b
         if p.robust:
             u = u + self.filter.output(y)
-        # The tilt limit is part of the plant input: the filter sees the limited command.
-        tilt = np.tan(p.max_tilt)
-        u[:, :2] = np.clip(u[:, :2], -tilt, tilt)
+        # The tilt limit is part of the plant input: the filter sees the limited command. u_x and
+        # u_y become pitch and roll as they are (paper 002's small-angle theta = u_x), so the
+        # limit on them is max_tilt itself.
+        u[:, :2] = np.clip(u[:, :2], -p.max_tilt, p.max_tilt)
         u[:, 2] = np.maximum(u[:, 2], p.min_thrust_ratio * veh.gravity / b[2])
         bu = b * u
         bu[:, 2] -= veh.gravity
