@@ -121,7 +121,7 @@ def table(res: dict) -> str:
         )
     lines += [
         '',
-        '| wall-clock flight | processes | attitude missed | position missed | latency p99 | p99 / ping-pong one-way p99 |',
+        '| wall-clock flight | processes | attitude missed | position missed | latency p99 | p99 / one-way p99 |',
         '|---|---|---:|---:|---:|---:|',
     ]
     for r in res['wall']:
