@@ -150,6 +150,7 @@ class PlantNode(QuadNode):
             raise StartupError(str(e)) from None
         self.digest = SyncDigest()
         self.sync_finished = False
+        self.instant_wall: list[float] = []  # steady time at which each instant was published
         return schedule
 
     def on_sync_start(self) -> None:
@@ -165,6 +166,7 @@ class PlantNode(QuadNode):
         self.publish_instant()
 
     def publish_instant(self) -> None:
+        self.instant_wall.append(time.monotonic())
         self.digest.instant(self.plant.true_state().position[0])
         c = ClockMsg()
         interfaces.sec_to_stamp(self.plant.t, c.clock)
@@ -279,11 +281,21 @@ class PlantNode(QuadNode):
             'latency_p99_s': float(np.percentile(lat, 99)) if len(lat) else None,
         }
         if self.schedule is not None:
-            stats['sync'] = self.digest.report()
+            stats['sync'] = {**self.digest.report(), **self._instant_wall_times()}
         self.get_logger().info('stats ' + json.dumps(stats))
         if self.stats_path:
             with open(self.stats_path, 'w') as fh:
                 json.dump(stats, fh)
+
+    def _instant_wall_times(self) -> dict:
+        """Wall time from one instant to the next on synchronous time: mean, p50, p99, max (s)."""
+        gaps = np.diff(self.instant_wall)
+        if not len(gaps):
+            return {}
+        return {
+            f'instant_wall_{k}_s': float(v)
+            for k, v in zip(('mean', 'p50', 'p99', 'max'), (gaps.mean(), *np.percentile(gaps, [50, 99]), gaps.max()))
+        }
 
 
 def main(args: list[str] | None = None) -> None:
