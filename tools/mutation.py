@@ -32,8 +32,8 @@ MUTATED = (
 KILLED = {'killed', 'timeout', 'segfault', 'suspicious'}
 
 
-def stage() -> None:
-    """Copy the packages flat into build/mutation and write mutmut's configuration there."""
+def stage(only: tuple[str, ...] = MUTATED) -> None:
+    """Copy the packages flat into STAGE and write mutmut's configuration there."""
     shutil.rmtree(STAGE, ignore_errors=True)
     for package in PACKAGES:
         shutil.copytree(ROOT / 'src' / package / package, STAGE / 'src' / package)
@@ -42,7 +42,7 @@ def stage() -> None:
     for package in PACKAGES:
         for test in (ROOT / 'src' / package / 'test').glob('test_*.py'):
             shutil.copy2(test, STAGE / 'tests' / test.name)
-    mutated = ', '.join(f'"{m}"' for m in MUTATED)
+    mutated = ', '.join(f'"{m}"' for m in only)
     (STAGE / 'pyproject.toml').write_text(
         '[tool.mutmut]\n'
         'source_paths = ["src"]\n'
@@ -86,9 +86,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--report-only', action='store_true', help='print the table of the last run')
     parser.add_argument('--json', type=Path, help='also write the counts per module to this file')
     parser.add_argument('--max-children', type=int, default=2, help='parallel test processes (default 2)')
+    parser.add_argument(
+        '--only', nargs='+', metavar='GLOB', help='mutate only these files (src/<package>/...): re-run one module'
+    )
+    parser.add_argument('--stage', type=Path, help='staging folder (default build/mutation)')
     args = parser.parse_args(argv)
+    global STAGE
+    STAGE = args.stage.resolve() if args.stage else STAGE
     if not args.report_only:
-        stage()
+        stage(tuple(args.only) if args.only else MUTATED)
         run = subprocess.run(
             [sys.executable, '-m', 'mutmut', 'run', '--max-children', str(args.max_children)], cwd=STAGE
         )

@@ -59,3 +59,41 @@ def test_transmission_metrics_and_reduction():
     assert metrics.reduction_pct(400, 30) == pytest.approx(92.5)
     assert metrics.reduction_pct(0, 0) == 0.0
     assert metrics.reduction_pct(1, 0) == 100.0  # one periodic message is still a baseline
+
+
+def test_tracking_metrics_of_a_series_that_starts_late_with_distinct_axes():
+    # 5 samples from t = 10 s; per axis a different error, so the axis of every reduction shows.
+    t = 10.0 + np.array([0.0, 0.5, 1.0, 1.5, 2.0])
+    err = np.array([[0.5, 0.0, -0.2], [0.2, 0.1, -0.2], [0.01, -0.3, -0.2], [0.0, 0.02, -0.2], [0.0, 0.0, -0.2]])
+    m = metrics.tracking_metrics(t, err + [1.0, 2.0, 3.0], np.tile([1.0, 2.0, 3.0], (5, 1)), transient_s=1.0)
+    assert set(m) == {
+        'rms_m', 'max_m', 'rms_xyz_m', 'max_xyz_m', 'steady_state_xyz_m', 'steady_state_window_s',
+        'ise_xyz', 'settling_band_m', 'settling_time_xyz_s', 'samples',
+    }  # fmt: skip
+    assert m['max_xyz_m'] == pytest.approx([0.5, 0.3, 0.2])
+    # Steady state from 1 s after the first sample: the last three samples.
+    assert m['steady_state_xyz_m'] == pytest.approx([0.01 / 3, 0.32 / 3, 0.2])
+    assert m['steady_state_window_s'] == pytest.approx([1.0, 2.0])
+    # Settling into +-0.05 m: x after the sample at 0.5 s, y after 1.0 s, z never (0.2 m off).
+    assert m['settling_band_m'] == 0.05 and m['settling_time_xyz_s'] == [1.0, 1.5, None]
+    assert m['samples'] == 5
+    # Trapezoids by hand for x: 0.5 * 0.5 * (0.25 + 0.04 + 0.04 + 0.0001 + 0.0001 + 0 + 0 + 0).
+    assert m['ise_xyz'][0] == pytest.approx(0.25 * (0.29 + 0.0401 + 0.0001))
+
+
+def test_settling_counts_the_last_excursion_and_the_band_edge():
+    t = np.array([3.0, 4.0, 5.0, 6.0, 7.0])
+    # Out, in, out again, then in: settled after the second excursion, at 6 s - 3 s.
+    assert metrics.settling_time(t, np.array([0.2, 0.0, 0.2, 0.0, 0.0]), 0.05) == [3.0]
+    # Exactly on the band is inside it.
+    assert metrics.settling_time(t, np.array([0.2, 0.05, 0.05, 0.05, 0.05]), 0.05) == [1.0]
+
+
+def test_two_samples_are_enough_for_an_integral_and_an_iadu():
+    t, e = np.array([0.0, 2.0]), np.array([[1.0, 0.0, 0.0], [3.0, 0.0, 0.0]])
+    m = metrics.tracking_metrics(t, e, np.zeros_like(e), transient_s=0.0)
+    assert m['ise_xyz'][0] == pytest.approx(0.5 * 2.0 * (1.0 + 9.0))
+    assert metrics.iadu(np.array([[1.0, 2.0], [4.0, 0.0]])) == [3.0, 2.0]
+    a = metrics.attitude_metrics(t, np.array([[0.1, 0.0, 0.0], [0.3, 0.0, 0.0]]), np.zeros((2, 3)))
+    assert set(a) == {'rms_rad', 'max_rad', 'ise_rpy'}
+    assert a['max_rad'] == pytest.approx([0.3, 0.0, 0.0]) and a['ise_rpy'][0] == pytest.approx(0.1)
