@@ -5,6 +5,11 @@ package in its own folder (``src/<package>/<package>/...``). This script stages 
 folders flat under build/mutation, runs mutmut there against the repository's own fast tests
 (they import the staged copies, which mutmut puts first on sys.path), and prints the score per
 module. ``--report-only`` prints the table of the last run again.
+
+A full run takes about an hour on two cores. After tests were added, ``--rerun FILE`` stages
+the tree afresh and tests only the mutants FILE (the ``--json`` of an earlier run) lists as
+survivors, and prints the earlier run's table with those verdicts updated: tests are only ever
+added, so a mutant killed before stays killed.
 """
 
 from __future__ import annotations
@@ -55,24 +60,29 @@ def stage(only: tuple[str, ...] = MUTATED) -> None:
     )
 
 
-def results() -> dict[str, Counter]:
-    """Mutant outcomes per module from mutmut's result list."""
+def verdicts() -> dict[str, str]:
+    """Mutant name -> mutmut's status, from its result list."""
     out = subprocess.run(
         [sys.executable, '-m', 'mutmut', 'results', '--all', 'true'], cwd=STAGE, capture_output=True, text=True
     ).stdout
-    per_module: dict[str, Counter] = defaultdict(Counter)
+    found = {}
     for line in out.splitlines():
         name, _, status = line.strip().rpartition(': ')
-        if not name:
-            continue
-        module = name.split('.x_')[0].split('.xǁ')[0]
-        per_module[module][status] += 1
-    return per_module
+        if name:
+            found[name] = status
+    return found
 
 
-def table(per_module: dict[str, Counter]) -> str:
+def per_module(found: dict[str, str]) -> dict[str, Counter]:
+    counts: dict[str, Counter] = defaultdict(Counter)
+    for name, status in found.items():
+        counts[name.split('.x_')[0].split('.xǁ')[0]][status] += 1
+    return counts
+
+
+def table(counts_by_module: dict[str, Counter]) -> str:
     rows = ['| module | mutants | killed | survived | no tests | score |', '|---|---:|---:|---:|---:|---:|']
-    for module, counts in sorted(per_module.items()):
+    for module, counts in sorted(counts_by_module.items()):
         total = sum(counts.values())
         killed = sum(counts[s] for s in KILLED)
         survived = counts['survived']
@@ -90,20 +100,26 @@ def main(argv: list[str] | None = None) -> int:
         '--only', nargs='+', metavar='GLOB', help='mutate only these files (src/<package>/...): re-run one module'
     )
     parser.add_argument('--stage', type=Path, help='staging folder (default build/mutation)')
+    parser.add_argument('--rerun', type=Path, metavar='FILE', help="test again only FILE's surviving mutants")
     args = parser.parse_args(argv)
     global STAGE
     STAGE = args.stage.resolve() if args.stage else STAGE
+    earlier = json.loads(args.rerun.read_text())['verdicts'] if args.rerun else None
     if not args.report_only:
         stage(tuple(args.only) if args.only else MUTATED)
+        names = sorted(n for n, v in earlier.items() if v not in KILLED) if earlier else []
         run = subprocess.run(
-            [sys.executable, '-m', 'mutmut', 'run', '--max-children', str(args.max_children)], cwd=STAGE
+            [sys.executable, '-m', 'mutmut', 'run', '--max-children', str(args.max_children), *names], cwd=STAGE
         )
         if run.returncode:
             return run.returncode
-    per_module = results()
-    print(table(per_module))
+    found = verdicts()
+    if earlier:
+        found = {n: (v if v in KILLED else found.get(n, v)) for n, v in earlier.items()}
+    print(table(per_module(found)))
     if args.json:
-        args.json.write_text(json.dumps({m: dict(c) for m, c in per_module.items()}, indent=1, sort_keys=True))
+        counts = {m: dict(c) for m, c in per_module(found).items()}
+        args.json.write_text(json.dumps({'modules': counts, 'verdicts': found}, indent=1, sort_keys=True))
     return 0
 
 
