@@ -161,7 +161,7 @@ def test_rows_of_a_batch_decide_alone(name, values):
     moved_u = u.copy()
     moved_u[1, 0] = 16.0
     fires = trig.fires(moved_u, u, np.concatenate([zero, omega], axis=1), zero)
-    assert fires.shape == (3,)
+    assert fires.shape == (3,) and fires.dtype == bool  # one yes or no per row
     expected = [True, True, True] if name == 'periodic' else [False, True, False]
     reasons = trig.decide(PERIOD, moved_u, u, Measurement(PERIOD, zero, zero, level, omega), sp)
     assert (reasons != 0).tolist() == expected and fires.tolist() == expected

@@ -31,6 +31,7 @@ from .core.scenarios import Scenario
 from .node_params import as_params_file, node_parameters
 
 VEHICLE_PROCESS = 'vehicle'  # the process that hosts all three nodes with one_process
+STALL_S = 60.0  # a sync flight whose clock does not move for this long has stopped
 NODES = (  # (node name, package, executable), in start order (see fly()).
     ('plant', 'quad_plant', 'plant'),
     ('attitude_controller', 'quad_attitude_ctl', 'attitude_controller'),
@@ -196,6 +197,8 @@ def fly(
             # On sync the plant's clock passes the end only once the last instant is complete.
             launch.fly_until(monitor, t_end + (0.5 * s.physics_dt if sync else 0.0), duration_s, rtf, sync)
             launch.stop_in_order(record is not None)
+            if sync:
+                drain(monitor, read_node_stats(workdir))
         finally:
             launch.stop_all()
         data = monitor.snapshot()
@@ -389,12 +392,17 @@ class Launch:
         cpu0 = {p.name: cpu_seconds(p.popen.pid) for p in self.procs}
         cpu0['monitor'] = time.process_time()
         wall0 = time.monotonic()
-        # Synchronous time runs as fast as the nodes go: far slower than real time on a busy machine.
-        wall_deadline = wall0 + (duration_s * 40 + 60 if sync else duration_s / (rtf or 1.0) * 3 + 30)
+        wall_deadline = wall0 + duration_s / (rtf or 1.0) * 3 + 30
+        # Synchronous time runs as fast as the nodes go, far slower than real time on a busy
+        # machine: it fails only when the clock stops moving for STALL_S.
+        last_t, last_move = -1.0, wall0
         # A microsecond of slack: the plant's clock is a sum of physics steps, rounded to nanoseconds.
-        while monitor.get_clock().now().nanoseconds * 1e-9 < t_end - 1e-6:
-            if time.monotonic() > wall_deadline:
-                raise GraphError(f'the flight did not reach {duration_s:g} s of simulated time')
+        while (now := monitor.get_clock().now().nanoseconds * 1e-9) < t_end - 1e-6:
+            if now > last_t:
+                last_t, last_move = now, time.monotonic()
+            stalled = time.monotonic() - last_move > STALL_S
+            if stalled if sync else time.monotonic() > wall_deadline:
+                raise GraphError(f'the flight did not reach {duration_s:g} s of simulated time (at {now:.3f} s)')
             self.check_alive('during the flight')
             time.sleep(0.05)
         wall = time.monotonic() - wall0
@@ -420,6 +428,17 @@ class Launch:
     def stop_all(self) -> None:
         """Whatever still runs (after a failure too); keeps the codes of an orderly stop."""
         self.codes = {**stop(self.procs), **self.codes}
+
+
+def drain(monitor: Any, stats: dict[str, Any], timeout_s: float = 30.0) -> None:
+    """On synchronous time the monitor may lag behind the flight: wait until it has taken every
+    command the attitude loop sent (or timeout_s)."""
+    sent = (stats.get('attitude_controller') or {}).get('sent', 0)
+    deadline = time.monotonic() + timeout_s
+    while monitor.count(interfaces.CONTROL) < sent:
+        if time.monotonic() > deadline:
+            return
+        time.sleep(0.05)
 
 
 def read_node_stats(workdir: Path) -> dict[str, Any]:

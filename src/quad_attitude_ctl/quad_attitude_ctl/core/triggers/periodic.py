@@ -34,7 +34,6 @@ class Periodic(Trigger):
         setpoint: np.ndarray,
         terms: dict[str, np.ndarray] | None = None,
     ) -> np.ndarray:
-        """Every sample is sent: the same bookkeeping as the base without evaluating a rule
-        (a 1000-run Monte Carlo calls this 65,000 times)."""
-        self.last_send = np.full(self.batch, t)
-        return np.full(self.batch, EVENT, np.int8)
+        """Every sample is sent, without evaluating a rule or keeping the base's bookkeeping,
+        which only timing bounds read (a 1000-run Monte Carlo calls this 65,000 times)."""
+        return np.full(self.batch, EVENT)
