@@ -6,7 +6,7 @@ folders flat under build/mutation, runs mutmut there against the repository's ow
 (they import the staged copies, which mutmut puts first on sys.path), and prints the score per
 module. ``--report-only`` prints the table of the last run again.
 
-A full run takes about an hour on two cores. After tests were added, ``--rerun FILE`` stages
+A full run takes about an hour and a half on two cores. After tests were added, ``--rerun FILE`` stages
 the tree afresh and tests only the mutants FILE (the ``--json`` of an earlier run) lists as
 survivors, and prints the earlier run's table with those verdicts updated: tests are only ever
 added, so a mutant killed before stays killed.
