@@ -36,6 +36,16 @@ def qos():
     return COMMAND_QOS
 
 
+def _wait_for_pong(node, ex) -> None:
+    """Until the pong process listens on ping and answers on pong (30 s at most)."""
+    deadline = time.monotonic() + 30
+    while node.count_subscribers('ping') == 0 or node.count_publishers('pong') == 0:
+        ex.spin_once(timeout_sec=0.05)
+        if time.monotonic() > deadline:
+            raise SystemExit('pong did not come up')
+    time.sleep(0.5)
+
+
 def pong(domain: int) -> None:
     rclpy.init(domain_id=domain)
     node = rclpy.create_node('pong')
@@ -69,12 +79,7 @@ def ping(domain: int, rate: float, seconds: float) -> dict:
     node.create_subscription(WrenchStamped, 'pong', on_pong, qos())
     ex = SingleThreadedExecutor()
     ex.add_node(node)
-    deadline = time.monotonic() + 30
-    while node.count_subscribers('ping') == 0 or node.count_publishers('pong') == 0:
-        ex.spin_once(timeout_sec=0.05)
-        if time.monotonic() > deadline:
-            raise SystemExit('pong did not come up')
-    time.sleep(0.5)
+    _wait_for_pong(node, ex)
     seq = 0
     period = 1.0 / rate
     next_t = time.monotonic()
@@ -172,12 +177,7 @@ def ping_back_to_back(domain: int, seconds: float) -> dict:
     node.create_subscription(WrenchStamped, 'pong', on_pong, COMMAND_QOS)
     ex = make_executor()
     ex.add_node(node)
-    deadline = time.monotonic() + 30
-    while node.count_subscribers('ping') == 0 or node.count_publishers('pong') == 0:
-        ex.spin_once(timeout_sec=0.05)
-        if time.monotonic() > deadline:
-            raise SystemExit('pong did not come up')
-    time.sleep(0.5)
+    _wait_for_pong(node, ex)
     state['running'] = True
     start = time.perf_counter()
     end = time.monotonic() + seconds
