@@ -37,7 +37,7 @@ def _job(args: tuple) -> tuple[int, int, dict[str, np.ndarray], float]:
     return job, chunk, arrays, peak_mb
 
 
-def _bar(done: float, elapsed: float, out: TextIO) -> None:
+def progress_bar(done: float, elapsed: float, out: TextIO) -> None:
     width = 30
     filled = int(round(width * done))
     eta = elapsed / done - elapsed if done > 0.01 else float('nan')
@@ -86,7 +86,7 @@ def run(
                 peak_mb = max(peak_mb, mb)
             if show:
                 fraction = float(np.sum(weights * np.minimum(np.array(shared[:]) / duration, 1.0)) / np.sum(weights))
-                _bar(fraction, time.perf_counter() - started, sys.stderr)
+                progress_bar(fraction, time.perf_counter() - started, sys.stderr)
     wall = time.perf_counter() - started
     if show:
         sys.stderr.write('\n')
@@ -144,6 +144,8 @@ def table(result: dict[str, Any]) -> str:
         return '-' if v is None else f'{100 * v:.1f} %'
 
     row('within spec', [pct(result['controllers'][n]['share_within_spec']) for n in names])
+    row('control sent', [str(result['controllers'][n]['control']['sent']) for n in names])
+    row('control saved', [f'{result["controllers"][n]["control"]["saving_pct"]:.1f} %' for n in names])
     for state in mc.STATES:
         row(f'ISE {state}', [f'{result["controllers"][n]["ise"][state]["mean"]:.4g}' for n in names])
     for inp in mc.INPUTS:

@@ -11,10 +11,10 @@ import sys
 
 from quad_core.params import ParameterError
 
-from . import bag, demo, describe, fly, montecarlo, params, replay, reproduce, scenarios, sim
+from . import bag, demo, describe, fly, montecarlo, params, replay, reproduce, scenarios, sim, sweep, tune
 from .common import scenario_help
 
-COMMANDS = (sim, montecarlo, reproduce, fly, demo, params, describe, scenarios, bag, replay)
+COMMANDS = (sim, montecarlo, sweep, tune, reproduce, fly, demo, params, describe, scenarios, bag, replay)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -5,7 +5,10 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
+
+from quad_core.params import ParameterError
 
 from ..core.scenarios import DEFAULT_SCENARIO, SCENARIOS, Scenario, get_scenario
 
@@ -80,6 +83,12 @@ def add_scenario_options(p: argparse.ArgumentParser, mode: bool = True) -> None:
     p.add_argument('--outer', choices=sorted(outer_registry()), help='override the outer controller')
     p.add_argument('--inner', choices=sorted(inner_registry()), help='override the inner controller')
     p.add_argument('--seed', type=int, help='override the scenario seed')
+    p.add_argument(
+        '--trigger-file',
+        metavar='FILE.yaml',
+        help="event mode's trigger and thresholds from the attitude node's section of a parameter file "
+        '(e.g. what ./quad tune-trigger wrote)',
+    )
     p.add_argument('--json', action='store_true', help='print one JSON object (keys in docs/cli.md)')
 
 
@@ -95,7 +104,31 @@ def scenario_from(args: argparse.Namespace) -> Scenario:
         changes['inner_params'] = {}
     if getattr(args, 'seed', None) is not None:
         changes['seed'] = args.seed
+    if getattr(args, 'trigger_file', None):
+        changes['trigger'], changes['trigger_params'] = trigger_from_file(args.trigger_file)
     return s.with_changes(**changes)
+
+
+def trigger_from_file(path: str) -> tuple[str, dict[str, Any]]:
+    """(trigger, {parameter: value}) from the attitude_controller section of a ROS 2 parameter
+    file; ParameterError with the reason when the file has none or names no trigger."""
+    import yaml
+
+    from quad_attitude_ctl.core.triggers import make_trigger
+
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as e:
+        raise ParameterError(f'--trigger-file {path}: {e}') from None
+    sections = [v for k, v in (data or {}).items() if str(k).rstrip('/').endswith('attitude_controller')]
+    params = (sections[0] or {}).get('ros__parameters', {}) if sections else {}
+    trigger = params.get('trigger')
+    if not trigger:
+        raise ParameterError(f'--trigger-file {path}: no attitude_controller section with a trigger parameter')
+    prefix = f'{trigger}.'
+    values = {k[len(prefix) :]: v for k, v in params.items() if k.startswith(prefix)}
+    make_trigger(trigger, values)  # refuse a bad name or value here, with its reason
+    return trigger, values
 
 
 def fmt(v: Any, nd: int = 3) -> str:

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, NONE
 from quad_core.params import ParameterError
 from quad_core.rotations import wrap_angle
 from quad_core.state import Measurement, RefSample
@@ -96,7 +97,9 @@ class MetricsSink(Sink):
     command (docs/papers.md §2.6). Steady state (t >= transient_s): the largest per-axis position error
     and the mean absolute error per angle. Every sample counts: the attitude error against a
     setpoint that carries sensor noise is not smooth (sampled at 100 Hz its ISE moved by up to
-    10 %)."""
+    10 %). Per run also the tracking RMS and max of the position error norm over the whole
+    flight (as ``./quad sim`` reports them), the steady-state mean |e| per axis, and the
+    ``control`` traffic: sends, rule events, heartbeats and the shortest time between sends."""
 
     def __init__(self, transient_s: float, sample_dt: float) -> None:
         self.transient_s = transient_s
@@ -109,6 +112,21 @@ class MetricsSink(Sink):
         self.steady_position = np.zeros(batch)
         self.steady_attitude_sum = np.zeros((batch, 3))
         self.steady_samples = 0
+        self.steady_abs_sum = np.zeros((batch, 3))
+        self.norm_sq_sum = np.zeros(batch)
+        self.norm_sq_max = np.zeros(batch)
+        self.samples = 0
+        self.sends = {'sent': np.zeros(batch, int), 'events': np.zeros(batch, int), 'heartbeats': np.zeros(batch, int)}
+        self.last_send = np.full(batch, -np.inf)
+        self.min_gap = np.full(batch, np.inf)
+
+    def _count(self, t: float, reason: np.ndarray) -> None:
+        sent = reason != NONE
+        self.sends['sent'] += sent
+        self.sends['events'] += reason == EVENT
+        self.sends['heartbeats'] += reason == HEARTBEAT
+        self.min_gap = np.where(sent, np.minimum(self.min_gap, t - self.last_send), self.min_gap)
+        self.last_send = np.where(sent, t, self.last_send)
 
     def sample(
         self,
@@ -126,8 +144,14 @@ class MetricsSink(Sink):
         e_att = wrap_angle(truth.euler - setpoint[:, 0:3])
         self.squares[:, 0:3] += e_pos * e_pos
         self.squares[:, 3:6] += e_att * e_att
+        norm_sq = e_pos[:, 0] ** 2 + e_pos[:, 1] ** 2 + e_pos[:, 2] ** 2
+        self.norm_sq_sum += norm_sq
+        self.norm_sq_max = np.maximum(self.norm_sq_max, norm_sq)
+        self.samples += 1
+        self._count(t, reason)
         if t >= self.transient_s - 1e-9:
             a = np.abs(e_pos)
+            self.steady_abs_sum += a
             largest = np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2])
             self.steady_position = np.maximum(self.steady_position, largest)
             self.steady_attitude_sum += np.abs(e_att)
@@ -140,20 +164,25 @@ class MetricsSink(Sink):
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Per-run arrays; the steady-state ones are NaN when the run ended before transient_s."""
-        if self.steady_samples == 0:
-            nan = np.full(len(self.ise), np.nan)
-            return {
-                'ise': self.ise,
-                'iadu': self.iadu,
-                'steady_position_m': nan,
-                'steady_attitude_deg': np.full((len(self.ise), 3), np.nan),
-            }
-        return {
+        rows = len(self.ise)
+        out = {
             'ise': self.ise,
             'iadu': self.iadu,
-            'steady_position_m': self.steady_position,
-            'steady_attitude_deg': np.degrees(self.steady_attitude_sum / self.steady_samples),
+            'tracking_rms_m': np.sqrt(self.norm_sq_sum / max(1, self.samples)),
+            'tracking_max_m': np.sqrt(self.norm_sq_max),
+            'samples': np.full(rows, self.samples),
+            **{key: count.copy() for key, count in self.sends.items()},
+            'min_inter_event_s': self.min_gap.copy(),
         }
+        if self.steady_samples == 0:
+            out['steady_position_m'] = np.full(rows, np.nan)
+            out['steady_attitude_deg'] = np.full((rows, 3), np.nan)
+            out['steady_xyz_m'] = np.full((rows, 3), np.nan)
+            return out
+        out['steady_position_m'] = self.steady_position
+        out['steady_attitude_deg'] = np.degrees(self.steady_attitude_sum / self.steady_samples)
+        out['steady_xyz_m'] = self.steady_abs_sum / self.steady_samples
+        return out
 
 
 def parse_controllers(spec: str, scenario: Scenario) -> list[tuple[str, str, str]]:
@@ -255,6 +284,7 @@ def summarise(arrays: dict[str, np.ndarray], spec: DrawSpec = DrawSpec()) -> dic
         # None when the runs ended before the steady-state window (a shortened --duration).
         'share_within_spec': float(np.mean(within)) if evaluated else None,
         'runs_within_spec': int(np.sum(within)) if evaluated else None,
+        'control': traffic(arrays),
         'ise': {name: _stats(arrays['ise'][:, j]) for j, name in enumerate(STATES)},
         'iadu': {name: _stats(arrays['iadu'][:, j]) for j, name in enumerate(INPUTS)},
         'steady_state': {
@@ -263,6 +293,21 @@ def summarise(arrays: dict[str, np.ndarray], spec: DrawSpec = DrawSpec()) -> dic
                 name: _stats(arrays['steady_attitude_deg'][:, j]) for j, name in enumerate(STATES[3:])
             },
         },
+    }
+
+
+def traffic(arrays: dict[str, np.ndarray]) -> dict[str, Any]:
+    """The ``control`` messages over the runs: totals, the saving against sending every sample
+    (what periodic mode sends) and the shortest time between two sends of any run."""
+    samples, sent = int(np.sum(arrays['samples'])), int(np.sum(arrays['sent']))
+    gaps = arrays['min_inter_event_s'][np.isfinite(arrays['min_inter_event_s'])]
+    return {
+        'samples': samples,
+        'sent': sent,
+        'events': int(np.sum(arrays['events'])),
+        'heartbeats': int(np.sum(arrays['heartbeats'])),
+        'saving_pct': 100.0 * (1.0 - sent / samples) if samples else 0.0,
+        'min_inter_event_s': float(np.min(gaps)) if len(gaps) else None,
     }
 
 
