@@ -4,6 +4,7 @@ for a seed (docs/triggers.md)."""
 import numpy as np
 import pytest
 
+from quad_attitude_ctl.core.triggers import make_trigger
 from quad_bringup.core.lockstep import simulate
 from quad_bringup.core.scenarios import get_scenario
 
@@ -19,17 +20,19 @@ def test_event_mode_sends_far_fewer_messages_with_bounded_error(demo_runs):
     assert periodic['control']['sent'] == periodic['samples']
     assert event['control']['sent'] < 0.2 * periodic['control']['sent']
     assert event['tracking']['rms_m'] <= 1.2 * periodic['tracking']['rms_m']
-    assert event['control']['min_inter_event_s'] >= 0.02 - 1e-9
-    assert event['control']['max_inter_event_s'] <= 0.3 + 1e-9
+    bounds = get_scenario('demo').trigger_params
+    assert event['control']['min_inter_event_s'] >= bounds['min_inter_event_s'] - 1e-9
+    assert event['control']['max_inter_event_s'] <= bounds['max_silence_s'] + 1e-9
 
 
 def test_heartbeats_come_exactly_after_the_maximum_silence():
-    s = get_scenario('demo')
+    # A noiseless hover: once settled the command stops moving and only heartbeats are sent.
+    s = get_scenario('hover')
     r = simulate(s, 'event', duration_s=10.0)
-    period, silence = 1.0 / s.inner_rate_hz, s.trigger_params['max_silence_s']
+    period, silence = 1.0 / s.inner_rate_hz, make_trigger(s.trigger, s.trigger_params).p.max_silence_s
     sends = np.nonzero(r.reason[:, 0] != 0)[0]
     beats = np.nonzero(r.reason[:, 0] == 2)[0]
-    assert len(beats) >= 1  # the demo's quiet stretches do reach the heartbeat
+    assert len(beats) >= 5  # the quiet stretches do reach the heartbeat
     for k in beats:
         previous = sends[sends < k][-1]
         assert (k - previous) * period == pytest.approx(silence, abs=0.5 * period)

@@ -10,6 +10,7 @@ import pytest
 from bagtools import ros_domain, start, stop, wait_subscribed
 from conftest import ROOT, run_quad
 
+from quad_bringup.core.scenarios import get_scenario
 from quad_msgs_util.bag.qos import parse_profiles
 from quad_msgs_util.bag.store import read_bag
 
@@ -77,8 +78,9 @@ def test_replay_of_a_periodic_flight():
     assert demo['would_send']['sent'] < 0.3 * demo['samples']
     # On the recorded sampling instants (10 ms apart give or take the node's timer jitter) the
     # trigger's bounds hold to its half-sample slack.
-    assert demo['would_send']['min_inter_event_s'] >= 0.02 - 0.005
-    assert demo['would_send']['max_inter_event_s'] <= 0.3 + 0.005
+    bounds = get_scenario('demo').trigger_params
+    assert demo['would_send']['min_inter_event_s'] >= bounds['min_inter_event_s'] - 0.005
+    assert demo['would_send']['max_inter_event_s'] <= bounds['max_silence_s'] + 0.005
     assert len(demo['send_times_s']) == demo['would_send']['sent']
 
 

@@ -85,8 +85,9 @@ def test_event_mode_saves_real_traffic(flights):
     # The monitor, another process, received (almost) every message the sender counted.
     assert 0.98 * c['sender_sent'] <= c['received_total'] <= c['sender_sent'], why
     # Sampling instants in the stamps: the minimum inter-event time holds up to timer jitter.
-    assert c['min_inter_event_s'] >= 0.02 - 0.008, why
-    assert c['max_inter_event_s'] <= 0.3 + 0.05, why
+    bounds = get_scenario('demo').trigger_params
+    assert c['min_inter_event_s'] >= bounds['min_inter_event_s'] - 0.008, why
+    assert c['max_inter_event_s'] <= bounds['max_silence_s'] + 0.05, why
 
 
 def test_headless_and_graph_agree(flights, headless):

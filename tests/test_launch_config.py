@@ -11,6 +11,7 @@ import pytest
 from ament_index_python.packages import get_package_share_directory
 from conftest import run_quad
 
+from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.graph import domain_lease, executable, graph_env
 
 SHARE = Path(get_package_share_directory('quad_bringup'))
@@ -60,4 +61,4 @@ def test_parameter_file_applies_under_any_namespace():
         out, _ = p.communicate(timeout=15)
     assert p.returncode == 0, out
     assert 'fleet.uav3.attitude_controller' in out
-    assert 'controller pd at 100 Hz, mode event (trigger relative)' in out
+    assert f'controller pd at 100 Hz, mode event (trigger {get_scenario("demo").trigger})' in out

@@ -47,7 +47,7 @@ def test_a_bad_axis_is_refused_with_its_reason(text, message):
 def test_grid_combines_axes_per_trigger_over_the_scenario_values_and_drops_refused_points():
     axes = [
         sweep.parse_axis('relative.margin_torque=0.01,0.02'),
-        sweep.parse_axis('relative.min_inter_event_s=0.02,0.5'),  # 0.5 > the heartbeat 0.3: refused
+        sweep.parse_axis('relative.min_inter_event_s=0.02,0.6'),  # 0.6 > the heartbeat 0.5: refused
         sweep.parse_axis('state_error.sigma0=1e-4,1e-3'),
     ]
     points = sweep.grid(DEMO, axes, ['relative', 'state_error'])
@@ -231,3 +231,42 @@ def test_the_tuned_file_flies_as_the_sweep_scored_it(tmp_path):
     empty.write_text('/**/plant:\n  ros__parameters:\n    seed: 1\n')
     refused = run_quad('montecarlo', '--runs', '1', '--mode', 'event', '--trigger-file', str(empty))
     assert refused.returncode == 2 and 'no attitude_controller section' in refused.stderr
+
+
+def test_pareto_plot_takes_a_json_result_with_diverged_points(tmp_path):
+    from quad_bringup import sweep_runner
+
+    def point(trigger, saving, ratio, worst):
+        return {
+            'trigger': trigger,
+            'values': {},
+            'saving_pct': saving,
+            'rms_ratio': ratio,
+            'rms_ratio_max': worst,
+            'steady_xyz_m_max': None,
+            'share_within_spec': None,
+        }
+
+    result = {
+        'scenario': 'demo',
+        'outer': 'pd',
+        'inner': 'pd',
+        'runs': 2,
+        'seed': 1,
+        'points': [
+            point('relative', 80.0, 1.05, 1.1),
+            point('relative', 95.0, None, None),
+            point('dynamic', 85.0, 1.2, 1.3),
+        ],
+        'pareto': {'relative': [0], 'dynamic': [2]},
+        'chosen': 0,
+        'bounds': {
+            'max_rms_ratio': 1.1,
+            'max_row_rms_ratio': 1.2,
+            'max_steady_xyz_m': [0.2, 0.3, 0.04],
+            'min_within_spec': None,
+        },
+    }
+    path = tmp_path / 'front.png'
+    sweep_runner.pareto_plot(result, str(path))
+    assert path.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import concurrent.futures as futures
 import dataclasses
+import math
 import multiprocessing
 import os
 import sys
@@ -150,7 +151,7 @@ def pareto_plot(result: dict[str, Any], path: str) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7.5, 5))
-    points = result['points']
+    points = [{k: (math.nan if v is None else v) for k, v in p.items()} for p in result['points']]
     for n, (trigger, front) in enumerate(result['pareto'].items()):
         colour = f'C{n}'
         own = [p for p in points if p['trigger'] == trigger]
@@ -163,6 +164,18 @@ def pareto_plot(result: dict[str, Any], path: str) -> None:
             markersize=4,
             label=f'{trigger} (front)',
         )
+    bounds = sweep.Bounds(**{k: tuple(v) if isinstance(v, list) else v for k, v in result['bounds'].items()})
+    ok = [p for p in points if p['rms_ratio'] is not None and p['rms_ratio_max'] is not None and bounds.met(p)]
+    ax.scatter(
+        [p['saving_pct'] for p in ok],
+        [p['rms_ratio'] for p in ok],
+        s=40,
+        facecolors='none',
+        edgecolors='k',
+        linewidths=0.8,
+        label='within every bound',
+        zorder=3,
+    )
     ax.scatter([0.0], [1.0], marker='s', s=50, color='k', label='periodic', zorder=3)
     if result['chosen'] is not None:
         c = points[result['chosen']]
@@ -177,8 +190,9 @@ def pareto_plot(result: dict[str, Any], path: str) -> None:
             label=f'chosen: {c["saving_pct"]:.1f} % at {c["rms_ratio"]:.3f}x',
         )
     ax.axhline(result['bounds']['max_rms_ratio'], color='grey', linestyle=':', linewidth=1)
-    ratios = [p['rms_ratio'] for p in points]
-    top = min(max(ratios), 3.0 * result['bounds']['max_rms_ratio'])
+    # A diverged point's ratio is inf (None in JSON): the axis stops at 3x the bound.
+    ratios = [p['rms_ratio'] for p in points if p['rms_ratio'] is not None and math.isfinite(p['rms_ratio'])]
+    top = min(max(ratios, default=1.0), 3.0 * result['bounds']['max_rms_ratio'])
     ax.set_ylim(0.95, max(1.05, top * 1.02))
     ax.set_xlabel('control messages saved against periodic (%)')
     ax.set_ylabel('tracking RMS / periodic (mean over runs)')

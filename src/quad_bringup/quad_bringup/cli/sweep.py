@@ -81,6 +81,7 @@ def add_sweep_options(p: argparse.ArgumentParser) -> None:
         metavar='P',
         help='also require this share of runs within 5 cm / 2 deg at steady state (e.g. 0.99 for paper 001)',
     )
+    p.add_argument('--plot', metavar='FILE.png', help='write the Pareto front')
     p.add_argument('--json', action='store_true', help='print one JSON object')
 
 
@@ -122,7 +123,6 @@ def register(sub: Any) -> None:
         '--grid relative.min_inter_event_s=0.02,0.1 --plot front.png',
     )
     add_sweep_options(p)
-    p.add_argument('--plot', metavar='FILE.png', help='write the Pareto front')
     p.add_argument('--front', action='store_true', help='list only the points on a Pareto front')
 
 

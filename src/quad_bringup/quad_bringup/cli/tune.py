@@ -39,6 +39,8 @@ def run(args: argparse.Namespace) -> int:
     from ..core import sweep as core
 
     result = sweep(args)
+    if args.plot:
+        sweep_runner.pareto_plot(result, args.plot)
     chosen = result['chosen']
     if chosen is None:
         print(sweep_runner.table(result, only_front=True), file=sys.stderr)

@@ -66,16 +66,41 @@ def _add(s: Scenario) -> None:
 
 
 _CIRCLE = {'start': (0.0, 0.0, 1.0), 'radius': 1.0, 'period': 20.0, 'ramp_s': 4.0}
-# Threshold on the command, measured on the circle over the graph (docs/results.md, "Why the demo flies
-# the PD cascade"): 0.25 N of thrust is 1.6 % of hover, 0.02 N m about 3 % of the largest torque
-# the circle needs. delta = 0: a relative term acts on |thrust| ~ 16 N, so even delta = 0.1 left
-# a 2 N dead band on thrust and cost 10-22 % of tracking RMS over the graph.
+# The demo's trigger is what ./quad tune-trigger chose on it over 20 runs within 1.1x the periodic
+# tracking RMS, no run above 1.2x (docs/results.md, "The trade-off", has the command): a band of
+# 0.25 N on thrust (1.6 % of hover) and 0.01 N m on each torque, at most one send per 0.08 s, a
+# heartbeat after 0.5 s of silence. delta = 0: a relative term acts on |thrust| ~ 16 N, so even
+# delta = 0.1 left a 2 N dead band on thrust and cost 10-22 % of tracking RMS over the graph.
 _DEMO_TRIGGER = {
     'delta': 0.0,
     'margin_thrust': 0.25,
+    'margin_torque': 0.01,
+    'min_inter_event_s': 0.08,
+    'max_silence_s': 0.5,
+}
+# Paper 002's RCT cascade: the point ./quad tune-trigger chose within paper 002's steady-state
+# bounds (docs/results.md, "The trade-off"). Its loop loses x/y accuracy as soon as it skips
+# samples, so little is saved there.
+_TRIGGER_002 = {
+    'delta': 0.0,
+    'margin_thrust': 0.25,
     'margin_torque': 0.02,
-    'min_inter_event_s': 0.02,
+    'theta': 0.3,
+    'beta': 3.0,
+    'eta0': 0.0,
+    'min_inter_event_s': 0.0,
     'max_silence_s': 0.3,
+}
+# Paper 001's H-infinity cascade at 1 kHz: what ./quad tune-trigger chose over 100 Monte Carlo
+# draws with 99 % of the runs kept within 5 cm / 2 deg (docs/results.md, "The trade-off"): a
+# 5-sigma band on its torque noise, which is as large as the torque it needs.
+_TRIGGER_001 = {
+    'margin_thrust': 0.0,
+    'margin_torque': 0.0,
+    'k_sigma': 5.0,
+    'tau_noise_s': 1.0,
+    'min_inter_event_s': 0.003,
+    'max_silence_s': 0.05,
 }
 
 _add(
@@ -105,6 +130,16 @@ _add(
         outer='rct002',
         inner='rct002',
         description='paper-002 RCT cascade (both loops) on the demo circle, same noise and wind',
+        # The demo's former threshold on the command (0.25 N, 1.6 % of hover; 0.02 N m per
+        # torque): with the tuned demo trigger's 0.08 s floor the RCT's tracking RMS is 3.7x.
+        trigger='relative',
+        trigger_params={
+            'delta': 0.0,
+            'margin_thrust': 0.25,
+            'margin_torque': 0.02,
+            'min_inter_event_s': 0.02,
+            'max_silence_s': 0.3,
+        },
     )
 )
 
@@ -138,7 +173,7 @@ _add(
         reference='paper002',
         outer='rct002',
         inner='rct002',
-        trigger='relative',
+        trigger='dynamic',
         duration_s=200.0,
         transient_s=50.0,
         outer_rate_hz=100.0 / 3.0,
@@ -152,7 +187,7 @@ _add(
             'angle_std': 0.0034906585,
             'rate_std': 0.0087266463,
         },
-        trigger_params=_DEMO_TRIGGER,
+        trigger_params=_TRIGGER_002,
     )
 )
 
@@ -171,7 +206,8 @@ _add(
         reference='paper001',
         outer='hinf001',
         inner='hinf001',
-        trigger='state_error',
+        trigger='noise_aware',
+        trigger_params=_TRIGGER_001,
         duration_s=65.0,
         transient_s=60.0,
         outer_rate_hz=100.0,

@@ -78,15 +78,18 @@ def _spaced(lo: float, hi: float, n: int) -> tuple[float, ...]:
 # The grid a trigger gets when the command line gives none for it, sized for the demo's vehicle
 # (paper 002's, hover thrust 15.7 N; its PD attitude loop diverges when every command is held
 # 0.2 s, docs/results.md): thresholds around the ones that matter there and heartbeats below the
-# 0.5 s after which the Crazyflie's commander levels the vehicle.
+# 0.5 s after which the Crazyflie's commander levels the vehicle. No zero torque margin: without
+# sensor noise a zero band fires on rounding and never lets the heartbeat speak.
 DEFAULT_AXES = {
     'relative': {
+        'delta': (0.0,),
+        'margin_thrust': (0.25,),
         'margin_torque': (0.01, 0.02, 0.03),
         'min_inter_event_s': (0.02, 0.08, 0.13, 0.16),
         'max_silence_s': (0.5,),
     },
     'noise_aware': {
-        'margin_torque': (0.0, 0.01),
+        'margin_torque': (0.002, 0.01),
         'k_sigma': (2.0, 3.0, 4.0),
         'min_inter_event_s': (0.02, 0.1, 0.15),
         'max_silence_s': (0.5,),
@@ -220,7 +223,7 @@ class Bounds:
         ok = sc['rms_ratio'] <= self.max_rms_ratio and sc['rms_ratio_max'] <= self.max_row_rms_ratio
         if self.max_steady_xyz_m is not None:
             steady = sc['steady_xyz_m_max']
-            ok = ok and steady is not None and all(v <= b for v, b in zip(steady, self.max_steady_xyz_m))
+            ok = ok and isinstance(steady, (list, tuple)) and all(v <= b for v, b in zip(steady, self.max_steady_xyz_m))
         if self.min_within_spec is not None:
             ok = ok and sc['share_within_spec'] is not None and sc['share_within_spec'] >= self.min_within_spec
         return bool(ok)
