@@ -125,6 +125,10 @@ class MetricsSink(Sink):
         self.sends['sent'] += sent
         self.sends['events'] += reason == EVENT
         self.sends['heartbeats'] += reason == HEARTBEAT
+        if sent.all():  # periodic: no masks (a 1000-run Monte Carlo calls this 65,000 times)
+            np.minimum(self.min_gap, t - self.last_send, out=self.min_gap)
+            self.last_send.fill(t)
+            return
         self.min_gap = np.where(sent, np.minimum(self.min_gap, t - self.last_send), self.min_gap)
         self.last_send = np.where(sent, t, self.last_send)
 
@@ -142,9 +146,10 @@ class MetricsSink(Sink):
         self.last_command = command.copy()
         e_pos = truth.position - ref.position
         e_att = wrap_angle(truth.euler - setpoint[:, 0:3])
-        self.squares[:, 0:3] += e_pos * e_pos
+        sq = e_pos * e_pos
+        self.squares[:, 0:3] += sq
         self.squares[:, 3:6] += e_att * e_att
-        norm_sq = e_pos[:, 0] ** 2 + e_pos[:, 1] ** 2 + e_pos[:, 2] ** 2
+        norm_sq = sq[:, 0] + sq[:, 1] + sq[:, 2]
         self.norm_sq_sum += norm_sq
         self.norm_sq_max = np.maximum(self.norm_sq_max, norm_sq)
         self.samples += 1

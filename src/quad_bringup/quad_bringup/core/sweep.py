@@ -112,7 +112,7 @@ def default_axes(trigger: str) -> list[Axis]:
 
 @dataclass(frozen=True)
 class Point:
-    """One trigger configuration: the trigger's name and the values that differ from its base."""
+    """One trigger configuration: its name and parameter values (the rest take its defaults)."""
 
     trigger: str
     values: dict = field(default_factory=dict)
