@@ -92,14 +92,17 @@ _TRIGGER_002 = {
     'max_silence_s': 0.3,
 }
 # Paper 001's H-infinity cascade at 1 kHz: what ./quad tune-trigger chose over 100 Monte Carlo
-# draws with 99 % of the runs kept within 5 cm / 2 deg (docs/results.md, "The trade-off"): a
-# 5-sigma band on its torque noise, which is as large as the torque it needs.
+# draws with 99 % of the runs kept within 5 cm / 2 deg (docs/results.md, "The trade-off"):
+# Girard's dynamic rule on a 0.15 N / 0.3 N m band, wider than the torque noise (sample-to-sample
+# std about 0.02 N m, as large as the torque the loop needs), at most one send per 4 ms.
 _TRIGGER_001 = {
-    'margin_thrust': 0.0,
-    'margin_torque': 0.0,
-    'k_sigma': 5.0,
-    'tau_noise_s': 1.0,
-    'min_inter_event_s': 0.003,
+    'delta': 0.0,
+    'margin_thrust': 0.15,
+    'margin_torque': 0.3,
+    'theta': 0.3,
+    'beta': 2.0,
+    'eta0': 0.0,
+    'min_inter_event_s': 0.004,
     'max_silence_s': 0.05,
 }
 
@@ -206,7 +209,7 @@ _add(
         reference='paper001',
         outer='hinf001',
         inner='hinf001',
-        trigger='noise_aware',
+        trigger='dynamic',
         trigger_params=_TRIGGER_001,
         duration_s=65.0,
         transient_s=60.0,
