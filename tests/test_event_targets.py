@@ -20,13 +20,24 @@ def _event_and_periodic(name, runs, draws=False, duration_s=None):
     return sweep.score(event, periodic)
 
 
-def test_demo_saves_most_messages_within_its_tracking_bounds():
-    # The 20 runs of seed 1 that ./quad tune-trigger chose the demo's trigger on: 88.0 % at
-    # 1.086x, worst run 1.193x (fresh seeds in bench/event_targets.py).
-    sc = _event_and_periodic('demo', runs=20)
+# What ./quad tune-trigger chose for the demo (docs/results.md, "The trade-off"; not shipped).
+TUNED_DEMO = {
+    'delta': 0.0,
+    'margin_thrust': 0.25,
+    'margin_torque': 0.01,
+    'min_inter_event_s': 0.08,
+    'max_silence_s': 0.5,
+}
+
+
+def test_the_tuned_demo_point_saves_most_messages_within_its_tracking_bounds():
+    # The 20 runs of seed 1 that ./quad tune-trigger chose it on: 88.0 % at 1.086x, worst run 1.193x.
+    s = get_scenario('demo')
+    point = sweep.Point('relative', TUNED_DEMO)
+    sc = sweep.score(sweep.fly_rows(s, point, 20, 1), sweep.fly_rows(s, None, 20, 1))
     assert sc['saving_pct'] >= 87.5
     assert sc['rms_ratio'] <= 1.10 and sc['rms_ratio_max'] <= 1.20
-    assert sc['min_inter_event_s'] >= get_scenario('demo').trigger_params['min_inter_event_s'] - 1e-9
+    assert sc['min_inter_event_s'] >= 0.08 - 1e-9
 
 
 @pytest.mark.slow

@@ -66,17 +66,17 @@ def _add(s: Scenario) -> None:
 
 
 _CIRCLE = {'start': (0.0, 0.0, 1.0), 'radius': 1.0, 'period': 20.0, 'ramp_s': 4.0}
-# The demo's trigger is what ./quad tune-trigger chose on it over 20 runs within 1.1x the periodic
-# tracking RMS, no run above 1.2x (docs/results.md, "The trade-off", has the command): a band of
-# 0.25 N on thrust (1.6 % of hover) and 0.01 N m on each torque, at most one send per 0.08 s, a
-# heartbeat after 0.5 s of silence. delta = 0: a relative term acts on |thrust| ~ 16 N, so even
-# delta = 0.1 left a 2 N dead band on thrust and cost 10-22 % of tracking RMS over the graph.
+# The demo's threshold on the command, set by hand and measured over the graph (docs/results.md):
+# 0.25 N of thrust (1.6 % of hover), 0.02 N m per torque, at most one send per 0.02 s. delta = 0:
+# a relative term acts on |thrust| ~ 16 N, so even delta = 0.1 left a 2 N dead band on thrust and
+# cost 10-22 % of tracking RMS over the graph. ./quad tune-trigger's point (0.01 N m, 0.08 s
+# floor, 88 % headless) is not shipped: over the graph one 6 s flight with it diverged.
 _DEMO_TRIGGER = {
     'delta': 0.0,
     'margin_thrust': 0.25,
-    'margin_torque': 0.01,
-    'min_inter_event_s': 0.08,
-    'max_silence_s': 0.5,
+    'margin_torque': 0.02,
+    'min_inter_event_s': 0.02,
+    'max_silence_s': 0.3,
 }
 # Paper 002's RCT cascade: the point ./quad tune-trigger chose within paper 002's steady-state
 # bounds (docs/results.md, "The trade-off"). Its loop loses x/y accuracy as soon as it skips
