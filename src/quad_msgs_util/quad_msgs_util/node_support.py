@@ -219,11 +219,6 @@ def run_node(
     return code
 
 
-# At exit, how long a node waits for its subscribers to acknowledge what it published (s, all
-# publishers together; graph.stop() kills a process after 10 s).
-FLUSH_S = 3.0
-
-
 def _close(nodes: list[Node], executor: Any) -> None:
     """close() then destroy every node; one that fails to close does not keep the others from
     closing (its error is raised after)."""
@@ -235,31 +230,9 @@ def _close(nodes: list[Node], executor: Any) -> None:
             errors.append(e)
         finally:
             executor.remove_node(node)
-            _flush(node)
             node.destroy_node()
     if errors:
         raise errors[0]
-
-
-def _flush(node: Node) -> None:
-    """Wait (at most FLUSH_S in all) until every subscriber has acknowledged every reliable
-    sample: a writer destroyed earlier drops what a busy reader has not yet received (seen: a
-    monitor under four CPU hogs had 733 of a paper-003 flight's 755 commands)."""
-    import time
-
-    from rclpy.duration import Duration
-    from rclpy.qos import ReliabilityPolicy
-
-    deadline = time.monotonic() + FLUSH_S
-    for pub in list(node.publishers):
-        left = deadline - time.monotonic()
-        if left <= 0:
-            return
-        if pub.qos_profile.reliability == ReliabilityPolicy.RELIABLE:
-            try:
-                pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
-            except Exception:  # a publisher already invalid at shutdown has nothing to flush
-                continue
 
 
 def _program() -> str:
