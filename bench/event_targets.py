@@ -40,6 +40,7 @@ def measure(name: str, runs: int, draws: bool = False, seed: int | None = None) 
     event = sweep.fly_rows(s, sweep.Point(s.trigger, dict(s.trigger_params)), runs, seed, draws=draws)
     sc = sweep.score(event, periodic)
     sc.pop('rms_ratio_per_run')
+    baseline = sweep.score(periodic, periodic)
     return {
         'scenario': name,
         'trigger': s.trigger,
@@ -50,8 +51,8 @@ def measure(name: str, runs: int, draws: bool = False, seed: int | None = None) 
         'wall_s': round(time.perf_counter() - started, 1),
         'event': sc,
         'periodic': {
-            'steady_xyz_m_max': sweep.score(periodic, periodic)['steady_xyz_m_max'],
-            'share_within_spec': sweep.score(periodic, periodic)['share_within_spec'],
+            'steady_xyz_m_max': baseline['steady_xyz_m_max'],
+            'share_within_spec': baseline['share_within_spec'],
             'steady_position_max_m': float(periodic['steady_position_m'].max()),
         },
         'event_steady_position_max_m': float(event['steady_position_m'].max()),

@@ -83,13 +83,25 @@ def add_scenario_options(p: argparse.ArgumentParser, mode: bool = True) -> None:
     p.add_argument('--outer', choices=sorted(outer_registry()), help='override the outer controller')
     p.add_argument('--inner', choices=sorted(inner_registry()), help='override the inner controller')
     p.add_argument('--seed', type=int, help='override the scenario seed')
+    add_trigger_file_option(p)
+    p.add_argument('--json', action='store_true', help='print one JSON object (keys in docs/cli.md)')
+
+
+def add_trigger_file_option(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         '--trigger-file',
         metavar='FILE.yaml',
         help="event mode's trigger and thresholds from the attitude node's section of a parameter file "
         '(e.g. what ./quad tune-trigger wrote)',
     )
-    p.add_argument('--json', action='store_true', help='print one JSON object (keys in docs/cli.md)')
+
+
+def with_trigger_file(s: Scenario, path: str | None) -> Scenario:
+    """s flying the trigger of the parameter file at path in event mode (s itself when None)."""
+    if not path:
+        return s
+    trigger, values = trigger_from_file(path)
+    return s.with_changes(trigger=trigger, trigger_params=values)
 
 
 def scenario_from(args: argparse.Namespace) -> Scenario:
@@ -104,9 +116,7 @@ def scenario_from(args: argparse.Namespace) -> Scenario:
         changes['inner_params'] = {}
     if getattr(args, 'seed', None) is not None:
         changes['seed'] = args.seed
-    if getattr(args, 'trigger_file', None):
-        changes['trigger'], changes['trigger_params'] = trigger_from_file(args.trigger_file)
-    return s.with_changes(**changes)
+    return with_trigger_file(s.with_changes(**changes), getattr(args, 'trigger_file', None))
 
 
 def trigger_from_file(path: str) -> tuple[str, dict[str, Any]]:

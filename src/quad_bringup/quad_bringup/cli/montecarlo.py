@@ -7,7 +7,7 @@ import json
 from typing import Any
 
 from ..core.scenarios import SCENARIOS, get_scenario
-from .common import MODES, add_command, positive_float, positive_int, trigger_from_file
+from .common import MODES, add_command, add_trigger_file_option, positive_float, positive_int, with_trigger_file
 
 
 def short_scenario(name: str) -> str:
@@ -45,11 +45,7 @@ def register(sub: Any) -> None:
     )
     p.add_argument('--seed', type=int, default=1, help='seed of the draws (default 1)')
     p.add_argument('--mode', default='periodic', choices=MODES, help='attitude-loop transmissions (default periodic)')
-    p.add_argument(
-        '--trigger-file',
-        metavar='FILE.yaml',
-        help="event mode's trigger from the attitude node's section of a parameter file (./quad tune-trigger)",
-    )
+    add_trigger_file_option(p)
     p.add_argument(
         '--duration', type=positive_float, default=None, metavar='S', help="seconds per run (default: the scenario's)"
     )
@@ -62,10 +58,7 @@ def run(args: argparse.Namespace) -> int:
     from .. import mc_runner
     from ..core.montecarlo import parse_controllers
 
-    s = get_scenario(args.scenario)
-    if args.trigger_file:
-        trigger, values = trigger_from_file(args.trigger_file)
-        s = s.with_changes(trigger=trigger, trigger_params=values)
+    s = with_trigger_file(get_scenario(args.scenario), args.trigger_file)
     result = mc_runner.run(
         s,
         parse_controllers(args.controllers, s),

@@ -279,12 +279,19 @@ def _stats(values: np.ndarray) -> dict[str, float | None]:
     return out
 
 
-def summarise(arrays: dict[str, np.ndarray], spec: DrawSpec = DrawSpec()) -> dict[str, Any]:
-    """Statistics over runs, and the share of runs within the steady-state spec."""
-    evaluated = bool(np.all(np.isfinite(arrays['steady_position_m'])))
-    within = (arrays['steady_position_m'] < spec.position_spec_m) & np.all(
+def within_spec(arrays: dict[str, np.ndarray], spec: DrawSpec = DrawSpec()) -> np.ndarray | None:
+    """Per run: within the steady-state spec; None when the runs ended before its window."""
+    if not np.all(np.isfinite(arrays['steady_position_m'])):
+        return None
+    return (arrays['steady_position_m'] < spec.position_spec_m) & np.all(
         arrays['steady_attitude_deg'] < spec.attitude_spec_deg, axis=1
     )
+
+
+def summarise(arrays: dict[str, np.ndarray], spec: DrawSpec = DrawSpec()) -> dict[str, Any]:
+    """Statistics over runs, and the share of runs within the steady-state spec."""
+    within = within_spec(arrays, spec)
+    evaluated = within is not None
     return {
         # None when the runs ended before the steady-state window (a shortened --duration).
         'share_within_spec': float(np.mean(within)) if evaluated else None,

@@ -13,6 +13,7 @@ Pure numpy and the lockstep; the worker processes are sweep_runner.py's.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from dataclasses import dataclass, field
@@ -48,8 +49,7 @@ def parse_axis(text: str) -> Axis:
     trigger, dot, name = key.strip().partition('.')
     if not sep or not dot or not spec.strip():
         raise ParameterError(f'expected TRIGGER.PARAM=v1,v2 or TRIGGER.PARAM=lo:hi:n, got {text!r}')
-    cls = TRIGGERS.get_class(trigger)
-    known = list(cls.Params.__dataclass_fields__)
+    known = [f.name for f in dataclasses.fields(TRIGGERS.get_class(trigger).Params)]
     if name not in known:
         raise ParameterError(f'trigger {trigger!r} has no parameter {name!r} (known: {", ".join(known)})')
     try:
@@ -117,9 +117,6 @@ class Point:
     trigger: str
     values: dict = field(default_factory=dict)
 
-    def label(self) -> str:
-        return self.trigger + ''.join(f' {k}={v:.4g}' for k, v in self.values.items())
-
 
 def base_values(s: Scenario, trigger: str) -> dict[str, float]:
     """The scenario's parameters when it flies this trigger, else the trigger's defaults."""
@@ -177,6 +174,7 @@ def score(rows: dict[str, np.ndarray], periodic: dict[str, np.ndarray]) -> dict[
     max_ratio = rows['tracking_max_m'] / periodic['tracking_max_m']
     gaps = rows['min_inter_event_s'][np.isfinite(rows['min_inter_event_s'])]
     steady = rows['steady_xyz_m']
+    within = mc.within_spec(rows)
     return {
         'saving_pct': float(np.mean(saving)),
         'saving_pct_min': float(np.min(saving)),
@@ -191,7 +189,7 @@ def score(rows: dict[str, np.ndarray], periodic: dict[str, np.ndarray]) -> dict[
         'rms_m': float(np.mean(rows['tracking_rms_m'])),
         'min_inter_event_s': float(np.min(gaps)) if len(gaps) else None,
         'steady_xyz_m_max': None if not np.all(np.isfinite(steady)) else [float(v) for v in steady.max(axis=0)],
-        'share_within_spec': mc.summarise(rows)['share_within_spec'],
+        'share_within_spec': None if within is None else float(np.mean(within)),
         'rms_ratio_per_run': [float(v) for v in rms_ratio],
     }
 
@@ -242,8 +240,7 @@ def parameter_file(s: Scenario, point: Point, namespace: str = '**') -> dict[str
     parameter of the trigger written out), as a ROS 2 parameter file (YAML dictionary)."""
     from ..node_params import as_params_file, node_parameters
 
-    cls = TRIGGERS.get_class(point.trigger)
-    values = {**{k: f.default for k, f in cls.Params.__dataclass_fields__.items()}, **point.values}
+    values = dataclasses.asdict(make_trigger(point.trigger, point.values).p)
     flown = s.with_changes(trigger=point.trigger, trigger_params=values)
     node = {'attitude_controller': node_parameters(flown, 'event')['attitude_controller']}
     return as_params_file(node, namespace)

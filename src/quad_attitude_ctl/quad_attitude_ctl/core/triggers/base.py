@@ -91,6 +91,11 @@ class Trigger:
         return reason
 
 
+def command_band(margin_thrust: float, margin_torque: float) -> np.ndarray:
+    """The absolute threshold per command component: thrust, then the three torques."""
+    return np.array([margin_thrust, margin_torque, margin_torque, margin_torque])
+
+
 def make_trigger(name: str, values: dict | None = None, period: float = 0.01, batch: int = 1) -> Trigger:
     cls = TRIGGERS.get_class(name)
     return cls(build(cls.Params, values, prefix=f'{name}.'), period, batch)

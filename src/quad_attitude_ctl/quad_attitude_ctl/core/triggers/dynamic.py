@@ -18,7 +18,7 @@ import numpy as np
 
 from quad_core.params import param
 
-from .base import TRIGGERS, Trigger, TriggerParams
+from .base import TRIGGERS, Trigger, TriggerParams, command_band
 
 
 @TRIGGERS.register
@@ -44,8 +44,8 @@ class DynamicThreshold(Trigger):
     def margin(self, u: np.ndarray, held: np.ndarray) -> np.ndarray:
         """m per row: 1 minus the largest deviation as a share of its threshold."""
         p = self.p
-        floor = np.array([p.margin_thrust] + [p.margin_torque] * 3)
-        return 1.0 - np.max(np.abs(u - held) / (p.delta * np.abs(u) + floor), axis=1)
+        band = p.delta * np.abs(u) + command_band(p.margin_thrust, p.margin_torque)
+        return 1.0 - np.max(np.abs(u - held) / band, axis=1)
 
     def fires(self, u: np.ndarray, held: np.ndarray, x: np.ndarray, error: np.ndarray) -> np.ndarray:
         m = self.margin(u, held)

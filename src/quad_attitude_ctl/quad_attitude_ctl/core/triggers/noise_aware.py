@@ -18,7 +18,7 @@ import numpy as np
 
 from quad_core.params import param
 
-from .base import TRIGGERS, Trigger, TriggerParams
+from .base import TRIGGERS, Trigger, TriggerParams, command_band
 
 
 @TRIGGERS.register
@@ -43,8 +43,7 @@ class NoiseAwareDeadBand(Trigger):
     def band(self) -> np.ndarray:
         """The threshold per row and component: margin plus the noise band."""
         p = self.p
-        margin = np.array([p.margin_thrust] + [p.margin_torque] * 3)
-        return margin + p.k_sigma * np.sqrt(2.0 * self.noise_var)
+        return command_band(p.margin_thrust, p.margin_torque) + p.k_sigma * np.sqrt(2.0 * self.noise_var)
 
     def fires(self, u: np.ndarray, held: np.ndarray, x: np.ndarray, error: np.ndarray) -> np.ndarray:
         if self.last_u is not None:

@@ -9,7 +9,7 @@ import numpy as np
 
 from quad_core.params import param
 
-from .base import TRIGGERS, Trigger, TriggerParams
+from .base import TRIGGERS, Trigger, TriggerParams, command_band
 
 
 @TRIGGERS.register
@@ -27,5 +27,5 @@ class RelativeThreshold(Trigger):
 
     def fires(self, u: np.ndarray, held: np.ndarray, x: np.ndarray, error: np.ndarray) -> np.ndarray:
         p = self.p
-        margin = np.array([p.margin_thrust] + [p.margin_torque] * 3)
+        margin = command_band(p.margin_thrust, p.margin_torque)
         return np.any(np.abs(u - held) >= p.delta * np.abs(u) + margin, axis=1)
