@@ -8,7 +8,7 @@ from quad_attitude_ctl.core.base import InnerController, inner_registry, make_in
 from quad_attitude_ctl.core.inner_loop import InnerLoop
 from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, NONE, TRIGGERS, make_trigger
 from quad_core.params import ParameterError
-from quad_core.testing import hover_measurement, schema_problems
+from quad_core.testing import hover_measurement, perturbed_measurement, retune_problems, schema_problems
 from quad_core.vehicles import PAPER002
 
 INNER = sorted(inner_registry())
@@ -114,3 +114,52 @@ def test_event_triggers_stay_quiet_on_a_steady_loop_and_fire_on_a_jump(name):
     moved = hover_measurement(1)
     moved.omega = np.array([[2.0, -2.0, 1.0]])
     assert loop.step(1.0, moved, sp)[0] == EVENT
+
+
+def _drive_inner(ctl, n):
+    """n samples on inputs fixed by the sample index (so two controllers see the same ones)."""
+    out = []
+    for _ in range(n):
+        k = getattr(ctl, 'test_step', 0)
+        ctl.test_step = k + 1
+        meas = perturbed_measurement(2, seed=k)
+        sp = np.array([[0.1 * np.sin(0.3 * k), -0.05, 0.2, PAPER002.hover_thrust * (1 + 0.05 * np.cos(k))]] * 2)
+        u = ctl.update(meas, sp)
+        ctl.applied(u, np.array([True, k % 3 == 0]))
+        out.append(u.copy())
+    return out
+
+
+@pytest.mark.parametrize('name', INNER)
+def test_inner_controller_takes_every_live_parameter(name):
+    """ros2 param set on a running node calls retune(): every field that acts on a fresh
+    controller must act on a running one, and retuning to the same values changes nothing."""
+    cls = inner_registry().get_class(name)
+
+    def make(params):
+        ctl = cls(PAPER002, params, 0.01, batch=2)
+        ctl.reset(perturbed_measurement(2, seed=99), np.array([[0.0, 0.0, 0.0, PAPER002.hover_thrust]] * 2))
+        return ctl
+
+    params = make_inner(name, PAPER002).p
+    assert retune_problems(make, params, _drive_inner) == []
+    same, plain = make(params), make(params)
+    _drive_inner(same, 5)
+    _drive_inner(plain, 5)
+    same.retune(params)
+    assert all(np.array_equal(a, b) for a, b in zip(_drive_inner(same, 10), _drive_inner(plain, 10)))
+
+
+@pytest.mark.parametrize('name', sorted(n for n in TRIGGERS if n != 'periodic'))
+def test_trigger_retune_refuses_a_heartbeat_shorter_than_the_floor_and_keeps_the_old_thresholds(name):
+    import dataclasses
+
+    trigger = make_trigger(name, period=0.01)
+    old = trigger.p
+    bad = dataclasses.replace(old, min_inter_event_s=0.5, max_silence_s=0.2)
+    with pytest.raises(ParameterError, match='max_silence_s'):
+        trigger.retune(bad)
+    assert trigger.p is old
+    good = dataclasses.replace(old, max_silence_s=1.0)
+    trigger.retune(good)
+    assert trigger.p is good

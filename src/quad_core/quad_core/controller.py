@@ -22,3 +22,14 @@ class SampledController:
         self.p = params
         self.period = period
         self.batch = batch
+
+    def retune(self, params: object) -> None:
+        """New parameters (same schema, validated) from the next sample on; integrators and
+        filter states are kept, so a change of gain does not jump (docs/parameters.md, "Live")."""
+        self.p = params
+        self.retuned()
+
+    def retuned(self) -> None:
+        """Rebuild what reset() derived from self.p (gains, filter constants), keeping state.
+        Called by retune(), also before the first reset(); controllers that derive nothing keep
+        this no-op."""

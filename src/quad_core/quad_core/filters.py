@@ -50,7 +50,11 @@ class AngleFilter:
         self.value = np.array(eta, float)
         self.rate = np.zeros_like(self.value)
         self.period = period
-        self.blend = 1.0 if tau <= 0 else period / (tau + period)
+        self.set_tau(tau)
+
+    def set_tau(self, tau: float) -> None:
+        """A new time constant from the next sample on (the estimate is kept)."""
+        self.blend = 1.0 if tau <= 0 else self.period / (tau + self.period)
 
     def __call__(self, eta: np.ndarray) -> np.ndarray:
         """The filtered (B, 3) angles; eta with a continuous yaw (YawUnwrapper.angles)."""
@@ -73,7 +77,11 @@ class SetpointDerivatives:
         self.rate = np.zeros_like(setpoint)
         self.accel = np.zeros_like(setpoint)
         self.period = period
-        self.blend = 1.0 if tau <= 0 else min(1.0, period / tau)
+        self.set_tau(tau)
+
+    def set_tau(self, tau: float) -> None:
+        """A new time constant from the next sample on (rate and acceleration are kept)."""
+        self.blend = 1.0 if tau <= 0 else min(1.0, self.period / tau)
 
     def update(self, setpoint: np.ndarray) -> None:
         dt, a = self.period, self.blend

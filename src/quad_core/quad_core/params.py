@@ -41,7 +41,9 @@ def fields_of(cls: type) -> list[dataclasses.Field]:
 
 
 def validate(obj: Any, prefix: str = '') -> Any:
-    """Raise ParameterError naming the first field of obj out of its range; return obj."""
+    """Raise ParameterError naming the first field of obj out of its range; return obj.
+
+    A schema with constraints between fields gives a ``check(prefix)`` method that raises too."""
     for f in fields_of(type(obj)):
         value = getattr(obj, f.name)
         name = prefix + f.name
@@ -64,6 +66,9 @@ def validate(obj: Any, prefix: str = '') -> Any:
                 raise ParameterError(f'{name}={value!r} is below its minimum {lo:g}')
             if hi is not None and v > hi:
                 raise ParameterError(f'{name}={value!r} is above its maximum {hi:g}')
+    check = getattr(obj, 'check', None)
+    if check is not None:
+        check(prefix)
     return obj
 
 

@@ -113,6 +113,13 @@ class RiseChannels:
             p.tuner_reading,
         )
 
+    def retune(self, p: RiseParams) -> None:
+        """The gains and scales of p for every channel from the next sample on; the integral
+        state (nu, offset) is kept."""
+        fresh = RiseChannels.from_params(p, len(self.a1), self.period)
+        for name in ('a1', 'a2', 'scale_e', 'scale_rate', 'k_levels', 'beta_levels', 'reading'):
+            setattr(self, name, getattr(fresh, name))
+
     def gains(self, e1: np.ndarray, e1_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return fuzzy_gains(e1 / self.scale_e, e1_dot / self.scale_rate, self.k_levels, self.beta_levels, self.reading)
 

@@ -4,6 +4,8 @@ every registered part, and for anyone writing a new one (docs/architecture.md)."
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -57,4 +59,55 @@ def schema_problems(name: str, part: type) -> list[str]:
         except ParameterError as e:
             if f.name not in str(e):
                 problems.append(f'{name}.{f.name}: the error does not name the field ({e})')
+    return problems
+
+
+def field_variants(params: object) -> list[tuple[str, object]]:
+    """For each field of a Params instance, (name, params with that field changed within its
+    range): numbers x1.5 (or +0.1 from 0), booleans flipped, a string's next choice."""
+    variants = []
+    for f in fields_of(type(params)):
+        value, lo, hi = getattr(params, f.name), f.metadata['lo'], f.metadata['hi']
+        choices = f.metadata['choices']
+        if isinstance(value, bool):
+            new = not value
+        elif isinstance(value, str):
+            if not choices or len(choices) < 2:
+                continue
+            new = choices[(choices.index(value) + 1) % len(choices)]
+        elif isinstance(value, tuple):
+            new = tuple(_nudged(float(v), lo, hi) for v in value)
+        else:
+            new = _nudged(value, lo, hi)
+        if new != value:
+            variants.append((f.name, dataclasses.replace(params, **{f.name: new})))
+    return variants
+
+
+def _nudged(value: float, lo: float | None, hi: float | None) -> float:
+    new = value * 1.5 if value else 0.1
+    if hi is not None and new > hi:
+        new = value - 0.5 * (value - (lo if lo is not None else 0.0))
+    return type(value)(new) if isinstance(value, int) else new
+
+
+def retune_problems(make: Callable[[object], Any], params: object, run: Callable[[Any, int], list]) -> list[str]:
+    """Fields of params that change a fresh part's output but not a running one's after retune():
+    a live parameter the part silently ignores. make(params) builds and resets a part;
+    run(part, n) steps it n times and returns the outputs."""
+    problems = []
+    before = 10
+    for name, changed in field_variants(params):
+        reference = make(params)
+        run(reference, before)
+        baseline = run(reference, 20)
+        fresh = make(changed)
+        run(fresh, before)
+        if all(np.array_equal(a, b) for a, b in zip(run(fresh, 20), baseline)):
+            continue  # the field does not act on these inputs
+        part = make(params)
+        run(part, before)
+        part.retune(changed)
+        if all(np.array_equal(a, b) for a, b in zip(run(part, 20), baseline)):
+            problems.append(f'{name}: changed by retune() but the running part ignores it')
     return problems

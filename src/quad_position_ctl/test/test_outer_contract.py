@@ -7,7 +7,7 @@ import pytest
 from quad_core.params import ParameterError
 from quad_core.rotations import euler_to_rotmat
 from quad_core.state import Measurement
-from quad_core.testing import hover_measurement, perturbed_measurement, schema_problems
+from quad_core.testing import hover_measurement, perturbed_measurement, retune_problems, schema_problems
 from quad_core.vehicles import PAPER002, VEHICLES
 from quad_position_ctl.core.base import make_outer, outer_registry
 from quad_position_ctl.core.references import REFERENCES, make_reference
@@ -117,3 +117,47 @@ def test_thrust_never_drops_below_the_floor(name):
     for _ in range(3):
         sp = ctl.update(meas, ref)[0]
     assert sp[3] == pytest.approx(0.4 * PAPER002.hover_thrust, rel=1e-9)
+
+
+def _drive_outer(ctl, n):
+    """n samples on inputs fixed by the sample index (so two controllers see the same ones)."""
+    ref = make_reference('helix').sample
+    out = []
+    for _ in range(n):
+        k = getattr(ctl, 'test_step', 0)
+        ctl.test_step = k + 1
+        out.append(ctl.update(perturbed_measurement(2, seed=k), ref(0.02 * k)).copy())
+    return out
+
+
+@pytest.mark.parametrize('name', OUTER)
+def test_outer_controller_takes_every_live_parameter(name):
+    """ros2 param set on a running node calls retune(): every field that acts on a fresh
+    controller must act on a running one, and retuning to the same values changes nothing."""
+    cls = outer_registry().get_class(name)
+
+    def make(params):
+        ctl = cls(PAPER002, params, 0.02, batch=2)
+        ctl.reset(perturbed_measurement(2, seed=99), make_reference('helix').sample(0.0))
+        return ctl
+
+    params = make_outer(name, PAPER002).p
+    assert retune_problems(make, params, _drive_outer) == []
+    same, plain = make(params), make(params)
+    _drive_outer(same, 5)
+    _drive_outer(plain, 5)
+    same.retune(params)
+    assert all(np.array_equal(a, b) for a, b in zip(_drive_outer(same, 10), _drive_outer(plain, 10)))
+
+
+@pytest.mark.parametrize('name', sorted(REFERENCES))
+def test_reference_takes_every_live_parameter(name):
+    cls = REFERENCES.get_class(name)
+
+    def run(ref, n):
+        k0 = getattr(ref, 'test_step', 0)
+        ref.test_step = k0 + n
+        samples = [ref.sample(0.1 * k) for k in range(k0, k0 + n)]
+        return [np.concatenate([s.position, s.velocity, s.acceleration, [s.yaw]]) for s in samples]
+
+    assert retune_problems(cls, make_reference(name).p, run) == []

@@ -56,6 +56,10 @@ class EventTriggeredAdaptiveFuzzyAttitude(InnerController):
         self.since_event = np.zeros(b)
         self.error_sq = np.zeros(b)
 
+    def retuned(self) -> None:
+        if hasattr(self, 'derivatives'):
+            self.derivatives.set_tau(self.p.rate_filter_s)
+
     def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
         p, dt = self.p, self.period
         sp = self.unwrap.setpoint(setpoint)

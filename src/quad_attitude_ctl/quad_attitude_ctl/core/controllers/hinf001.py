@@ -57,6 +57,11 @@ class HInfinityAttitude(InnerController):
         self.integral = np.zeros((self.batch, 3))
         self.angles = AngleFilter(self.unwrap.angles(meas.euler), self.period, self.p.angle_filter_s)
 
+    def retuned(self) -> None:
+        if hasattr(self, 'command'):
+            self.command.wn = self.p.filter_wn
+            self.angles.set_tau(self.p.angle_filter_s)
+
     def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
         p, dt = self.p, self.period
         # The command filter gives eta_d, eta_dot_d, eta_ddot_d.

@@ -52,6 +52,11 @@ class RobustCompensationAttitude(InnerController):
         self.y = y
         self.derivatives = SetpointDerivatives(self.unwrap.setpoint(setpoint), self.period, self.p.ref_filter_s)
 
+    def retuned(self) -> None:
+        if hasattr(self, 'filter'):
+            _k1, _k2, self.filter.f, self.filter.g, self.filter.b = self._arrays()
+            self.derivatives.set_tau(self.p.ref_filter_s)
+
     def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
         k1, k2, _f, _g, b = self._arrays()
         y = self.unwrap.angles(meas.euler)

@@ -43,6 +43,11 @@ class RiseAttitude(InnerController):
         self.derivatives = SetpointDerivatives(sp, self.period, p.rate_filter_s)
         self.rise.reset(*self._errors(meas, sp), np.zeros((self.batch, 3)))
 
+    def retuned(self) -> None:
+        if hasattr(self, 'rise'):
+            self.rise.retune(self.p)
+            self.derivatives.set_tau(self.p.rate_filter_s)
+
     def _errors(self, meas: Measurement, sp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return self.unwrap.angles(meas.euler) - sp, meas.euler_rates - self.derivatives.rate
 

@@ -29,6 +29,13 @@ class TriggerParams:
     min_inter_event_s: float = param(0.0, 'shortest time between two sends (s); 0 = one sample', 0.0, 60.0)
     max_silence_s: float = param(0.3, 'longest time without a send before a heartbeat (s)', 0.0, 3600.0)
 
+    def check(self, prefix: str = '') -> None:
+        """A heartbeat cannot be due before the next send is allowed."""
+        if self.max_silence_s and self.max_silence_s < self.min_inter_event_s:
+            raise ParameterError(
+                f'{prefix}max_silence_s ({self.max_silence_s}) is below min_inter_event_s ({self.min_inter_event_s})'
+            )
+
 
 class Trigger:
     """Base: remembers when it last sent and the state then, and enforces the timing bounds;
@@ -41,15 +48,16 @@ class Trigger:
     def __init__(self, params: TriggerParams, period: float, batch: int = 1) -> None:
         if not period > 0:
             raise ValueError(f'trigger period must be positive, got {period}')
-        if params.max_silence_s and params.max_silence_s < params.min_inter_event_s:
-            raise ParameterError(
-                f'{self.name}.max_silence_s ({params.max_silence_s}) is below '
-                f'min_inter_event_s ({params.min_inter_event_s})'
-            )
+        params.check(f'{self.name}.')
         self.p = params
         self.period = period
         self.batch = batch
         self.reset()
+
+    def retune(self, params: TriggerParams) -> None:
+        """New thresholds (same schema) from the next decision on; when it last sent is kept."""
+        params.check(f'{self.name}.')
+        self.p = params
 
     def reset(self) -> None:
         b = self.batch

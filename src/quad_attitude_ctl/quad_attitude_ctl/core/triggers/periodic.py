@@ -9,7 +9,7 @@ import numpy as np
 from quad_core.params import param
 from quad_core.state import Measurement
 
-from .base import EVENT, TRIGGERS, Trigger
+from .base import EVENT, TRIGGERS, Trigger, TriggerParams
 
 
 @TRIGGERS.register
@@ -18,7 +18,7 @@ class Periodic(Trigger):
     description = 'send at every sample (time-triggered)'
 
     @dataclass
-    class Params:
+    class Params(TriggerParams):
         min_inter_event_s: float = param(0.0, 'unused by periodic (every sample is sent)', 0.0, 0.0)
         max_silence_s: float = param(0.0, 'unused by periodic (every sample is sent)', 0.0, 0.0)
 

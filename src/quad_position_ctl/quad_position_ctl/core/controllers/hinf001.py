@@ -45,10 +45,13 @@ class HInfinityPosition(OuterController):
         min_thrust_ratio: float = MIN_THRUST_RATIO
 
     def reset(self, meas: Measurement, ref: RefSample) -> None:
+        self.retuned()
+        self.integral = np.zeros((self.batch, 3))
+
+    def retuned(self) -> None:
         p, v = self.p, self.vehicle
         self.drag = np.array(v.drag_linear, float)
         self.kd, self.kp, self.ki = hinf_gains(p.w1, p.w2, p.w3, p.r, v.mass, self.drag)
-        self.integral = np.zeros((self.batch, 3))
 
     def update(self, meas: Measurement, ref: RefSample) -> np.ndarray:
         v = self.vehicle

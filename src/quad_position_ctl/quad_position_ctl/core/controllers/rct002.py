@@ -50,6 +50,10 @@ class RobustCompensationPosition(OuterController):
         self.filter.reset(meas.position.copy(), np.zeros_like(meas.position))
         self.velocity = meas.velocity.copy()
 
+    def retuned(self) -> None:
+        if hasattr(self, 'filter'):
+            _k1, _k2, self.filter.f, self.filter.g, self.filter.b = self._arrays()
+
     def update(self, meas: Measurement, ref: RefSample) -> np.ndarray:
         k1, k2, _f, _g, b = self._arrays()
         p, veh = self.p, self.vehicle

@@ -37,6 +37,10 @@ class RiseHeight(OuterController):
         e1, e1_dot = self._errors(meas, ref)
         self.rise.reset(e1, e1_dot, np.full((self.batch, 1), self.vehicle.gravity))
 
+    def retuned(self) -> None:
+        if hasattr(self, 'rise'):
+            self.rise.retune(self.p)
+
     @staticmethod
     def _errors(meas: Measurement, ref: RefSample) -> tuple[np.ndarray, np.ndarray]:
         return (meas.position[:, 2:3] - ref.position[2], meas.velocity[:, 2:3] - ref.velocity[2])

@@ -24,6 +24,10 @@ class Reference:
     def sample(self, t: float) -> RefSample:
         raise NotImplementedError
 
+    def retune(self, params: object) -> None:
+        """New parameters (same schema, validated) from the next sample on."""
+        self.p = params
+
 
 def make_reference(name: str, values: dict | None = None) -> Reference:
     cls = REFERENCES.get_class(name)
