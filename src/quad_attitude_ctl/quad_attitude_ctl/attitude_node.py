@@ -39,7 +39,12 @@ class AttitudeNode(QuadNode):
         )
         self.rate = declare(self, 'rate_hz', 100.0, 'sampling rate of the attitude loop (Hz)', 0.1, 10000.0)
         self.mode = declare(
-            self, 'mode', 'periodic', 'periodic: send every sample; event: send on trigger', choices=MODES
+            self,
+            'mode',
+            'periodic',
+            'periodic: send every sample; event: send on trigger (live: switches at the next sample)',
+            choices=MODES,
+            on_change=self.set_mode,
         )
         event_triggers = tuple(sorted(n for n in TRIGGERS if n != 'periodic'))
         trigger_name = declare(self, 'trigger', 'relative', 'event rule used in mode event', choices=event_triggers)
@@ -61,18 +66,15 @@ class AttitudeNode(QuadNode):
             10000.0,
         )
         cls = registry.get_class(name)
-        params = declare_schema(self, cls.Params, f'{name}.')
+        params = declare_schema(self, cls.Params, f'{name}.', on_change=self.retune_controller)
         trig_cls = TRIGGERS.get_class(trigger_name)
-        trig_params = declare_schema(self, trig_cls.Params, f'{trigger_name}.')
+        trig_params = declare_schema(self, trig_cls.Params, f'{trigger_name}.', on_change=self.retune_trigger)
         period = 1.0 / self.rate
         try:
             controller = cls(get_vehicle(vehicle), params, period)
-            if self.mode == 'periodic':
-                periodic = TRIGGERS.get_class('periodic')
-                trigger = periodic(periodic.Params(), period)
-            else:
-                trigger = trig_cls(trig_params, period)
-            self.loop = InnerLoop(controller, trigger)
+            periodic = TRIGGERS.get_class('periodic')
+            self.triggers = {'periodic': periodic(periodic.Params(), period), 'event': trig_cls(trig_params, period)}
+            self.loop = InnerLoop(controller, self.triggers[self.mode])
         except (ValueError, ParameterError) as e:
             raise StartupError(str(e)) from None
         self.sync = self.declare_sync(period)
@@ -95,6 +97,24 @@ class AttitudeNode(QuadNode):
             f'controller {name} at {self.rate:g} Hz, mode {self.mode}'
             + (f' (trigger {trigger_name})' if self.mode == 'event' else '')
         )
+
+    def set_mode(self, mode: str) -> None:
+        """Live mode switch: the next sample is decided by the other trigger (an event trigger
+        starts afresh, so its first sample sends); the counters say when (~/transmissions)."""
+        if mode == self.mode:
+            return
+        self.mode = mode
+        trigger = self.triggers[mode]
+        trigger.reset()
+        self.loop.trigger = trigger
+        self.get_logger().info(f'mode {mode} from the next sample')
+        self.publish_stats()
+
+    def retune_controller(self, params: object) -> None:
+        self.loop.controller.retune(params)
+
+    def retune_trigger(self, params: object) -> None:
+        self.triggers['event'].retune(params)
 
     def on_setpoint(self, msg: JointState) -> None:
         sp = interfaces.setpoint_from_msg(msg)
@@ -170,7 +190,8 @@ class AttitudeNode(QuadNode):
             self.sent += 1
 
     def publish_stats(self) -> None:
-        self.stats_pub.publish(interfaces.transmissions_to_msg(self.get_fully_qualified_name(), self.all_counters()))
+        counters = {**self.all_counters(), 'mode': self.mode}
+        self.stats_pub.publish(interfaces.transmissions_to_msg(self.get_fully_qualified_name(), counters))
 
     def close(self) -> None:
         self.publish_stats()

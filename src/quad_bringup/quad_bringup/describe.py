@@ -92,8 +92,8 @@ def node_tables() -> str:
                 finally:
                     rclpy.node.Node.__init__ = original
                 out.append(f'#### `{node_name}`\n')
-                out.append('| parameter | default | range | description |')
-                out.append('|---|---|---|---|')
+                out.append('| parameter | default | range | live | description |')
+                out.append('|---|---|---|---|---|')
                 for name in sorted(node._parameters):
                     if name.startswith(SCHEMA_PREFIXES) or name in ('use_sim_time', 'start_type_description_service'):
                         continue
@@ -108,7 +108,8 @@ def node_tables() -> str:
                         rng = _range(r.from_value, r.to_value, None)
                     elif d.additional_constraints:
                         rng = d.additional_constraints.removeprefix('one of: ')
-                    out.append(f'| `{name}` | {_fmt_value(value)} | {rng} | {d.description} |')
+                    live = '' if d.read_only else 'yes'
+                    out.append(f'| `{name}` | {_fmt_value(value)} | {rng} | {live} | {d.description} |')
                 out.append('')
                 if hasattr(node, 'close') and node_name == 'recorder':
                     node.writer.close()
@@ -128,13 +129,13 @@ def schema_tables() -> str:
     from quad_position_ctl.core.references import REFERENCES
 
     groups = (
-        ('Outer controllers (`position_controller`, parameter prefix `<controller>.`)', outer_registry()),
-        ('Inner controllers (`attitude_controller`, prefix `<controller>.`)', inner_registry()),
+        ('Outer controllers (`position_controller`, parameter prefix `<controller>.`, all live)', outer_registry()),
+        ('Inner controllers (`attitude_controller`, prefix `<controller>.`, all live)', inner_registry()),
         (
-            'Triggers (`attitude_controller` in `mode:=event`, prefix `<trigger>.`)',
+            'Triggers (`attitude_controller`, used in `mode:=event`, prefix `<trigger>.`, all live)',
             {k: v for k, v in TRIGGERS.items() if k != 'periodic'},
         ),
-        ('References (`position_controller`, prefix `<reference>.`)', REFERENCES),
+        ('References (`position_controller`, prefix `<reference>.`, all live)', REFERENCES),
     )
     out = []
     for title, registry in groups:

@@ -16,9 +16,9 @@ import subprocess
 import tempfile
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -145,6 +145,58 @@ class Flight:
     exit_codes: dict[str, int]
     node_stats: dict[str, Any]
     workdir: Path
+    actions: list[tuple[float, Any]] = field(default_factory=list)  # (flight time, what each returned)
+
+
+class ParameterSetter:
+    """Sets parameters of running nodes through their parameter services, as ``ros2 param set``
+    does: its own rclpy context on the flight's domain, one client per node."""
+
+    def __init__(self, domain: int, namespace: str = '') -> None:
+        import rclpy
+
+        self.namespace = namespace
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node('quad_param_setter', context=self.context)
+        self.executor = make_executor('single', context=self.context)
+        self.executor.add_node(self.node)
+        self.clients: dict[str, Any] = {}
+
+    def set(self, node_name: str, values: dict[str, Any], timeout_s: float = 15.0) -> list[Any]:
+        """One request (each value's type from Python), atomic: all values are taken or none;
+        the SetParametersResults (one)."""
+        from rclpy.parameter import Parameter
+        from rclpy.parameter_client import AsyncParameterClient
+
+        target = f'{self.namespace.rstrip("/")}/{node_name}' if self.namespace else node_name
+        client = self.clients.get(target)
+        if client is None:
+            client = self.clients[target] = AsyncParameterClient(self.node, target)
+        if not client.wait_for_services(timeout_sec=timeout_s):
+            raise GraphError(f'parameter services of {target} not found within {timeout_s:g} s')
+        future = client.set_parameters_atomically([Parameter(k, value=v) for k, v in values.items()])
+        self.executor.spin_until_future_complete(future, timeout_sec=timeout_s)
+        if not future.done():
+            raise GraphError(f'{target} did not answer set_parameters within {timeout_s:g} s')
+        return [future.result().result]
+
+    def close(self) -> None:
+        import rclpy
+
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+@dataclass
+class FlightView:
+    """What an action run during a flight may use (fly(actions=...))."""
+
+    domain: int
+    monitor: Any
+    launch: Any
+    params: ParameterSetter
 
 
 VEHICLE_TOPICS = (interfaces.CONTROL, interfaces.ODOM, interfaces.REFERENCE, interfaces.ATTITUDE_SETPOINT)
@@ -164,6 +216,7 @@ def fly(
     sync: bool = False,
     start_order: tuple[str, ...] | None = None,
     one_process: bool = False,
+    actions: Sequence[tuple[float, Callable[[FlightView], Any]]] = (),
 ) -> Flight:
     """Fly scenario s over the ROS graph for duration_s seconds of flight (after connection).
 
@@ -175,7 +228,10 @@ def fly(
     as the nodes go; the headless lockstep's schedule); rtf is then ignored.
     start_order: the three nodes' names in the order to start them (on sync any order flies the
     same flight; on other clocks the default order keeps the monitor from missing the start).
-    one_process: the three nodes in one process, spun by one executor (quad_bringup vehicle)."""
+    one_process: the three nodes in one process, spun by one executor (quad_bringup vehicle).
+    actions: (t, fn) pairs: fn(FlightView) is called once the flight's clock passes t seconds
+    after the window opened (e.g. a ros2 param set, or killing a node); Flight.actions holds
+    (when it ran, what it returned)."""
     if sync:
         rtf = None
     workdir = Path(workdir or tempfile.mkdtemp(prefix=f'quad-fly-{mode}-'))
@@ -188,6 +244,7 @@ def fly(
     simulated = rtf is not None or sync
     with domain_lease(domain) as dom, MonitorSession(dom, namespace, simulated, sync=sync) as monitor:
         launch = Launch(graph_env(dom), workdir, connect_timeout_s)
+        setter = ParameterSetter(dom, namespace) if actions else None
         try:
             launch.start_in_order(commands, monitor, record is not None, sync)
             t_start = launch.wait_for_window(monitor)
@@ -195,12 +252,17 @@ def fly(
                 t_start = 0.0
             t_end = t_start + duration_s
             # On sync the plant's clock passes the end only once the last instant is complete.
-            launch.fly_until(monitor, t_end + (0.5 * s.physics_dt if sync else 0.0), duration_s, rtf, sync)
+            scheduled = [(t_start + t, fn) for t, fn in sorted(actions, key=lambda a: a[0])]
+            view = FlightView(dom, monitor, launch, setter)
+            end = t_end + (0.5 * s.physics_dt if sync else 0.0)
+            done = launch.fly_until(monitor, end, duration_s, rtf, sync, scheduled, view)
             launch.stop_in_order(record is not None)
             if sync:
                 drain(monitor, read_node_stats(workdir))
         finally:
             launch.stop_all()
+            if setter is not None:
+                setter.close()
         data = monitor.snapshot()
         if sync:
             # On synchronous time a message belongs to the instant it is stamped with; when it
@@ -216,7 +278,7 @@ def fly(
     if sync:
         report['clock'] = 'synchronous'
         report['sync'] = (stats.get('plant') or {}).get('sync')
-    return Flight(report, launch.codes, stats, workdir)
+    return Flight(report, launch.codes, stats, workdir, [(t - t_start, out) for t, out in done])
 
 
 def write_parameters(
@@ -386,9 +448,20 @@ class Launch:
         self.timings['flight_started_before_window_s'] = t_start - snap[interfaces.CONTROL][0][0]
         return t_start
 
-    def fly_until(self, monitor: Any, t_end: float, duration_s: float, rtf: float | None, sync: bool = False) -> None:
-        """Until the monitor's clock reaches t_end (on simulated time, however long that takes);
-        records each process's CPU share meanwhile."""
+    def fly_until(
+        self,
+        monitor: Any,
+        t_end: float,
+        duration_s: float,
+        rtf: float | None,
+        sync: bool = False,
+        actions: Sequence[tuple[float, Callable[[FlightView], Any]]] = (),
+        view: FlightView | None = None,
+    ) -> list[tuple[float, Any]]:
+        """Until the monitor's clock reaches t_end (on simulated time, however long that takes),
+        running each action once its time has passed; records each process's CPU share
+        meanwhile. Returns (clock time, result) of every action run."""
+        pending, done = list(actions), []
         cpu0 = {p.name: cpu_seconds(p.popen.pid) for p in self.procs}
         cpu0['monitor'] = time.process_time()
         wall0 = time.monotonic()
@@ -398,6 +471,9 @@ class Launch:
         last_t, last_move = -1.0, wall0
         # A microsecond of slack: the plant's clock is a sum of physics steps, rounded to nanoseconds.
         while (now := monitor.get_clock().now().nanoseconds * 1e-9) < t_end - 1e-6:
+            while pending and now >= pending[0][0]:
+                done.append((now, pending.pop(0)[1](view)))
+                now = monitor.get_clock().now().nanoseconds * 1e-9
             if now > last_t:
                 last_t, last_move = now, time.monotonic()
             stalled = time.monotonic() - last_move > STALL_S
@@ -412,6 +488,7 @@ class Launch:
             k: (100.0 * (cpu1[k] - cpu0[k]) / wall if cpu1[k] is not None and cpu0[k] is not None else None)
             for k in cpu0
         }
+        return done
 
     def stop_in_order(self, recording: bool) -> None:
         """The attitude loop first (no command after the end), the plant last, then the recorder."""

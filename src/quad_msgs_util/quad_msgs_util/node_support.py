@@ -1,5 +1,6 @@
 """What every node of the suite shares: parameters declared from the core's schemas (with
-descriptors and ranges), a one-line exit on bad parameters, and the rclpy ``main()`` idiom."""
+descriptors and ranges), live parameters (``ros2 param set``) checked as at start, a one-line exit
+on bad parameters, and the rclpy ``main()`` idiom."""
 
 from __future__ import annotations
 
@@ -10,7 +11,13 @@ from collections.abc import Callable
 from typing import Any
 
 import rclpy
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException, ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -27,9 +34,10 @@ class StartupError(Exception):
     """The node cannot start; the message is the one line the user sees."""
 
 
-def _descriptor(f: dataclasses.Field, default: Any) -> ParameterDescriptor:
+def _descriptor(f: dataclasses.Field, default: Any, live: bool) -> ParameterDescriptor:
+    """Type, range and choices of one field; read-only unless the node takes it live."""
     meta = f.metadata
-    d = ParameterDescriptor(description=meta['description'])
+    d = ParameterDescriptor(description=meta['description'], read_only=not live)
     lo, hi, choices = meta['lo'], meta['hi'], meta['choices']
     if isinstance(default, bool):
         d.type = ParameterType.PARAMETER_BOOL
@@ -76,22 +84,32 @@ def declare(
     lo: float | None = None,
     hi: float | None = None,
     choices: tuple[str, ...] | None = None,
+    on_change: Callable[[Any], None] | None = None,
 ) -> Any:
-    """Declare one parameter with a descriptor and return its validated value."""
+    """Declare one parameter with a descriptor and return its validated value. With on_change
+    the parameter is live: a valid ``ros2 param set`` calls on_change(new value); without, it
+    is read-only."""
     field = dataclasses.field(
         default=default, metadata={'description': description, 'lo': lo, 'hi': hi, 'choices': choices}
     )
     field.name = name
-    return _declare_field(node, name, field, default)
+    value = _declare_field(node, name, field, default, live=on_change is not None)
+    if on_change is not None:
+        node.live.add('', {name: (field, default)}, {name: value}, lambda values: values[name], on_change)
+    return value
 
 
-def _declare_field(node: Node, name: str, f: dataclasses.Field, default: Any) -> Any:
+def _declare_field(node: Node, name: str, f: dataclasses.Field, default: Any, live: bool = False) -> Any:
     value = list(default) if isinstance(default, tuple) else default
     try:
-        p = node.declare_parameter(name, value, _descriptor(f, default))
+        p = node.declare_parameter(name, value, _descriptor(f, default, live))
     except (InvalidParameterTypeException, InvalidParameterValueException, ParameterException) as e:
         raise StartupError(f'parameter {name}: {_one_line(e)}') from None
-    v = p.value
+    return _checked(name, f, default, p.value)
+
+
+def _checked(name: str, f: dataclasses.Field, default: Any, v: Any) -> Any:
+    """A declared or set value in the field's Python type, or StartupError with the one line."""
     if isinstance(default, float) and isinstance(v, int) and not isinstance(v, bool):
         v = float(v)
     if isinstance(default, tuple):
@@ -107,16 +125,77 @@ def _declare_field(node: Node, name: str, f: dataclasses.Field, default: Any) ->
     return v
 
 
-def declare_schema(node: Node, schema: type, prefix: str, overrides: dict | None = None) -> Any:
-    """Declare every field of a core Params dataclass as '<prefix><field>' and build it."""
-    values = {}
+def declare_schema(
+    node: Node,
+    schema: type,
+    prefix: str,
+    overrides: dict | None = None,
+    on_change: Callable[[Any], None] | None = None,
+) -> Any:
+    """Declare every field of a core Params dataclass as '<prefix><field>' and build it. With
+    on_change the fields are live: a valid set (checked field by field and as a whole, as at
+    start) calls on_change(new Params); without, they are read-only."""
+    values, fields = {}, {}
     for f in fields_of(schema):
         default = (overrides or {}).get(f.name, _default_of(f))
-        values[f.name] = _declare_field(node, prefix + f.name, f, default)
+        values[f.name] = _declare_field(node, prefix + f.name, f, default, live=on_change is not None)
+        fields[prefix + f.name] = (f, default)
     try:
-        return build(schema, values, prefix)
+        built = build(schema, values, prefix)
     except ParameterError as e:
         raise StartupError(f'parameter {e}') from None
+    if on_change is not None:
+        node.live.add(prefix, fields, values, lambda v: build(schema, v, prefix), on_change)
+    return built
+
+
+@dataclasses.dataclass
+class _LiveGroup:
+    prefix: str
+    fields: dict[str, tuple[dataclasses.Field, Any]]  # full name -> (field, default)
+    values: dict[str, Any]  # field name -> current value
+    make: Callable[[dict], Any]
+    apply: Callable[[Any], None]
+
+
+class LiveParameters:
+    """The parameters a running node takes from ``ros2 param set`` (docs/parameters.md, "Live
+    parameters"): each value is checked as at start, then each group as a whole; one invalid
+    value refuses the whole request with the start's one-line reason, and nothing changes."""
+
+    def __init__(self, node: Node) -> None:
+        self.node = node
+        self.groups: dict[str, _LiveGroup] = {}
+        self.changes = 0
+        node.add_on_set_parameters_callback(self.on_set)
+
+    def add(self, prefix: str, fields: dict, values: dict, make: Callable, apply: Callable) -> None:
+        group = _LiveGroup(prefix, fields, dict(values), make, apply)
+        for name in fields:
+            self.groups[name] = group
+
+    def on_set(self, parameters: list) -> SetParametersResult:
+        pending: dict[int, tuple[_LiveGroup, dict]] = {}
+        try:
+            for p in parameters:
+                group = self.groups.get(p.name)
+                if group is None:  # being declared, or a read-only one (rclpy refused it before)
+                    continue
+                f, default = group.fields[p.name]
+                changes = pending.setdefault(id(group), (group, {}))[1]
+                changes[p.name[len(group.prefix) :]] = _checked(p.name, f, default, p.value)
+            built = [(g, c, g.make({**g.values, **c})) for g, c in pending.values()]
+        except StartupError as e:
+            return SetParametersResult(successful=False, reason=str(e))
+        except ParameterError as e:
+            return SetParametersResult(successful=False, reason=f'parameter {_one_line(e)}')
+        for group, changes, value in built:
+            group.values.update(changes)
+            group.apply(value)
+            self.changes += 1
+            said = ', '.join(f'{group.prefix}{k}={v!r}' for k, v in changes.items())
+            self.node.get_logger().info(f'parameter set: {said}')
+        return SetParametersResult(successful=True)
 
 
 def _one_line(e: BaseException) -> str:
@@ -247,6 +326,7 @@ class QuadNode(Node):
 
     def __init__(self, name: str, **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
+        self.live = LiveParameters(self)
         self.dropped: dict[str, int] = {}
         self.meas = None
         self.timing: LoopTiming | None = None

@@ -48,7 +48,7 @@ class PositionNode(QuadNode):
         )
         self.stats_path = declare(self, 'stats_path', '', 'write the loop counters and timing as JSON here on exit')
         cls = registry.get_class(name)
-        params = declare_schema(self, cls.Params, f'{name}.')
+        params = declare_schema(self, cls.Params, f'{name}.', on_change=self.retune_controller)
         self.vehicle = get_vehicle(vehicle)
         try:
             self.controller = cls(self.vehicle, params, 1.0 / self.rate)
@@ -58,7 +58,9 @@ class PositionNode(QuadNode):
         self.builtin = None
         if ref_name != TOPIC:
             ref_cls = REFERENCES.get_class(ref_name)
-            self.builtin = ref_cls(declare_schema(self, ref_cls.Params, f'{ref_name}.'))
+            self.builtin = ref_cls(
+                declare_schema(self, ref_cls.Params, f'{ref_name}.', on_change=self.retune_reference)
+            )
             ref_qos = interfaces.output_qos(interfaces.STATE_QOS, self.sync)
             self.ref_pub = self.create_publisher(MultiDOFJointTrajectory, interfaces.REFERENCE, ref_qos)
         else:
@@ -82,6 +84,12 @@ class PositionNode(QuadNode):
         if not self.sync:
             self.create_timer(1.0 / self.rate, self.on_timer)
         self.get_logger().info(f'controller {name} at {self.rate:g} Hz, reference {ref_name}')
+
+    def retune_controller(self, params: object) -> None:
+        self.controller.retune(params)
+
+    def retune_reference(self, params: object) -> None:
+        self.builtin.retune(params)
 
     def on_first_control(self, msg: WrenchStamped) -> None:
         if self.t_start is None:

@@ -121,6 +121,13 @@ def traffic_text(tr: dict) -> str:
             f'inter-event min/mean/max {fmt(c["min_inter_event_s"])}/{fmt(c["mean_inter_event_s"])}/'
             f'{fmt(c["max_inter_event_s"])} s'
         )
+        modes = c.get('modes') or []
+        if len(modes) > 1:
+            rows += [
+                f'  mode {m["mode"]:<8} {m["from_s"]:8.2f}-{m["to_s"]:.2f} s: '
+                f'{m["control"]} control, {m["rate_hz"]:.1f} Hz'
+                for m in modes
+            ]
     loop = tr.get('attitude_loop')
     if loop and 'samples_missed' in loop:
         rows.append(

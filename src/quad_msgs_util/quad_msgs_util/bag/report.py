@@ -54,6 +54,28 @@ def _transmissions(bag: Bag) -> dict[str, int]:
     return last
 
 
+def mode_segments(bag: Bag, control_topic: str) -> list[dict[str, Any]]:
+    """The attitude loop's mode over the bag (the ``mode`` key of its transmissions, published at
+    once on a live switch) and the control rate within each stretch; bag log times (s from the
+    bag's start). Empty when the bag has no mode (recorded before it was published)."""
+    topic = find_topic(bag, TRANSMISSIONS_TOPIC)
+    changes: list[tuple[float, str]] = []
+    for record, msg in iter_decoded(bag, topic) if topic else ():
+        mode = next((kv.value for kv in msg.values if kv.key == 'mode'), None)
+        if mode is not None and (not changes or changes[-1][1] != mode):
+            changes.append(((record.log_ns - bag.start_ns) / 1e9, mode))
+    if not changes:
+        return []
+    arrivals = np.array([(m.log_ns - bag.start_ns) / 1e9 for m in bag.of(control_topic)])
+    span = (bag.end_ns - bag.start_ns) / 1e9
+    bounds = [0.0] + [t for t, _ in changes[1:]] + [span]
+    out = []
+    for (_, mode), lo, hi in zip(changes, bounds[:-1], bounds[1:]):
+        n = int(np.sum((arrivals >= lo) & (arrivals < hi)))
+        out.append({'mode': mode, 'from_s': lo, 'to_s': hi, 'control': n, 'rate_hz': n / (hi - lo) if hi > lo else 0.0})
+    return out
+
+
 def flight_data(bag: Bag) -> dict[str, tuple]:
     """Per vehicle topic the monitor's table layout, from the bag (log time = arrival)."""
     out = {}
@@ -112,6 +134,7 @@ def traffic(bag: Bag) -> dict[str, Any]:
             np.array(stamps), heartbeats=tx.get('heartbeats'), events=tx.get('events')
         )
         out['control']['topic'] = topic
+        out['control']['modes'] = mode_segments(bag, topic)
         out['attitude_loop'] = {k: tx[k] for k in LOOP_COUNTERS if k in tx} or None
     return out
 

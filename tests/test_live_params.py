@@ -1,0 +1,87 @@
+"""ros2 param set on a flying cascade (docs/parameters.md, "Live parameters"): thresholds and the
+mode change the traffic from the next sample, invalid values are refused with the start's
+one-line reason and change nothing, structural parameters are read-only."""
+
+import math
+
+import numpy as np
+import pytest
+
+from quad_bringup.core.scenarios import get_scenario
+from quad_bringup.graph import fly
+from quad_msgs_util.bag import report
+from quad_msgs_util.bag.store import read_bag
+
+pytestmark = pytest.mark.graph
+
+REFUSED = [
+    ({'mode': 'bogus'}, "mode='bogus' is not one of periodic, event"),
+    ({'controller': 'pd'}, 'read-only'),
+    ({'rate_hz': 50.0}, 'read-only'),
+    ({'relative.max_silence_s': 0.001}, 'max_silence_s (0.001) is below min_inter_event_s'),
+    ({'relative.margin_thrust': -1.0}, 'margin_thrust'),
+    ({'relative.margin_thrust': math.nan}, 'margin_thrust'),
+    # One bad value refuses the whole request: the good margin must not be taken either.
+    ({'relative.margin_thrust': 3.0, 'mode': 'bogus'}, 'bogus'),
+]
+
+
+def _now(view) -> float:
+    return view.monitor.get_clock().now().nanoseconds * 1e-9
+
+
+def _refuse_all(view):
+    out = []
+    for values, _ in REFUSED:
+        out.append([(r.successful, r.reason) for r in view.params.set('attitude_controller', values)])
+    return out
+
+
+def _tighten(view):
+    # A tenth of the demo's margins: headless, 50 sends/s instead of 14.7 (seed 1, after 5 s).
+    results = view.params.set('attitude_controller', {'relative.margin_thrust': 0.02, 'relative.margin_torque': 0.002})
+    return _now(view), [r.successful for r in results]
+
+
+def _periodic(view):
+    return _now(view), [r.successful for r in view.params.set('attitude_controller', {'mode': 'periodic'})]
+
+
+def test_param_set_changes_thresholds_and_mode_mid_flight_and_refuses_bad_values(tmp_path):
+    bag_dir = tmp_path / 'bag'
+    f = fly(
+        get_scenario('demo'),
+        'event',
+        10.0,
+        workdir=tmp_path / 'run',
+        record=bag_dir,
+        actions=[(1.0, _refuse_all), (3.0, _tighten), (6.5, _periodic)],
+    )
+    assert set(f.exit_codes.values()) == {0}, f.exit_codes
+    (_, refused), (_, (t_tight, tight_ok)), (_, (t_periodic, periodic_ok)) = f.actions
+    for (values, needle), results in zip(REFUSED, refused):
+        assert not any(ok for ok, _ in results), (values, results)
+        reasons = ' '.join(reason for _, reason in results)
+        assert needle in reasons and '\n' not in reasons, (values, reasons)
+    assert tight_ok == [True] and periodic_ok == [True]
+
+    bag = read_bag(bag_dir)
+    control = report.find_topic(bag, 'control')
+    arrivals = np.array([m.log_ns * 1e-9 for m in bag.of(control)])
+
+    def rate(lo: float, hi: float) -> float:
+        return float(np.sum((arrivals >= lo) & (arrivals < hi)) / (hi - lo))
+
+    before = rate(t_tight - 2.0, t_tight)
+    tight = rate(t_tight + 0.5, t_periodic)
+    periodic = rate(t_periodic + 0.5, arrivals[-1])
+    # Headless: 14.7 sends/s before, 50 after; periodic 100 Hz (a loaded machine may miss
+    # samples, never double them).
+    assert tight > 2.0 * before, (before, tight)
+    assert periodic > max(60.0, tight + 20.0), (tight, periodic)
+    modes = report.traffic(bag)['control']['modes']
+    assert [m['mode'] for m in modes] == ['event', 'periodic'], modes
+    switch = bag.start_ns * 1e-9 + modes[1]['from_s']
+    assert abs(switch - t_periodic) < 0.5, (switch, t_periodic)
+    assert f.node_stats['attitude_controller']['mode'] == 'periodic'
+    assert f.report['tracking']['rms_m'] < 0.1
