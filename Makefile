@@ -7,7 +7,8 @@
 SHELL := /bin/bash
 ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
 VENV := $(ROOT)/.venv
-PYTHON_BOOT ?= $(shell command -v python3.11 || command -v python3)
+# CPython 3.11, 3.12 or 3.13 (Jazzy's wheels exist for each on x86_64): PYTHON_BOOT=python3.12 make ...
+PYTHON_BOOT ?= $(shell command -v python3.11 || command -v python3.12 || command -v python3.13 || command -v python3)
 PINS_HASH := $(shell sha256sum $(ROOT)/requirements.txt | cut -c1-16)
 VENV_STAMP := $(VENV)/.pins-$(PINS_HASH)
 BUILD_STAMP := $(ROOT)/install/.quad-built
@@ -20,7 +21,7 @@ env: $(BUILD_STAMP)
 
 $(VENV_STAMP): $(ROOT)/requirements.txt
 	@echo "[setup] creating $(VENV) from requirements.txt (pins $(PINS_HASH))" >&2
-	@$(PYTHON_BOOT) -c 'import sys; sys.exit(0 if sys.version_info[:2] == (3, 11) else "quad-cascade needs Python 3.11 (ROS 2 Jazzy wheels); found " + sys.version.split()[0])'
+	@$(PYTHON_BOOT) -c 'import sys; sys.exit(0 if (3, 11) <= sys.version_info[:2] <= (3, 13) else "quad-cascade needs CPython 3.11, 3.12 or 3.13 (the ROS 2 Jazzy wheels); found " + sys.version.split()[0] + " (set PYTHON_BOOT=python3.12, or see the README for a ROS 2 install)")'
 	@rm -rf $(VENV) $(ROOT)/build $(ROOT)/install
 	@$(PYTHON_BOOT) -m venv $(VENV)
 	@$(VENV)/bin/python -m pip install -q --disable-pip-version-check -r $(ROOT)/requirements.txt
