@@ -62,3 +62,17 @@ def test_parameter_file_applies_under_any_namespace():
     assert p.returncode == 0, out
     assert 'fleet.uav3.attitude_controller' in out
     assert f'controller pd at 100 Hz, mode event (trigger {get_scenario("demo").trigger})' in out
+
+
+@pytest.mark.parametrize('mode', ['periodic', 'event'])
+def test_the_launch_file_checks_the_heartbeat_of_its_parameter_file_before_it_starts(mode):
+    """launch is not on PyPI: the check it runs (an OpaqueFunction) is called here on the shipped
+    files, and the launch file is read to see that it runs it, before the nodes."""
+    from quad_bringup.launch_checks import check_params_file
+
+    check_params_file(str(SHARE / 'config' / f'demo_{mode}.yaml'), mode)
+    tree = ast.parse((SHARE / 'launch' / 'cascade.launch.py').read_text())
+    names = [n.id for n in ast.walk(tree) if isinstance(n, ast.Name)]
+    assert 'check_params_file' in (n.names[0].name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom))
+    assert 'OpaqueFunction' in names
+    assert names.index('OpaqueFunction') < names.index('Node', names.index('OpaqueFunction'))

@@ -6,12 +6,18 @@ or its heartbeat is due. Counts what it sent and why, publishes the counters on
 ``~/transmissions`` once a second and at exit. A command's header stamp is its
 sampling instant (``command_stamp:=odom``: the stamp of the odometry it was computed from,
 so the plant measures the end-to-end latency).
+
+When its inputs stop, the loop flies its failsafe (docs/failsafes.md): no setpoint for
+``failsafe.setpoint_timeout_s`` -> level, hold yaw, descend, idle on the ground; no odometry for
+``failsafe.odom_timeout_s`` -> level thrust without torque, then idle. Fresh setpoints for
+``failsafe.recovery_s`` give control back to the controller, re-initialised.
 """
 
 from __future__ import annotations
 
 import json
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
@@ -23,10 +29,12 @@ from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 
 from .core.base import inner_registry
+from .core.failsafe import DESCEND, LANDED, NOMINAL, ODOM_LOST, Failsafe, FailsafeParams
 from .core.inner_loop import InnerLoop
 from .core.triggers import TRIGGERS
 
 MODES = ('periodic', 'event')
+FIXED_COMMAND_PERIOD_S = 0.1  # landed or without odometry: the fixed command at 10 Hz
 
 
 class AttitudeNode(QuadNode):
@@ -77,6 +85,11 @@ class AttitudeNode(QuadNode):
             self.loop = InnerLoop(controller, self.triggers[self.mode])
         except (ValueError, ParameterError) as e:
             raise StartupError(str(e)) from None
+        self.failsafe = Failsafe(
+            declare_schema(self, FailsafeParams, 'failsafe.', on_change=self.retune_failsafe), get_vehicle(vehicle)
+        )
+        self.failsafe_sent = 0
+        self.fixed_last_t = -float('inf')
         self.sync = self.declare_sync(period)
         control_qos = interfaces.output_qos(interfaces.COMMAND_PUB_QOS, self.sync)
         self.control_pub = self.create_publisher(WrenchStamped, interfaces.CONTROL, control_qos)
@@ -86,6 +99,7 @@ class AttitudeNode(QuadNode):
         self.create_subscription(JointState, interfaces.ATTITUDE_SETPOINT, self.on_setpoint, interfaces.COMMAND_QOS)
         self.setpoint = None
         self.setpoint_t = -float('inf')
+        self.setpoint_rx = -float('inf')  # node clock at the last valid setpoint
         self.pending_t: float | None = None
         self.sent = 0
         self.t_start: float | None = None
@@ -113,6 +127,9 @@ class AttitudeNode(QuadNode):
     def retune_controller(self, params: object) -> None:
         self.loop.controller.retune(params)
 
+    def retune_failsafe(self, params: FailsafeParams) -> None:
+        self.failsafe.p = params
+
     def retune_trigger(self, params: object) -> None:
         self.triggers['event'].retune(params)
 
@@ -121,8 +138,10 @@ class AttitudeNode(QuadNode):
         if sp is None:
             self.drop('setpoint')
             return
+        self.take('setpoint')
         self.setpoint = sp
         self.setpoint_t = interfaces.stamp_to_sec(msg.header.stamp)
+        self.setpoint_rx = self.clock_s()
         self.try_sync_sample()
 
     def on_sync_odometry(self) -> None:
@@ -168,6 +187,8 @@ class AttitudeNode(QuadNode):
             'jitter_p99_us': -1 if p99 is None else round(1e6 * p99),
             'dropped_odom': self.dropped.get('odom', 0),
             'dropped_setpoint': self.dropped.get('setpoint', 0),
+            'failsafe_sent': self.failsafe_sent,
+            **{f'failsafe_{s}': n for s, n in self.failsafe.transitions.items()},
         }
 
     def on_sample(self) -> None:
@@ -179,18 +200,55 @@ class AttitudeNode(QuadNode):
         self.sample(now)
 
     def sample(self, now: float) -> None:
-        """One inner-loop step at clock time now; control out when the trigger sends."""
+        """One inner-loop step at clock time now; control out when the trigger sends. Off sync,
+        the failsafe first looks at how old the inputs are (on sync the plant waits for every
+        input, so none can go stale)."""
         if self.t_start is None:
             self.t_start = now
             self.loop.reset(self.meas, self.setpoint)
-        reason = self.loop.step(now - self.t_start, self.meas, self.setpoint)
-        if reason[0]:
-            stamp = self.meas.t if self.command_stamp == 'odom' else now
-            self.control_pub.publish(interfaces.wrench_to_msg(self.loop.held, stamp))
-            self.sent += 1
+        if not self.sync:
+            change = self.failsafe.update(now, self.setpoint_rx, self.odom_rx, self.meas)
+            if change is not None:
+                self.on_failsafe(change, now)
+        state = self.failsafe.state
+        if state in (NOMINAL, DESCEND):
+            sp = self.setpoint if state == NOMINAL else self.failsafe.descent_setpoint(self.meas)
+            if self.loop.step(now - self.t_start, self.meas, sp)[0]:
+                self.publish_command(self.loop.held, now)
+        elif now - self.fixed_last_t >= FIXED_COMMAND_PERIOD_S - 1e-9:
+            # Landed or without odometry: a fixed command, repeated so the motor watchdog knows.
+            self.fixed_last_t = now
+            self.failsafe_sent += 1
+            self.publish_command(self.failsafe.open_loop_command(now) if state != LANDED else np.zeros((1, 4)), now)
+
+    def publish_command(self, u: np.ndarray, now: float) -> None:
+        stamp = self.meas.t if self.command_stamp == 'odom' else now
+        self.control_pub.publish(interfaces.wrench_to_msg(u, stamp))
+        self.sent += 1
+
+    def on_failsafe(self, state: str, now: float) -> None:
+        """One log line per transition; back to nominal re-initialises controller and trigger."""
+        ages = f'setpoint {now - self.setpoint_rx:.2f} s old, odom {now - self.odom_rx:.2f} s old'
+        if state == NOMINAL:
+            self.loop.restart(self.meas, self.setpoint)
+            self.get_logger().info(f'failsafe: inputs back ({ages}): nominal, controller re-initialised')
+        else:
+            self.get_logger().warning(f'failsafe: {state} ({ages})')
+        self.publish_stats()
+
+    def health(self) -> tuple[int, str]:
+        from diagnostic_msgs.msg import DiagnosticStatus
+
+        state = self.failsafe.state
+        if state != NOMINAL:
+            return DiagnosticStatus.ERROR if state == ODOM_LOST else DiagnosticStatus.WARN, f'failsafe: {state}'
+        return super().health()
+
+    def diagnostic_values(self) -> dict:
+        return {'mode': self.mode, 'failsafe': self.failsafe.state, **self.all_counters()}
 
     def publish_stats(self) -> None:
-        counters = {**self.all_counters(), 'mode': self.mode}
+        counters = {**self.all_counters(), 'mode': self.mode, 'failsafe': self.failsafe.state}
         self.stats_pub.publish(interfaces.transmissions_to_msg(self.get_fully_qualified_name(), counters))
 
     def close(self) -> None:
@@ -199,7 +257,8 @@ class AttitudeNode(QuadNode):
         self.get_logger().info('transmissions ' + json.dumps(counters))
         if self.stats_path:
             with open(self.stats_path, 'w') as fh:
-                json.dump({'mode': self.mode, **counters, 'loop': self.timing.report()}, fh)
+                record = {'mode': self.mode, 'failsafe_state': self.failsafe.state, **counters}
+                json.dump({**record, 'loop': self.timing.report()}, fh)
 
 
 def main(args: list[str] | None = None) -> None:

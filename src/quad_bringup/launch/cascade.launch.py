@@ -6,6 +6,8 @@
     ros2 launch quad_bringup cascade.launch.py sync:=true    # synchronous simulated time
 
 The parameter files in share/quad_bringup/config are ``./quad params --scenario demo --mode M``.
+Before anything starts, a flight whose attitude heartbeat is not shorter than the plant's
+command timeout is refused with one line (docs/failsafes.md).
 (This workspace's own runner, ``./quad fly``, starts the same executables without launch,
 which is not on PyPI.)
 """
@@ -14,9 +16,16 @@ import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node
+
+
+def refuse_a_flight_that_cuts_its_motors(context):
+    from quad_bringup.launch_checks import check_params_file
+
+    check_params_file(LaunchConfiguration('params_file').perform(context), LaunchConfiguration('mode').perform(context))
+    return []
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -51,6 +60,7 @@ def generate_launch_description() -> LaunchDescription:
                 choices=['true', 'false'],
                 description='synchronous simulated time: the plant advances when every loop finished its instant',
             ),
+            OpaqueFunction(function=refuse_a_flight_that_cuts_its_motors),
             Node(
                 package='quad_plant',
                 executable='plant',

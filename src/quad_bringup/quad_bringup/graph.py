@@ -28,7 +28,7 @@ from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import make_executor
 
 from .core.scenarios import Scenario
-from .node_params import as_params_file, node_parameters
+from .node_params import as_params_file, check_watchdog, node_parameters
 
 VEHICLE_PROCESS = 'vehicle'  # the process that hosts all three nodes with one_process
 STALL_S = 60.0  # a sync flight whose clock does not move for this long has stopped
@@ -44,6 +44,7 @@ RECORDED = (
     (interfaces.ATTITUDE_SETPOINT, 'sensor_msgs/msg/JointState'),
     (interfaces.CONTROL, 'geometry_msgs/msg/WrenchStamped'),
     ('attitude_controller/transmissions', 'diagnostic_msgs/msg/DiagnosticStatus'),
+    ('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray'),
 )
 DOMAIN_IDS = range(20, 230)  # valid ROS 2 domain ids on Linux, clear of the default 0
 LOCK_DIR = Path(tempfile.gettempdir()) / 'quad-cascade-domains'
@@ -148,9 +149,10 @@ class Flight:
     actions: list[tuple[float, Any]] = field(default_factory=list)  # (flight time, what each returned)
 
 
-class ParameterSetter:
-    """Sets parameters of running nodes through their parameter services, as ``ros2 param set``
-    does: its own rclpy context on the flight's domain, one client per node."""
+class GraphClient:
+    """What a user does to a running flight from outside: set parameters through the nodes'
+    parameter services (as ``ros2 param set``), call services (as ``ros2 service call``) and
+    publish messages (as ``ros2 topic pub``); its own rclpy context on the flight's domain."""
 
     def __init__(self, domain: int, namespace: str = '') -> None:
         import rclpy
@@ -158,10 +160,42 @@ class ParameterSetter:
         self.namespace = namespace
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node('quad_param_setter', context=self.context)
+        self.node = rclpy.create_node('quad_graph_client', context=self.context)
         self.executor = make_executor('single', context=self.context)
         self.executor.add_node(self.node)
         self.clients: dict[str, Any] = {}
+        self.publishers: dict[str, Any] = {}
+
+    def _name(self, relative: str) -> str:
+        return f'{self.namespace.rstrip("/")}/{relative}' if self.namespace else relative
+
+    def call_trigger(self, service: str, timeout_s: float = 15.0) -> Any:
+        """Call a std_srvs/Trigger service (e.g. 'position_controller/takeoff'); its response."""
+        from std_srvs.srv import Trigger
+
+        name = self._name(service)
+        client = self.clients.get(name)
+        if client is None:
+            client = self.clients[name] = self.node.create_client(Trigger, name)
+        if not client.wait_for_service(timeout_sec=timeout_s):
+            raise GraphError(f'service {name} not found within {timeout_s:g} s')
+        future = client.call_async(Trigger.Request())
+        self.executor.spin_until_future_complete(future, timeout_sec=timeout_s)
+        if not future.done():
+            raise GraphError(f'{name} did not answer within {timeout_s:g} s')
+        return future.result()
+
+    def publish(self, topic: str, msg: Any, wait_s: float = 10.0) -> None:
+        """Publish msg on topic (reliable, depth 10) once a subscriber is matched."""
+        name = self._name(topic)
+        pub = self.publishers.get(name)
+        if pub is None:
+            pub = self.publishers[name] = self.node.create_publisher(type(msg), name, 10)
+        deadline = time.monotonic() + wait_s
+        while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.05)
+        pub.publish(msg)
+        self.executor.spin_once(timeout_sec=0.05)
 
     def set(self, node_name: str, values: dict[str, Any], timeout_s: float = 15.0) -> list[Any]:
         """One request (each value's type from Python), atomic: all values are taken or none;
@@ -169,7 +203,7 @@ class ParameterSetter:
         from rclpy.parameter import Parameter
         from rclpy.parameter_client import AsyncParameterClient
 
-        target = f'{self.namespace.rstrip("/")}/{node_name}' if self.namespace else node_name
+        target = self._name(node_name)
         client = self.clients.get(target)
         if client is None:
             client = self.clients[target] = AsyncParameterClient(self.node, target)
@@ -196,7 +230,7 @@ class FlightView:
     domain: int
     monitor: Any
     launch: Any
-    params: ParameterSetter
+    client: GraphClient
 
 
 VEHICLE_TOPICS = (interfaces.CONTROL, interfaces.ODOM, interfaces.REFERENCE, interfaces.ATTITUDE_SETPOINT)
@@ -244,7 +278,7 @@ def fly(
     simulated = rtf is not None or sync
     with domain_lease(domain) as dom, MonitorSession(dom, namespace, simulated, sync=sync) as monitor:
         launch = Launch(graph_env(dom), workdir, connect_timeout_s)
-        setter = ParameterSetter(dom, namespace) if actions else None
+        setter = GraphClient(dom, namespace) if actions else None
         try:
             launch.start_in_order(commands, monitor, record is not None, sync)
             t_start = launch.wait_for_window(monitor)
@@ -313,6 +347,7 @@ def write_parameters(
         params['plant']['real_time_factor'] = float(rtf)
     for node, extra in (extra_params or {}).items():
         params[node].update(extra)
+    check_watchdog(params)
     params_file = workdir / 'params.yaml'
     params_file.write_text(yaml.safe_dump(as_params_file(params, namespace), sort_keys=False))
     return params_file
@@ -395,6 +430,8 @@ class Launch:
     def __init__(self, env: dict[str, str], workdir: Path, connect_timeout_s: float) -> None:
         self.env, self.workdir, self.connect_timeout_s = env, workdir, connect_timeout_s
         self.procs: list[Proc] = []
+        self.commands: dict[str, list[str]] = {}
+        self.killed: dict[str, int] = {}  # name -> how many times an action killed it
         self.codes: dict[str, int] = {}
         self.timings: dict[str, Any] = {}
         self.t_launch = time.monotonic()
@@ -402,7 +439,7 @@ class Launch:
 
     def check_alive(self, when: str) -> None:
         for p in self.procs:
-            if p.popen.poll() is not None:
+            if p.popen.poll() is not None and p.name not in self.killed:
                 raise GraphError(f'{p.name} exited with code {p.popen.returncode} {when}:\n{p.log_tail()}')
 
     def wait_for(self, done: Any, what: str) -> None:
@@ -426,17 +463,34 @@ class Launch:
                     lambda: monitor.count(interfaces.ODOM) > 0 and monitor.count_publishers(interfaces.CONTROL) > 0,
                     'plant and attitude loop not discovered',
                 )
-            log_path = self.workdir / f'{name}.log'
-            with open(log_path, 'w') as log:
-                popen = subprocess.Popen(
-                    cmd,
-                    env=self.env,
-                    stdout=log,
-                    stderr=subprocess.STDOUT,
-                    stdin=subprocess.DEVNULL,
-                    start_new_session=True,
-                )
-            self.procs.append(Proc(name, popen, log_path))
+            self.spawn(name, cmd)
+
+    def spawn(self, name: str, cmd: list[str], log_name: str | None = None) -> None:
+        self.commands[name] = cmd
+        log_path = self.workdir / f'{log_name or name}.log'
+        with open(log_path, 'w') as log:
+            popen = subprocess.Popen(
+                cmd,
+                env=self.env,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                stdin=subprocess.DEVNULL,
+                start_new_session=True,
+            )
+        self.procs.append(Proc(name, popen, log_path))
+
+    def kill(self, name: str) -> None:
+        """SIGKILL a node mid-flight (a crash: nothing of it runs at exit); the flight goes on."""
+        proc = next(p for p in reversed(self.procs) if p.name == name)
+        self.killed[name] = self.killed.get(name, 0) + 1
+        proc.popen.kill()
+        proc.popen.wait()
+
+    def restart(self, name: str) -> None:
+        """Start a killed node again with the same command (its log: <name>.restart<k>.log)."""
+        self.procs = [p for p in self.procs if p.name != name]
+        self.spawn(name, self.commands[name], f'{name}.restart{self.killed[name]}')
+        del self.killed[name]
 
     def wait_for_window(self, monitor: Any) -> float:
         """The flight window opens once the monitor receives every topic (a new participant can
@@ -561,6 +615,18 @@ def flight_report_of(
     report['loops'] = {
         name: (stats.get(name) or {}).get('loop') for name in ('position_controller', 'attitude_controller')
     }
+    report['failsafe'] = failsafe_report(stats)
     if record is not None:
         report['bag'] = str(Path(record).resolve())
     return report
+
+
+def failsafe_report(stats: dict[str, Any]) -> dict[str, Any]:
+    """What each node's failsafe did (docs/failsafes.md), from the counters it wrote at exit."""
+    att = stats.get('attitude_controller') or {}
+    plant = stats.get('plant') or {}
+    return {
+        'attitude_controller': {k.removeprefix('failsafe_'): v for k, v in att.items() if k.startswith('failsafe_')},
+        'position_controller': (stats.get('position_controller') or {}).get('failsafe'),
+        'plant': {k: plant.get(k) for k in ('state', 'motors_off', 'crashed')},
+    }

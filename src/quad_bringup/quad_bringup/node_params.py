@@ -7,9 +7,11 @@ from typing import Any
 
 from quad_attitude_ctl.core.base import inner_registry
 from quad_attitude_ctl.core.triggers import TRIGGERS
-from quad_core.params import build, fields_of
+from quad_core.params import ParameterError, build, fields_of
 from quad_core.vehicles import PER_AXIS_SCALES
 from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
+from quad_plant.core.ground import GroundParams
+from quad_plant.core.watchdog import COMMAND_TIMEOUT_S, heartbeat_problem
 from quad_position_ctl.core.base import outer_registry
 from quad_position_ctl.core.references import REFERENCES
 
@@ -54,6 +56,7 @@ def node_parameters(s: Scenario, mode: str) -> dict[str, dict[str, Any]]:
     plant['sync_rates_hz'] = [float(s.outer_rate_hz), float(s.inner_rate_hz)]
     plant.update(_typed(DisturbanceParams, s.disturbance, 'disturbance.'))
     plant.update(_typed(NoiseParams, s.noise, 'noise.'))
+    plant.update(_typed(GroundParams, s.ground, 'ground.'))
     outer_cls = outer_registry().get_class(s.outer)
     position: dict[str, Any] = {
         'controller': s.outer,
@@ -76,6 +79,21 @@ def node_parameters(s: Scenario, mode: str) -> dict[str, dict[str, Any]]:
         attitude.update(_typed(TRIGGERS.get_class(trigger).Params, trigger_values, f'{trigger}.'))
     attitude.update(_typed(inner_cls.Params, s.inner_params, f'{s.inner}.'))
     return {'plant': plant, 'position_controller': position, 'attitude_controller': attitude}
+
+
+def check_watchdog(params: dict[str, dict[str, Any]]) -> None:
+    """ParameterError (one line) when the attitude loop's heartbeat is not shorter than the
+    plant's command timeout (docs/failsafes.md): such a flight would cut its own motors."""
+    attitude, plant = params['attitude_controller'], params['plant']
+    if attitude.get('mode', 'periodic') == 'periodic':
+        heartbeat = 1.0 / float(attitude.get('rate_hz', 100.0))
+    else:
+        trigger = attitude.get('trigger', 'relative')
+        default = TRIGGERS.get_class(trigger).Params().max_silence_s
+        heartbeat = float(attitude.get(f'{trigger}.max_silence_s', default))
+    problem = heartbeat_problem(heartbeat, float(plant.get('command_timeout_s', COMMAND_TIMEOUT_S)))
+    if problem:
+        raise ParameterError(problem)
 
 
 def as_params_file(params: dict[str, dict[str, Any]], namespace: str = '') -> dict:

@@ -10,6 +10,8 @@ Units SI, frames REP 103 (world ENU, body FLU), quaternions x, y, z, w.
 | attitude_setpoint  | sensor_msgs/JointState (roll, pitch, yaw, thrust) | reliable, pub 20 / sub 1 |
 | control            | geometry_msgs/WrenchStamped           | reliable, pub 20 / sub 1   |
 | ~/transmissions    | diagnostic_msgs/DiagnosticStatus      | reliable, depth 10         |
+| goal_pose          | geometry_msgs/PoseStamped (a goal)    | reliable, keep last 10     |
+| path               | nav_msgs/Path (waypoints)             | reliable, keep last 10     |
 
 A converter that returns None has found the message malformed (wrong names, NaN, not a unit
 quaternion); the node drops it and counts it, and never integrates it.
@@ -36,6 +38,8 @@ REFERENCE = 'reference'
 ATTITUDE_SETPOINT = 'attitude_setpoint'
 CONTROL = 'control'
 TRANSMISSIONS = '~/transmissions'
+GOAL_POSE = 'goal_pose'
+PATH = 'path'
 # Synchronous simulated time only (docs/architecture.md): each loop says it finished an instant.
 SYNC_DONE = 'sync/done'
 SETPOINT_NAMES = ['roll', 'pitch', 'yaw', 'thrust']
@@ -221,6 +225,21 @@ def reference_from_msg(msg: MultiDOFJointTrajectory) -> RefSample | None:
         yaw_acc = a.angular.z
     ref = RefSample(stamp_to_sec(msg.header.stamp), pos, vel, acc, yaw, yaw_rate, yaw_acc, roll, pitch)
     return ref if ref.is_finite() else None
+
+
+def pose_from_msg(pose) -> tuple[np.ndarray, float] | None:
+    """(position, yaw) of a geometry_msgs/Pose; None if not finite or not a unit quaternion."""
+    p, o = pose.position, pose.orientation
+    if not _finite(p.x, p.y, p.z, o.x, o.y, o.z, o.w) or abs(math.sqrt(o.x**2 + o.y**2 + o.z**2 + o.w**2) - 1) > 1e-3:
+        return None
+    yaw = math.atan2(2 * (o.w * o.z + o.x * o.y), 1 - 2 * (o.y * o.y + o.z * o.z))
+    return np.array([p.x, p.y, p.z]), yaw
+
+
+def path_from_msg(msg) -> list[tuple[np.ndarray, float]] | None:
+    """The waypoints of a nav_msgs/Path; None if empty or any pose is malformed."""
+    points = [pose_from_msg(ps.pose) for ps in msg.poses]
+    return points if points and all(p is not None for p in points) else None
 
 
 def sync_done_to_msg(t: float, loop: str, published: int):

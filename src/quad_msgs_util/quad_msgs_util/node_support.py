@@ -320,17 +320,91 @@ def _program() -> str:
     return os.path.basename(sys.argv[0]) if sys.argv else 'node'
 
 
+DIAGNOSTICS_PERIOD_S = 1.0
+MISSED_WARN_SHARE = 0.01  # more missed samples than this is WARN (as ./quad fly warns)
+
+
 class QuadNode(Node):
-    """Base of the suite's nodes: counts dropped input, keeps the latest odometry, and has a
-    close() hook that run_node calls once after spinning stops."""
+    """Base of the suite's nodes: counts input taken and dropped, keeps the latest odometry,
+    publishes its status on /diagnostics, and has a close() hook that run_node calls once after
+    spinning stops."""
 
     def __init__(self, name: str, **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
         self.live = LiveParameters(self)
         self.dropped: dict[str, int] = {}
+        self.taken: dict[str, int] = {}
         self.meas = None
+        self.odom_rx = -float('inf')  # node clock (s) at the last valid odometry
+        self.odom_frame = ''
         self.timing: LoopTiming | None = None
         self._last_sample_t: float | None = None
+        self._start_diagnostics()
+
+    def clock_s(self) -> float:
+        """The node clock now (s): wall time, or /clock with use_sim_time."""
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def take(self, what: str) -> None:
+        """Count a valid input message (its rate goes to /diagnostics)."""
+        self.taken[what] = self.taken.get(what, 0) + 1
+
+    def _start_diagnostics(self) -> None:
+        """/diagnostics (diagnostic_msgs/DiagnosticArray, what diagnostic aggregators and rqt's
+        robot monitor read) every DIAGNOSTICS_PERIOD_S of steady time, so it keeps coming when a
+        simulated clock stops; hardware_id is the vehicle's namespace."""
+        from diagnostic_msgs.msg import DiagnosticArray
+        from rclpy.clock import Clock, ClockType
+
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._diag_last: tuple[float, dict[str, int], dict[str, int]] | None = None
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(DIAGNOSTICS_PERIOD_S, self.publish_diagnostics, clock=steady)
+
+    def publish_diagnostics(self) -> None:
+        import time
+
+        from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+        now = time.monotonic()
+        last_t, last_taken, last_dropped = self._diag_last or (now, {}, {})
+        span = now - last_t
+        values: dict[str, Any] = {}
+        for what, n in sorted(self.taken.items()):
+            values[f'{what} rate (Hz)'] = f'{(n - last_taken.get(what, 0)) / span:.1f}' if span > 0 else 'n/a'
+        for what, n in sorted(self.dropped.items()):
+            values[f'{what} dropped'] = n
+        values.update(self.diagnostic_values())
+        level, message = self.health()
+        fresh_drops = any(n > last_dropped.get(k, 0) for k, n in self.dropped.items())
+        if level == DiagnosticStatus.OK and fresh_drops:
+            level, message = DiagnosticStatus.WARN, 'malformed input dropped'
+        self._diag_last = (now, dict(self.taken), dict(self.dropped))
+        msg = DiagnosticArray()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        status = DiagnosticStatus(level=level, name=self.get_fully_qualified_name(), message=message)
+        status.hardware_id = self.get_namespace()
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        msg.status = [status]
+        self._diag_pub.publish(msg)
+
+    def diagnostic_values(self) -> dict[str, Any]:
+        """The node's own key/values on /diagnostics (nodes override); the loop timing if any."""
+        if self.timing is None:
+            return {}
+        t = self.timing.report()
+        return {'samples': t['samples'], 'samples missed': t['missed'], 'samples late': t['late']}
+
+    def health(self) -> tuple[int, str]:
+        """(DiagnosticStatus level, one-line message); WARN when the loop misses more than
+        MISSED_WARN_SHARE of its samples. Nodes with more to say override and call this."""
+        from diagnostic_msgs.msg import DiagnosticStatus
+
+        if self.timing is not None:
+            t = self.timing.report()
+            if (t['missed_share'] or 0.0) > MISSED_WARN_SHARE:
+                return DiagnosticStatus.WARN, f'{t["missed"]} samples missed'
+        return DiagnosticStatus.OK, 'ok'
 
     def new_instant(self, now: float) -> bool:
         """True once per clock reading: on simulated time a late timer can fire twice at one
@@ -343,12 +417,11 @@ class QuadNode(Node):
             self.timing.sample(now)
         return True
 
-    def drop(self, what: str) -> None:
-        """Count (and log, throttled) a malformed message that was not used."""
+    def drop(self, what: str, why: str = '') -> None:
+        """Count (and log, throttled) a message that was not used: malformed, or why says."""
         self.dropped[what] = self.dropped.get(what, 0) + 1
-        self.get_logger().warning(
-            f'dropped malformed {what} message ({self.dropped[what]} so far)', throttle_duration_sec=5.0
-        )
+        said = f'{why} dropped' if why else f'dropped malformed {what} message'
+        self.get_logger().warning(f'{said} ({self.dropped[what]} so far)', throttle_duration_sec=5.0)
 
     def subscribe_odometry(self, on_new: Callable[[], None] | None = None) -> None:
         """Keep the newest valid odometry in self.meas (a one-row Measurement); on_new() after each."""
@@ -361,7 +434,10 @@ class QuadNode(Node):
             if m is None:
                 self.drop('odom')
             else:
+                self.take('odom')
                 self.meas = m
+                self.odom_rx = self.clock_s()
+                self.odom_frame = msg.header.frame_id
                 if on_new is not None:
                     on_new()
 

@@ -6,7 +6,10 @@ publishes ``odom`` at ``odom_rate_hz``. With ``use_sim_time`` it is the clock au
 publishes ``/clock`` and runs at ``real_time_factor`` times wall time.
 
 The vehicle stays where it was put (held, not falling) until the first command arrives, so a
-graph can come up in any order.
+graph can come up in any order. With ``ground.enabled`` (default) it flies above a ground at z = 0
+and a hard touchdown is reported as a crash. Standing in for a vehicle's own motor watchdog, it
+turns the motors off when no ``control`` came for ``command_timeout_s`` and back on with the
+next command (docs/failsafes.md).
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare
 
 from .core.disturbances import DisturbanceParams, NoiseParams
 from .core.dynamics import QuadrotorPlant
+from .core.ground import GroundParams
 from .core.sync import SyncDigest, SyncSchedule
 
 # Longest stretch of physics one tick may integrate: if the process is starved, simulated time
@@ -52,6 +56,16 @@ class PlantNode(QuadNode):
         scales = {k: self._declare_scale(k) for k in SCALABLE}
         disturbance = declare_schema(self, DisturbanceParams, 'disturbance.')
         noise = declare_schema(self, NoiseParams, 'noise.')
+        ground = declare_schema(self, GroundParams, 'ground.')
+        self.command_timeout = declare(
+            self,
+            'command_timeout_s',
+            1.0,
+            'motors off when no control came for this long (s of the node clock; 0: never); '
+            "longer than the attitude loop's heartbeat",
+            0.0,
+            3600.0,
+        )
         self.stats_path = declare(self, 'stats_path', '', 'write counters and latencies as JSON here on exit')
         self.use_sim_time = self.get_parameter('use_sim_time').value
         self.schedule = self._declare_sync()
@@ -61,7 +75,7 @@ class PlantNode(QuadNode):
             vehicle = get_vehicle(vehicle_name).scaled(**{k: v for k, v in scales.items() if v != 1.0})
         except ParameterError as e:
             raise StartupError(str(e)) from None
-        self.plant = QuadrotorPlant(vehicle, dt=self.dt, disturbance=disturbance, noise=noise, seed=seed)
+        self.plant = QuadrotorPlant(vehicle, dt=self.dt, disturbance=disturbance, noise=noise, seed=seed, ground=ground)
         self.plant.reset(np.array(position), yaw)
         self.vehicle = vehicle
 
@@ -85,6 +99,10 @@ class PlantNode(QuadNode):
         self.next_odom = 0.0
         self.next_idle_odom = 0.0
         self.received = 0
+        self.last_command_t = 0.0
+        self.motors_off = False
+        self.motors_off_count = 0
+        self.crash_reported = False
         self.odom_published = 0
         self.latency: list[float] = []
         if self.schedule is None:
@@ -218,6 +236,7 @@ class PlantNode(QuadNode):
         if u is None:
             self.drop('control')
             return
+        self.take('control')
         if not self.started and self.schedule is None:
             self.started = True
             self.next_odom = self.plant.t
@@ -234,12 +253,17 @@ class PlantNode(QuadNode):
             return
         self.advance()
         self.received += 1
+        self.last_command_t = self.plant.t
+        if self.motors_off:
+            self.motors_off = False
+            self.get_logger().info(f'control back at t = {self.plant.t:.3f} s: motors on')
         arrival = self.get_clock().now().nanoseconds * 1e-9
         self.latency.append(arrival - interfaces.stamp_to_sec(msg.header.stamp))
         self.plant.command(u)
 
     def on_tick(self) -> None:
         self.advance()
+        self.watch()
         if self.clock_pub is not None:
             c = ClockMsg()
             interfaces.sec_to_stamp(self.plant.t, c.clock)
@@ -266,6 +290,62 @@ class PlantNode(QuadNode):
             self.odom_pub.publish(interfaces.odom_to_msg(self.plant.measure(), self.stamp_now()))
             self.odom_published += 1
 
+    def watch(self) -> None:
+        """The motor watchdog and the crash report, once per tick (docs/failsafes.md)."""
+        if not self.started:
+            return
+        silent = self.plant.t - self.last_command_t
+        if self.command_timeout and not self.motors_off and silent >= self.command_timeout:
+            self.motors_off = True
+            self.motors_off_count += 1
+            self.plant.command(np.zeros((1, 4)))
+            self.get_logger().warning(f'no control for {silent:.2f} s at t = {self.plant.t:.3f} s: motors off')
+        ground = self.plant.ground
+        if ground is not None and ground.crashes and not self.crash_reported:
+            self.crash_reported = True
+            c = ground.crashes[0]
+            self.get_logger().error(
+                f'crashed at t = {c.t:.3f} s: touchdown at {c.speed:.2f} m/s, tilt {c.tilt:.2f} rad; '
+                'no longer integrated'
+            )
+
+    def state(self) -> str:
+        """held (before the first command), flying, motors_off, landed (on the ground) or crashed."""
+        ground = self.plant.ground
+        if ground is not None and ground.crashed[0]:
+            return 'crashed'
+        if not self.started:
+            return 'held'
+        if self.motors_off:
+            return 'motors_off'
+        return 'landed' if ground is not None and self.plant.x[0, 2] <= 0.0 else 'flying'
+
+    def health(self) -> tuple[int, str]:
+        from diagnostic_msgs.msg import DiagnosticStatus
+
+        state = self.state()
+        if state == 'crashed':
+            return DiagnosticStatus.ERROR, 'crashed'
+        if state == 'motors_off':
+            return DiagnosticStatus.WARN, f'no control for {self.command_timeout:g} s: motors off'
+        return super().health()
+
+    def crash_report(self) -> dict | None:
+        ground = self.plant.ground
+        if ground is None or not ground.crashes:
+            return None
+        c = ground.crashes[0]
+        return {'t_s': c.t, 'speed_m_s': c.speed, 'tilt_rad': c.tilt}
+
+    def diagnostic_values(self) -> dict:
+        return {
+            'state': self.state(),
+            'motors off (times)': self.motors_off_count,
+            'sim time (s)': f'{self.plant.t:.3f}',
+            'control received': self.received,
+            'odom published': self.odom_published,
+        }
+
     def close(self) -> None:
         wall = time.monotonic() - self.wall_start if self.started else 0.0
         flown = self.plant.t - self.sim_at_start
@@ -273,6 +353,9 @@ class PlantNode(QuadNode):
         stats = {
             'control_received': self.received,
             'control_dropped': self.dropped.get('control', 0),
+            'state': self.state(),
+            'motors_off': self.motors_off_count,
+            'crashed': self.crash_report(),
             'odom_published': self.odom_published,
             'sim_time_s': flown,
             'wall_time_s': wall,

@@ -6,6 +6,10 @@ publishes what it tracks on ``reference``), or with ``reference:=topic`` the lat
 thrust) per period. A built-in reference holds its t = 0 sample until the vehicle is flying --
 the first ``control`` command seen, which is also when the plant starts integrating -- so the
 nodes may come up in any order and at any speed.
+
+Failsafes (docs/failsafes.md): odometry older than ``odom_timeout_s`` -> no setpoints (so the
+attitude loop's own failsafe engages) until it is back, then the controller is re-initialised;
+a planner's reference older than ``reference_timeout_s`` -> hold its last position.
 """
 
 from __future__ import annotations
@@ -26,11 +30,12 @@ from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare
 
 from .core.base import outer_registry
 from .core.references import REFERENCES
+from .planner_inputs import GOAL, PlannerInputs, on_the_ground
 
 TOPIC = 'topic'
 
 
-class PositionNode(QuadNode):
+class PositionNode(PlannerInputs, QuadNode):
     def __init__(self) -> None:
         super().__init__('position_controller')
         registry = outer_registry()
@@ -47,6 +52,27 @@ class PositionNode(QuadNode):
             choices=tuple(sorted(REFERENCES)) + (TOPIC,),
         )
         self.stats_path = declare(self, 'stats_path', '', 'write the loop counters and timing as JSON here on exit')
+        self.odom_timeout = declare(
+            self,
+            'odom_timeout_s',
+            0.25,
+            'no odometry for this long: stop publishing setpoints until it is back (s; 0: never)',
+            0.0,
+            3600.0,
+            on_change=lambda v: setattr(self, 'odom_timeout', v),
+        )
+        self.reference_timeout = declare(
+            self,
+            'reference_timeout_s',
+            1.0,
+            'with reference:=topic: no reference for this long: hold its last position (s; 0: never)',
+            0.0,
+            3600.0,
+            on_change=lambda v: setattr(self, 'reference_timeout', v),
+        )
+        self.odom_lost = False
+        self.reference_held = False
+        self.failsafe_counts = {'odom_lost': 0, 'reference_held': 0}
         cls = registry.get_class(name)
         params = declare_schema(self, cls.Params, f'{name}.', on_change=self.retune_controller)
         self.vehicle = get_vehicle(vehicle)
@@ -56,6 +82,7 @@ class PositionNode(QuadNode):
             raise StartupError(str(e)) from None
         self.sync = self.declare_sync(1.0 / self.rate)
         self.builtin = None
+        self.ref_pub = None
         if ref_name != TOPIC:
             ref_cls = REFERENCES.get_class(ref_name)
             self.builtin = ref_cls(
@@ -77,9 +104,12 @@ class PositionNode(QuadNode):
                 WrenchStamped, interfaces.CONTROL, self.on_first_control, interfaces.COMMAND_QOS
             )
         self.topic_ref: RefSample | None = None
+        self.reference_rx = -float('inf')
         self.t_start: float | None = None
         self.initialised = False
         self.published = 0
+        self.source = TOPIC if self.builtin is None else 'builtin'
+        self.declare_planner_inputs()
         self.timing = LoopTiming(1.0 / self.rate)
         if not self.sync:
             self.create_timer(1.0 / self.rate, self.on_timer)
@@ -104,12 +134,28 @@ class PositionNode(QuadNode):
         if r is None:
             self.drop('reference')
             return
+        self.take('reference')
         self.topic_ref = r
+        self.reference_rx = self.clock_s()
+        if self.source == GOAL:
+            self.source, self.landing = TOPIC, False
+            self.get_logger().info('following the reference topic again')
 
     def current_reference(self, t: float) -> RefSample:
+        if self.source == GOAL:
+            return self.follower.step(t)
         if self.builtin is not None:
             return self.builtin.sample(t)
         if self.topic_ref is not None:
+            stale = self.reference_timeout and self.clock_s() - self.reference_rx > self.reference_timeout
+            if stale != self.reference_held:
+                self.reference_held = stale
+                self.failsafe_counts['reference_held'] += stale
+                log = self.get_logger().warning if stale else self.get_logger().info
+                log('reference lost: holding its last position' if stale else 'reference back')
+            if stale:
+                z = np.zeros(3)
+                return RefSample(t, self.topic_ref.position.copy(), z, z.copy(), self.topic_ref.yaw)
             return self.topic_ref
         # No planner yet: hold where the vehicle is.
         z = np.zeros(3)
@@ -145,26 +191,72 @@ class PositionNode(QuadNode):
         if self.meas is None or not self.outputs_matched(*self.outputs()):
             return
         now = self.get_clock().now().nanoseconds * 1e-9
-        if not self.new_instant(now):
+        if not self.new_instant(now) or self.odometry_lost(now):
             return
         self.sample(now)
+
+    def odometry_lost(self, now: float) -> bool:
+        """Failsafe: stale odometry stops the setpoints; fresh again, the controller restarts."""
+        lost = bool(self.odom_timeout) and now - self.odom_rx > self.odom_timeout
+        if lost != self.odom_lost:
+            self.odom_lost = lost
+            if lost:
+                self.failsafe_counts['odom_lost'] += 1
+                self.get_logger().warning(f'odometry lost ({now - self.odom_rx:.2f} s old): no setpoints')
+            else:
+                self.initialised = False  # the next sample re-initialises the controller
+                self.get_logger().info('odometry back: controller re-initialised')
+        return lost
+
+    def health(self) -> tuple[int, str]:
+        from diagnostic_msgs.msg import DiagnosticStatus
+
+        if self.odom_lost:
+            return DiagnosticStatus.ERROR, 'odometry lost: no setpoints'
+        if self.reference_held:
+            return DiagnosticStatus.WARN, 'reference lost: holding its last position'
+        return super().health()
 
     def sample(self, now: float) -> None:
         """One outer-loop sample at clock time now: setpoint (and a built-in reference) out."""
         if self.builtin is None and self.t_start is None:
             self.t_start = now
         ref = self.current_reference(0.0 if self.t_start is None else now - self.t_start)
-        if not self.initialised:
-            self.controller.reset(self.meas, ref)
-            self.initialised = True
-        sp = self.controller.update(self.meas, ref)
+        self.last_ref = ref
+        if self.published == 0 and self.source == TOPIC and on_the_ground(self.meas):
+            self.landed = True  # on the ground with no planner yet: idle until ~/takeoff or a goal
+            self.get_logger().info('on the ground: motors idle until ~/takeoff or a goal')
+        self.check_landed()
+        if self.landed:
+            sp = self.idle_setpoint()
+        else:
+            if not self.initialised:
+                self.controller.reset(self.meas, ref)
+                self.initialised = True
+            sp = self.controller.update(self.meas, ref)
         self.setpoint_pub.publish(interfaces.setpoint_to_msg(sp, self.meas.t))
         self.published += 1
-        if self.builtin is not None:
+        if self.ref_pub is not None:
             self.ref_pub.publish(interfaces.reference_to_msg(ref, now))
 
+    def diagnostic_values(self) -> dict:
+        source = self.source if self.source != 'builtin' else self.builtin.name
+        return {
+            'reference': source,
+            'landed': self.landed,
+            'setpoints published': self.published,
+            'odom lost (times)': self.failsafe_counts['odom_lost'],
+            'reference held (times)': self.failsafe_counts['reference_held'],
+            **super().diagnostic_values(),
+        }
+
     def close(self) -> None:
-        report = {'published': self.published, 'dropped': dict(self.dropped), 'loop': self.timing.report()}
+        report = {
+            'published': self.published,
+            'dropped': dict(self.dropped),
+            'failsafe': dict(self.failsafe_counts),
+            'loop': self.timing.report(),
+        }
         self.get_logger().info('position loop ' + json.dumps(report))
         if self.stats_path:
             with open(self.stats_path, 'w') as fh:

@@ -40,6 +40,12 @@ class InnerLoop:
         self.held = np.zeros((self.batch, 4))
         self.counts = {k: np.zeros(self.batch, int) for k in COUNTERS}
 
+    def restart(self, meas: Measurement, setpoint: np.ndarray) -> None:
+        """Re-initialise controller and trigger from meas and setpoint (after a failsafe), keeping
+        the counters and what the actuator holds."""
+        self.controller.reset(meas, setpoint)
+        self.trigger.reset()
+
     def step(self, t: float, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
         """One sample at loop time t: the reason per row; ``held`` is then what the actuator
         holds (on rows that sent, this sample's command)."""

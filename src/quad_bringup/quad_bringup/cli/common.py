@@ -201,4 +201,28 @@ def flight_text(r: dict[str, Any]) -> str:
             f'  steady state (t >= {tr["steady_state_window_s"][0]:.0f} s) mean |e| xyz '
             f'{", ".join(f"{v:.4f}" for v in tr["steady_state_xyz_m"])} m'
         )
+    rows += failsafe_lines(r.get('failsafe'))
     return '\n'.join(rows)
+
+
+def failsafe_lines(fs: dict[str, Any] | None) -> list[str]:
+    """What the failsafes did in a flight (docs/failsafes.md), nothing when none engaged."""
+    if not fs:
+        return []
+    rows = []
+    att = {k: v for k, v in (fs.get('attitude_controller') or {}).items() if k not in ('state', 'sent', 'nominal')}
+    if any(att.values()):
+        engaged = ', '.join(f'{k} {v}x' for k, v in att.items() if v)
+        rows.append(f'  failsafe: attitude loop {engaged}, ends {fs["attitude_controller"].get("state")}')
+    pos = fs.get('position_controller') or {}
+    if any(pos.values()):
+        rows.append('  failsafe: position loop ' + ', '.join(f'{k} {v}x' for k, v in pos.items() if v))
+    plant = fs.get('plant') or {}
+    if plant.get('motors_off'):
+        rows.append(f'  failsafe: plant motors off {plant["motors_off"]}x (no control for its timeout)')
+    if plant.get('crashed'):
+        c = plant['crashed']
+        rows.append(
+            f'  CRASHED at t = {c["t_s"]:.2f} s, touchdown {c["speed_m_s"]:.2f} m/s, tilt {c["tilt_rad"]:.2f} rad'
+        )
+    return rows

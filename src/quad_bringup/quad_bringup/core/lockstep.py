@@ -23,6 +23,7 @@ from quad_core.state import Measurement, RefSample
 from quad_core.vehicles import Vehicle, get_vehicle
 from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
 from quad_plant.core.dynamics import QuadrotorPlant
+from quad_plant.core.ground import GroundParams
 from quad_position_ctl.core.base import OuterController, make_outer
 from quad_position_ctl.core.references import make_reference
 
@@ -90,6 +91,7 @@ def build_plant(
         noise=build(NoiseParams, s.noise, 'noise.'),
         seed=s.seed if seed is None else seed,
         disturbance_overrides=disturbance_overrides,
+        ground=build(GroundParams, s.ground, 'ground.'),
     )
 
 

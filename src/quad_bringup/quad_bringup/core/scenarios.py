@@ -35,6 +35,7 @@ class Scenario:
     uncertainty: dict = field(default_factory=dict)
     disturbance: dict = field(default_factory=dict)
     noise: dict = field(default_factory=dict)
+    ground: dict = field(default_factory=dict)  # GroundParams values (quad_plant.core.ground)
     reference_params: dict = field(default_factory=dict)
     outer_params: dict = field(default_factory=dict)
     inner_params: dict = field(default_factory=dict)
@@ -247,6 +248,8 @@ _PAPER000 = {
     'inner_rate_hz': 1000.0,
     'odom_rate_hz': 1000.0,
     'initial_position': (0.0, 0.0, 0.0),
+    # The paper flies from the origin in free space (its z noise would press a ground).
+    'ground': {'enabled': False},
     'graph_rtf': 0.25,
     'disturbance': {'accel_std': (0.0, 0.0, 1.0), 'angular_accel_std': (0.5**0.5,) * 3, 'hold_s': 0.001},
     'trigger_params': {
@@ -299,6 +302,7 @@ _add(
         inner_rate_hz=1000.0,
         odom_rate_hz=1000.0,
         initial_position=(0.0, 0.0, 0.0),
+        ground={'enabled': False},  # the paper flies from the origin in free space
         graph_rtf=0.25,
         disturbance={'sine_accel': (0.2, 0.2, 0.2), 'sine_angular_accel': (0.05, 0.05, 0.05), 'sine_omega': 1.0},
         trigger_params={'sigma0': 5e-5, 'sigma1': 0.0, 'sigma2': 0.0, 'min_inter_event_s': 0.0, 'max_silence_s': 0.5},

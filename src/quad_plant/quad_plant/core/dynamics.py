@@ -21,6 +21,7 @@ from quad_core.state import Measurement
 from quad_core.vehicles import Vehicle
 
 from .disturbances import DisturbanceParams, Disturbances, MeasurementNoise, NoiseParams
+from .ground import Ground, GroundParams
 
 STATE_SIZE = 13
 
@@ -37,7 +38,10 @@ class QuadrotorPlant:
         noise: NoiseParams | None = None,
         seed: int = 0,
         disturbance_overrides: dict | None = None,
+        ground: GroundParams | None = None,
     ) -> None:
+        """ground: a plane at z = 0 with contact and crashes (ground.py); None or disabled: free
+        space, as the papers fly."""
         if isinstance(vehicles, Vehicle):
             vehicles = [vehicles] * (batch or 1)
         vehicles = list(vehicles)
@@ -91,6 +95,7 @@ class QuadrotorPlant:
         self._wrench = np.zeros((b, 4))
         self._k_one = self._columns(True) if b == 1 else None
         self._k_batch = self._columns(False)
+        self.ground = Ground(ground, b) if ground is not None and ground.enabled else None
 
     @property
     def x(self) -> np.ndarray:
@@ -229,9 +234,13 @@ class QuadrotorPlant:
     def _step_one(self, n: int) -> None:
         """One vehicle: state columns as Python floats (numpy's per-call overhead would dominate)."""
         h, k, deriv = self.dt, self._k_one, self.derivative
+        ground = self.ground
+        if ground is not None and ground.crashed[0]:
+            self.t += n * h
+            return
         x = tuple(self.x[0].tolist())
         w = tuple(self._wrench[0].tolist())
-        for _ in range(n):
+        for i in range(n):
             e = self._external()
             u = self._inputs(w, None if e is None else (*e[0][0].tolist(), *e[1][0].tolist()), True)
             k1 = deriv(x, u, k)
@@ -241,8 +250,15 @@ class QuadrotorPlant:
             x = [xi + (h / 6.0) * (a1 + 2 * a2 + 2 * a3 + a4) for xi, a1, a2, a3, a4 in zip(x, k1, k2, k3, k4)]
             norm = (x[6] * x[6] + x[7] * x[7] + x[8] * x[8] + x[9] * x[9]) ** 0.5
             x[6], x[7], x[8], x[9] = x[6] / norm, x[7] / norm, x[8] / norm, x[9] / norm
-            x = tuple(x)
             self.t += h
+            if ground is not None and x[2] < 0.0:
+                self.x[0] = x
+                ground.touch(self._xt, self.t)
+                if ground.crashed[0]:
+                    self.t += (n - 1 - i) * h  # the rest of the stretch: nothing moves
+                    return
+                x = self.x[0].tolist()
+            x = tuple(x)
         self.x[0] = x
 
     def _step_batch(self, n: int) -> None:
@@ -272,6 +288,10 @@ class QuadrotorPlant:
             q = x[6:10]
             q /= np.sqrt(np.einsum('ib,ib->b', q, q))
             self.t += h
+            if self.ground is not None:
+                self.ground.hold_crashed(x)
+                if x[2].min() < 0.0:
+                    self.ground.touch(x, self.t)
         self._xt = x
 
     def true_state(self) -> Measurement:

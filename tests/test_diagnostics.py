@@ -1,0 +1,37 @@
+"""/diagnostics: each node of a (namespaced) flight publishes a DiagnosticArray once a second
+with its status, input rates and counters, hardware_id = the vehicle's namespace; the recorder
+keeps it in the bag (README, "Topics")."""
+
+import pytest
+from diagnostic_msgs.msg import DiagnosticStatus
+
+from quad_bringup.core.scenarios import get_scenario
+from quad_bringup.graph import fly
+from quad_msgs_util.bag.store import iter_decoded, read_bag
+
+pytestmark = pytest.mark.graph
+
+
+def test_every_node_reports_on_diagnostics_with_the_namespace_as_hardware_id(tmp_path):
+    bag_dir = tmp_path / 'bag'
+    f = fly(get_scenario('demo'), 'event', 5.0, workdir=tmp_path / 'run', namespace='/uav3', record=bag_dir)
+    assert set(f.exit_codes.values()) == {0}, f.exit_codes
+    bag = read_bag(bag_dir)
+    assert '/diagnostics' in bag.topics
+    last = {}
+    for _, msg in iter_decoded(bag, '/diagnostics'):
+        for status in msg.status:
+            last[status.name] = status
+    assert {'/uav3/plant', '/uav3/position_controller', '/uav3/attitude_controller'} <= set(last)
+    for name in ('/uav3/plant', '/uav3/position_controller', '/uav3/attitude_controller'):
+        status = last[name]
+        assert status.hardware_id == '/uav3'
+        assert status.level == DiagnosticStatus.OK, (name, status.message)  # OK: nothing dropped, no sample missed
+    values = {s: {kv.key: kv.value for kv in last[s].values} for s in last}
+    att = values['/uav3/attitude_controller']
+    assert att['mode'] == 'event' and int(att['sent']) > 0 and int(att['samples']) >= int(att['sent'])
+    assert 50.0 < float(att['odom rate (Hz)']) < 150.0
+    assert 25.0 < float(att['setpoint rate (Hz)']) < 75.0
+    assert float(values['/uav3/plant']['control rate (Hz)']) > 0
+    assert values['/uav3/plant']['state'] == 'flying'
+    assert values['/uav3/position_controller']['reference'] == 'helix'

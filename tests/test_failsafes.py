@@ -1,0 +1,121 @@
+"""The failsafe chain over the graph (docs/failsafes.md): nodes SIGKILLed mid-flight, the others'
+failsafes engaging within their timeouts, the flight recovering when the node comes back, and
+flights that would cut their own motors refused at start."""
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import run_quad
+
+from quad_bringup.core.scenarios import get_scenario
+from quad_bringup.graph import fly
+from quad_bringup.launch_checks import check_params_file
+from quad_core.params import ParameterError
+from quad_msgs_util.bag import report
+from quad_msgs_util.bag.store import iter_decoded, read_bag
+
+SLACK_S = 0.5  # a loaded machine's scheduling delay on top of a timeout
+
+
+def _now(view) -> float:
+    return view.monitor.get_clock().now().nanoseconds * 1e-9
+
+
+def _kill(name):
+    def action(view):
+        view.launch.kill(name)
+        return _now(view)
+
+    return action
+
+
+def _restart(name):
+    def action(view):
+        view.launch.restart(name)
+        return _now(view)
+
+    return action
+
+
+def _failsafe_timeline(bag) -> list[tuple[float, str]]:
+    """(log time s, state) at each change of the attitude failsafe (published at once on a change)."""
+    topic = report.find_topic(bag, 'attitude_controller/transmissions')
+    out = []
+    for record, msg in iter_decoded(bag, topic):
+        state = next((kv.value for kv in msg.values if kv.key == 'failsafe'), None)
+        if state is not None and (not out or out[-1][1] != state):
+            out.append((record.log_ns * 1e-9, state))
+    return out
+
+
+def _heights(bag) -> tuple[np.ndarray, np.ndarray]:
+    topic = report.find_topic(bag, 'odom')
+    rows = [(r.log_ns * 1e-9, m.pose.pose.position.z) for r, m in iter_decoded(bag, topic)]
+    return np.array([t for t, _ in rows]), np.array([z for _, z in rows])
+
+
+@pytest.mark.graph
+def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_again(tmp_path):
+    bag_dir = tmp_path / 'bag'
+    f = fly(
+        get_scenario('demo'),
+        'event',
+        16.0,
+        workdir=tmp_path / 'run',
+        record=bag_dir,
+        actions=[(3.0, _kill('position_controller')), (8.0, _restart('position_controller'))],
+    )
+    (_, t_kill), (_, t_back) = f.actions
+    assert set(f.exit_codes.values()) == {0}, f.exit_codes
+    bag = read_bag(bag_dir)
+    timeline = _failsafe_timeline(bag)
+    states = [s for _, s in timeline]
+    assert states[:4] == ['nominal', 'descend', 'landed', 'nominal'], timeline
+    t_descend, t_landed, t_nominal = (t for t, _ in timeline[1:4])
+    # The setpoint timeout is 0.5 s; the descent from 1 m at 0.5 m/s takes about 2 s.
+    assert 0.5 - 0.05 <= t_descend - t_kill <= 0.5 + SLACK_S, (t_kill, t_descend)
+    assert t_landed - t_descend < 4.0
+    assert t_nominal > t_back
+    times, z = _heights(bag)
+    on_ground = (times > t_landed + 0.2) & (times < t_back)
+    assert np.all(np.abs(z[on_ground]) < 0.02), z[on_ground]
+    assert np.max(z[times > t_nominal + 3.0]) > 0.7  # took off again towards the 1 m circle
+    fs = f.report['failsafe']
+    assert fs['plant']['crashed'] is None and fs['plant']['state'] == 'flying'
+    assert fs['attitude_controller']['state'] == 'nominal' and fs['attitude_controller']['landed'] == 1
+
+
+@pytest.mark.graph
+def test_a_killed_attitude_controller_turns_the_motors_off_after_the_plant_timeout(tmp_path):
+    f = fly(get_scenario('demo'), 'event', 6.0, workdir=tmp_path, actions=[(2.0, _kill('attitude_controller'))])
+    ((_, t_kill),) = f.actions
+    assert f.exit_codes['attitude_controller'] == -9 and f.exit_codes['plant'] == 0
+    log = (Path(tmp_path) / 'plant.log').read_text()
+    stamp = re.search(r'\[WARN\] \[(\d+\.\d+)\] \[plant\]: no control for .* motors off', log)
+    assert stamp, log
+    # command_timeout_s = 1 s after the last command (a heartbeat at most 0.3 s before the kill).
+    assert 1.0 - 0.3 <= float(stamp.group(1)) - t_kill <= 1.0 + SLACK_S, log
+    fs = f.report['failsafe']['plant']
+    assert fs['motors_off'] == 1
+    # From 1 m with the motors off: a 4.4 m/s touchdown, a crash, about 0.45 s after.
+    assert fs['state'] == 'crashed' and fs['crashed']['speed_m_s'] == pytest.approx(4.4, rel=0.1)
+    assert 'crashed at t =' in log
+
+
+def test_fly_and_the_launch_file_refuse_a_heartbeat_the_plant_would_not_wait_for(tmp_path):
+    slow = tmp_path / 'slow.yaml'
+    slow.write_text(
+        yaml.safe_dump(
+            {'/**/attitude_controller': {'ros__parameters': {'trigger': 'relative', 'relative.max_silence_s': 1.5}}}
+        )
+    )
+    out = run_quad('fly', '--scenario', 'demo', '--mode', 'event', '--trigger-file', str(slow), '--duration', '1')
+    assert out.returncode == 2, out.stderr
+    lines = [line for line in out.stderr.splitlines() if line.startswith('quad:')]
+    assert len(lines) == 1 and 'max_silence_s = 1.5 s' in lines[0] and 'command_timeout_s (1 s)' in lines[0]
+    with pytest.raises(ParameterError, match=r'max_silence_s = 1\.5 s'):
+        check_params_file(str(slow), 'event')
+    check_params_file(str(slow), 'periodic')  # periodic sends every sample: nothing to refuse
