@@ -35,3 +35,16 @@ def test_every_node_reports_on_diagnostics_with_the_namespace_as_hardware_id(tmp
     assert float(values['/uav3/plant']['control rate (Hz)']) > 0
     assert values['/uav3/plant']['state'] == 'flying'
     assert values['/uav3/position_controller']['reference'] == 'helix'
+    # What RViz or Foxglove show, recorded in the same bag, in the odometry frame.
+    paths = {}
+    for name in ('flown_path', 'reference_path'):
+        msgs = [m for _, m in iter_decoded(bag, f'/uav3/position_controller/{name}')]
+        assert len(msgs) >= 5 and all(m.header.frame_id == 'odom' for m in msgs)
+        assert len(msgs[-1].poses) > len(msgs[0].poses)
+        paths[name] = msgs[-1]
+    flown = [(p.pose.position.x, p.pose.position.y, p.pose.position.z) for p in paths['flown_path'].poses]
+    planned = [(p.pose.position.x, p.pose.position.y, p.pose.position.z) for p in paths['reference_path'].poses]
+    assert len(flown) == len(planned)
+    assert max(abs(a - b) for f, r in zip(flown, planned) for a, b in zip(f, r)) < 0.1
+    markers = [m for _, m in iter_decoded(bag, '/uav3/position_controller/vehicle_marker')]
+    assert markers and markers[-1].header.frame_id == 'odom' and markers[-1].ns == '/uav3'

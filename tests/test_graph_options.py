@@ -180,3 +180,48 @@ def test_plant_drops_malformed_commands_and_stays_held(tmp_path):
     stats, _out = _publish_and_stop('quad_plant', 'plant', tmp_path / 'p.json', publish)
     assert stats['control_dropped'] == 3 and stats['control_received'] == 0, stats
     assert stats['sim_time_s'] == 0.0  # never started integrating
+
+
+def test_rotor_output_sends_each_command_through_the_mixer_as_rotor_thrusts(tmp_path):
+    """rotor_output:=true: every control command also goes out as per-rotor thrusts (JointState
+    efforts rotor_0..rotor_3) whose wrench, through the vehicle's allocation, is the command."""
+    from geometry_msgs.msg import WrenchStamped
+
+    from quad_core.mixer import Mixer
+    from quad_core.vehicles import PAPER002
+
+    got = {'control': [], 'rotors': []}
+
+    def publish(node, proc):
+        node.create_subscription(WrenchStamped, interfaces.CONTROL, got['control'].append, 10)
+        node.create_subscription(JointState, 'rotor_thrusts', got['rotors'].append, 10)
+        odom_pub = node.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
+        sp_pub = node.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_QOS)
+        _wait_matched(odom_pub, proc)
+        _wait_matched(sp_pub, proc)
+        from rclpy.executors import SingleThreadedExecutor
+
+        executor = SingleThreadedExecutor(context=node.context)
+        executor.add_node(node)
+        for k in range(40):
+            m = Odometry()
+            m.header.frame_id = 'odom'
+            m.pose.pose.position.z = 1.0
+            m.pose.pose.orientation.w = 1.0
+            odom_pub.publish(m)
+            roll = 0.05 * (k % 5)
+            sp_pub.publish(JointState(name=['roll', 'pitch', 'yaw', 'thrust'], position=[roll, 0.0, 0.0, 15.0]))
+            executor.spin_once(timeout_sec=0.02)
+        for _ in range(20):
+            executor.spin_once(timeout_sec=0.05)
+
+    stats, _ = _publish_and_stop(
+        'quad_attitude_ctl', 'attitude_controller', tmp_path / 's.json', publish, 'controller:=pd', 'rotor_output:=true'
+    )
+    assert stats['sent'] > 10 and len(got['rotors']) == len(got['control']), (stats, len(got['rotors']))
+    mixer = Mixer([PAPER002])
+    for c, r in zip(got['control'], got['rotors']):
+        assert list(r.name) == ['rotor_0', 'rotor_1', 'rotor_2', 'rotor_3']
+        w = mixer.wrench(np.array([r.effort]))[0]
+        assert w[0] == pytest.approx(c.wrench.force.z, abs=1e-9)
+        assert w[1:] == pytest.approx([c.wrench.torque.x, c.wrench.torque.y, c.wrench.torque.z], abs=1e-9)

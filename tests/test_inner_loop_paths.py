@@ -88,6 +88,7 @@ out = []
 for t, meas, sp, _reason, _held in calls['steps']:
     now['t'] = t0 + t
     node.meas, node.setpoint = meas, sp
+    node.odom_rx = node.setpoint_rx = now['t']  # both just arrived: no failsafe engages
     before = len(sent)
     node.on_sample()
     out.append(sent[-1] if len(sent) > before else None)

@@ -9,35 +9,90 @@ from pathlib import Path
 
 import pytest
 from ament_index_python.packages import get_package_share_directory
-from conftest import run_quad
 
-from quad_bringup.core.scenarios import get_scenario
+from quad_bringup.core.scenarios import SCENARIOS, get_scenario
 from quad_bringup.graph import domain_lease, executable, graph_env
 
 SHARE = Path(get_package_share_directory('quad_bringup'))
 
 
 @pytest.mark.parametrize('mode', ['periodic', 'event'])
-def test_shipped_parameter_files_are_the_demo_scenario(mode):
-    out = run_quad('params', '--scenario', 'demo', '--mode', mode, '--namespace', '**')
-    assert out.returncode == 0, out.stderr
-    shipped = (SHARE / 'config' / f'demo_{mode}.yaml').read_text()
+@pytest.mark.parametrize('scenario', sorted(SCENARIOS))
+def test_shipped_parameter_files_are_the_scenarios(scenario, mode, capsys):
+    """scenario:=S mode:=M of the launch files picks config/S_M.yaml: ./quad params of it."""
+    from quad_bringup.cli import main
+
+    assert main(['params', '--scenario', scenario, '--mode', mode, '--namespace', '**']) == 0
+    shipped = (SHARE / 'config' / f'{scenario}_{mode}.yaml').read_text()
     body = ''.join(line for line in shipped.splitlines(keepends=True) if not line.startswith('#'))
-    assert body == out.stdout
+    assert body == capsys.readouterr().out
 
 
-def test_launch_file_starts_the_three_executables():
-    source = (SHARE / 'launch' / 'cascade.launch.py').read_text()
-    tree = ast.parse(source)
-    calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call) and getattr(n.func, 'id', '') == 'Node']
-    found = {(kw_value(c, 'package'), kw_value(c, 'executable')) for c in calls}
-    assert found == {
+def _python_launch():
+    return ast.parse((SHARE / 'launch' / 'cascade.launch.py').read_text())
+
+
+def _declared_params(node: str) -> set[str]:
+    """The parameters docs/parameters.md lists for node (kept equal to the nodes by test_docs)."""
+    text = (Path(__file__).resolve().parents[1] / 'docs' / 'parameters.md').read_text()
+    table = text.split(f'#### `{node}`', 1)[1].split('####', 1)[0]
+    return {line.split('`')[1] for line in table.splitlines() if line.startswith('| `')} | {'use_sim_time'}
+
+
+def test_launch_file_starts_the_installed_executables_with_parameters_they_declare():
+    calls = [n for n in ast.walk(_python_launch()) if isinstance(n, ast.Call) and getattr(n.func, 'id', '') == 'Node']
+    found = {(kw_value(c, 'package'), kw_value(c, 'executable')): c for c in calls}
+    assert set(found) == {
         ('quad_plant', 'plant'),
         ('quad_position_ctl', 'position_controller'),
         ('quad_attitude_ctl', 'attitude_controller'),
+        ('quad_msgs_util', 'recorder'),
     }
-    for pkg, exe in found:
+    for (pkg, exe), call in found.items():
         assert os.access(executable(pkg, exe), os.X_OK)
+        keys = {k.value for d in ast.walk(call) if isinstance(d, ast.Dict) for k in d.keys}
+        assert keys <= _declared_params(kw_value(call, 'name')), (exe, keys)
+
+
+def _launch_args_py() -> set[str]:
+    tree = _python_launch()
+    calls = [
+        n for n in ast.walk(tree) if isinstance(n, ast.Call) and getattr(n.func, 'id', '') == 'DeclareLaunchArgument'
+    ]
+    return {c.args[0].value for c in calls}
+
+
+def test_xml_launch_file_takes_the_same_arguments_and_includes_the_python_one():
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(SHARE / 'launch' / 'cascade.launch.xml').getroot()
+    assert root.tag == 'launch'
+    declared = {a.get('name') for a in root.findall('arg')}
+    assert (
+        declared
+        == _launch_args_py()
+        == {
+            'mode',
+            'scenario',
+            'params_file',
+            'namespace',
+            'use_sim_time',
+            'sync',
+            'vehicles',
+            'spacing',
+            'record',
+            'bag',
+        }
+    )
+    (include,) = root.findall('include')
+    assert include.get('file') == '$(find-pkg-share quad_bringup)/launch/cascade.launch.py'
+    assert {a.get('name') for a in include.findall('arg')} == declared
+    default = next(a.get('default') for a in root.findall('arg') if a.get('name') == 'params_file')
+    for scenario in SCENARIOS:
+        for mode in ('periodic', 'event'):
+            resolved = default.replace('$(find-pkg-share quad_bringup)', str(SHARE))
+            resolved = resolved.replace('$(var scenario)', scenario).replace('$(var mode)', mode)
+            assert Path(resolved).is_file(), resolved
 
 
 def kw_value(call, name):
@@ -72,7 +127,9 @@ def test_the_launch_file_checks_the_heartbeat_of_its_parameter_file_before_it_st
 
     check_params_file(str(SHARE / 'config' / f'demo_{mode}.yaml'), mode)
     tree = ast.parse((SHARE / 'launch' / 'cascade.launch.py').read_text())
-    names = [n.id for n in ast.walk(tree) if isinstance(n, ast.Name)]
-    assert 'check_params_file' in (n.names[0].name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom))
-    assert 'OpaqueFunction' in names
-    assert names.index('OpaqueFunction') < names.index('Node', names.index('OpaqueFunction'))
+    (cascades,) = [f for f in ast.walk(tree) if isinstance(f, ast.FunctionDef) and f.name == 'cascades']
+    calls = [c for c in ast.walk(cascades) if isinstance(c, ast.Call) and isinstance(c.func, ast.Name)]
+    check = min(c.lineno for c in calls if c.func.id == 'check_params_file')
+    assert check < min(c.lineno for c in calls if c.func.id == 'Node')
+    opaque = [c for c in ast.walk(tree) if isinstance(c, ast.Call) and getattr(c.func, 'id', '') == 'OpaqueFunction']
+    assert [k.value.id for c in opaque for k in c.keywords] == ['cascades']

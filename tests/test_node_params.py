@@ -5,6 +5,7 @@ import os
 import signal
 import subprocess
 import time
+from pathlib import Path
 
 import pytest
 from conftest import run_quad
@@ -56,25 +57,6 @@ def test_bad_parameter_exits_nonzero_with_one_line(node, param, needle):
     assert needle in lines[0] and 'Traceback' not in out.stderr
 
 
-@pytest.mark.parametrize('node', sorted(NODES))
-def test_node_starts_and_exits_zero_on_sigint(node):
-    pkg, exe = NODES[node]
-    with domain_lease() as dom:
-        p = subprocess.Popen(
-            [executable(pkg, exe)], env=graph_env(dom), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
-        )
-        try:
-            time.sleep(2.0)
-            assert p.poll() is None, p.stdout.read()
-            p.send_signal(signal.SIGINT)
-            out, _ = p.communicate(timeout=15)
-        finally:
-            if p.poll() is None:
-                os.kill(p.pid, signal.SIGKILL)
-    assert p.returncode == 0, out
-    assert 'Traceback' not in out
-
-
 @pytest.mark.parametrize('scenario', ['paper002', 'paper000_dg'])
 def test_plant_takes_the_model_uncertainty_of_a_scenario(scenario, tmp_path):
     """Scalar (paper002) and per-axis (paper000_dg: torque gains 0.5 / 0.7 / 0.6) scale factors."""
@@ -105,3 +87,47 @@ def test_plant_takes_the_model_uncertainty_of_a_scenario(scenario, tmp_path):
 def test_a_per_axis_scale_needs_one_or_three_factors():
     out = _run('plant', 'scale.torque_gain:=[0.5, 0.7]')
     assert out.returncode == 2 and 'scale.torque_gain needs 1 or 3 factors, got 2' in out.stderr, out.stderr
+
+
+def _installed_executables() -> list[tuple[str, str]]:
+    """What `ros2 pkg executables` lists: lib/<package>/<executable> of every installed package."""
+    from ament_index_python.packages import get_package_prefix, get_packages_with_prefixes
+
+    found = []
+    for pkg in sorted(p for p in get_packages_with_prefixes() if p.startswith('quad_')):
+        lib = Path(get_package_prefix(pkg)) / 'lib' / pkg
+        found += [(pkg, f.name) for f in sorted(lib.iterdir())] if lib.is_dir() else []
+    return found
+
+
+def test_every_installed_executable_starts_and_stops_cleanly(tmp_path):
+    from conftest import ROOT
+
+    found = _installed_executables()
+    assert ('quad_bringup', 'vehicle') in found and ('quad_msgs_util', 'player') in found and len(found) == 7
+    args = {
+        'recorder': ['--ros-args', '-p', f'output:={tmp_path / "rec"}'],
+        'player': ['--ros-args', '-p', f'bag:={ROOT / "bags" / "demo" / "event"}', '-p', 'loop:=true'],
+    }
+    for pkg, exe in found:
+        if exe == 'quad':
+            out = subprocess.run([executable(pkg, exe), '--help'], capture_output=True, text=True, timeout=60)
+            assert out.returncode == 0 and 'usage: quad' in out.stdout
+            continue
+        with domain_lease() as dom:
+            p = subprocess.Popen(
+                [executable(pkg, exe), *args.get(exe, [])],
+                env=graph_env(dom),
+                stdout=subprocess.PIPE,
+                stderr=subprocess.STDOUT,
+                text=True,
+            )
+            try:
+                time.sleep(2.0)
+                assert p.poll() is None, (exe, p.stdout.read())
+                p.send_signal(signal.SIGINT)
+                out, _ = p.communicate(timeout=15)
+            finally:
+                if p.poll() is None:
+                    os.kill(p.pid, signal.SIGKILL)
+        assert p.returncode == 0 and 'Traceback' not in out, (exe, out)

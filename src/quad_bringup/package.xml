@@ -15,6 +15,8 @@
   <exec_depend>quad_attitude_ctl</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>launch_xml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -22,6 +22,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
 
+from quad_core.mixer import Mixer
 from quad_core.params import ParameterError
 from quad_core.timing import LoopTiming
 from quad_core.vehicles import VEHICLES, get_vehicle
@@ -65,6 +66,13 @@ class AttitudeNode(QuadNode):
             choices=('sample', 'odom'),
         )
         self.stats_path = declare(self, 'stats_path', '', 'write the transmission counters as JSON here on exit')
+        rotor_output = declare(
+            self,
+            'rotor_output',
+            False,
+            'also publish each command as per-rotor thrusts on rotor_thrusts (JointState efforts, N), '
+            "through the vehicle's mixer, for simulators that take rotor commands",
+        )
         self.outer_rate = declare(
             self,
             'sync_outer_rate_hz',
@@ -93,6 +101,9 @@ class AttitudeNode(QuadNode):
         self.sync = self.declare_sync(period)
         control_qos = interfaces.output_qos(interfaces.COMMAND_PUB_QOS, self.sync)
         self.control_pub = self.create_publisher(WrenchStamped, interfaces.CONTROL, control_qos)
+        self.mixer = Mixer([get_vehicle(vehicle)]) if rotor_output else None
+        if self.mixer is not None:
+            self.rotor_pub = self.create_publisher(JointState, interfaces.ROTOR_THRUSTS, control_qos)
         self.stats_pub = self.create_publisher(DiagnosticStatus, interfaces.TRANSMISSIONS, interfaces.STATE_QOS)
         self.declare_wait_readers()
         self.subscribe_odometry(self.on_sync_odometry if self.sync else None)
@@ -224,6 +235,8 @@ class AttitudeNode(QuadNode):
     def publish_command(self, u: np.ndarray, now: float) -> None:
         stamp = self.meas.t if self.command_stamp == 'odom' else now
         self.control_pub.publish(interfaces.wrench_to_msg(u, stamp))
+        if self.mixer is not None:
+            self.rotor_pub.publish(interfaces.rotor_thrusts_to_msg(self.mixer.rotor_thrusts(u)[0], stamp))
         self.sent += 1
 
     def on_failsafe(self, state: str, now: float) -> None:

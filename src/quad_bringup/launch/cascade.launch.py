@@ -2,10 +2,15 @@
 
     ros2 launch quad_bringup cascade.launch.py                      # demo scenario, periodic
     ros2 launch quad_bringup cascade.launch.py mode:=event namespace:=uav1
+    ros2 launch quad_bringup cascade.launch.py scenario:=paper003 mode:=event sync:=true
+    ros2 launch quad_bringup cascade.launch.py mode:=event record:=true bag:=flight1
     ros2 launch quad_bringup cascade.launch.py params_file:=/path/to/my_params.yaml
-    ros2 launch quad_bringup cascade.launch.py sync:=true    # synchronous simulated time
 
-The parameter files in share/quad_bringup/config are ``./quad params --scenario demo --mode M``.
+The parameter files in share/quad_bringup/config are ``./quad params --scenario S --mode M``
+for every shipped scenario; ``scenario:=S`` picks one (the 1 kHz paper scenarios want
+``sync:=true``). ``record:=true`` starts the recorder beside the nodes, into ``bag:=DIR``;
+``vehicles:=N`` starts N cascades under /uav1.. (wall clock), ``spacing:=M`` m apart.
+cascade.launch.xml is the same launch in XML.
 Before anything starts, a flight whose attitude heartbeat is not shorter than the plant's
 command timeout is refused with one line (docs/failsafes.md).
 (This workspace's own runner, ``./quad fly``, starts the same executables without launch,
@@ -21,24 +26,71 @@ from launch.substitutions import LaunchConfiguration, PythonExpression
 from launch_ros.actions import Node
 
 
-def refuse_a_flight_that_cuts_its_motors(context):
-    from quad_bringup.launch_checks import check_params_file
+def cascades(context):
+    """The nodes of every vehicle (and the recorder), once the parameter file has passed the
+    heartbeat check; vehicle k of vehicles:=N runs under <namespace>/uav<k>, spacing:=M m apart."""
+    from quad_bringup.launch_checks import check_params_file, fleet_overrides
 
-    check_params_file(LaunchConfiguration('params_file').perform(context), LaunchConfiguration('mode').perform(context))
-    return []
+    def arg(name):
+        return LaunchConfiguration(name).perform(context)
+
+    params_file, mode = arg('params_file'), arg('mode')
+    check_params_file(params_file, mode)
+    count, base = int(arg('vehicles')), arg('namespace').strip('/')
+    sync = arg('sync').lower() == 'true'
+    sim_time = sync or arg('use_sim_time').lower() == 'true'
+    if count > 1 and sim_time:
+        raise RuntimeError('vehicles:=N above 1 flies on the wall clock (each plant would publish /clock)')
+    actions = []
+    for k in range(count):
+        ns = base if count == 1 else f'{base}/uav{k + 1}'.strip('/')
+        apart = fleet_overrides(params_file, k, float(arg('spacing')))
+        common = [params_file, {'use_sim_time': sim_time, 'sync': sync}]
+        actions += [
+            Node(
+                package='quad_plant',
+                executable='plant',
+                name='plant',
+                namespace=ns,
+                parameters=common + [apart['plant']],
+                output='screen',
+            ),
+            Node(
+                package='quad_position_ctl',
+                executable='position_controller',
+                name='position_controller',
+                namespace=ns,
+                parameters=common + [apart['position_controller']],
+                output='screen',
+            ),
+            Node(
+                package='quad_attitude_ctl',
+                executable='attitude_controller',
+                name='attitude_controller',
+                namespace=ns,
+                parameters=common + [{'mode': mode}],
+                output='screen',
+            ),
+        ]
+    if arg('record').lower() == 'true':
+        actions.append(
+            Node(
+                package='quad_msgs_util',
+                executable='recorder',
+                name='recorder',
+                namespace=base,
+                parameters=[{'output': arg('bag'), 'use_sim_time': sim_time}],
+                output='screen',
+            )
+        )
+    return actions
 
 
 def generate_launch_description() -> LaunchDescription:
     config = os.path.join(get_package_share_directory('quad_bringup'), 'config')
     mode = LaunchConfiguration('mode')
-    params_file = LaunchConfiguration('params_file')
-    namespace = LaunchConfiguration('namespace')
-    use_sim_time = LaunchConfiguration('use_sim_time')
-    sync = LaunchConfiguration('sync')
-    default_params = PythonExpression(["'", config, "/demo_' + '", mode, "' + '.yaml'"])
-    on_sync = PythonExpression(["'", sync, "'.lower() == 'true'"])
-    sim_time = PythonExpression(["'", use_sim_time, "'.lower() == 'true' or '", sync, "'.lower() == 'true'"])
-    common = [params_file, {'use_sim_time': sim_time, 'sync': on_sync}]
+    scenario = LaunchConfiguration('scenario')
+    default_params = PythonExpression(["'", config, "/' + '", scenario, "' + '_' + '", mode, "' + '.yaml'"])
     return LaunchDescription(
         [
             DeclareLaunchArgument(
@@ -46,6 +98,9 @@ def generate_launch_description() -> LaunchDescription:
                 default_value='periodic',
                 choices=['periodic', 'event'],
                 description='attitude-loop transmissions: every sample or on events',
+            ),
+            DeclareLaunchArgument(
+                'scenario', default_value='demo', description='shipped scenario whose parameter file to use'
             ),
             DeclareLaunchArgument(
                 'params_file', default_value=default_params, description='ROS 2 parameter file for the three nodes'
@@ -60,30 +115,16 @@ def generate_launch_description() -> LaunchDescription:
                 choices=['true', 'false'],
                 description='synchronous simulated time: the plant advances when every loop finished its instant',
             ),
-            OpaqueFunction(function=refuse_a_flight_that_cuts_its_motors),
-            Node(
-                package='quad_plant',
-                executable='plant',
-                name='plant',
-                namespace=namespace,
-                parameters=common,
-                output='screen',
+            DeclareLaunchArgument(
+                'vehicles', default_value='1', description='how many cascades, under <namespace>/uav1.. when above 1'
             ),
-            Node(
-                package='quad_position_ctl',
-                executable='position_controller',
-                name='position_controller',
-                namespace=namespace,
-                parameters=common,
-                output='screen',
+            DeclareLaunchArgument('spacing', default_value='2.0', description='metres between vehicles along x'),
+            DeclareLaunchArgument(
+                'record', default_value='false', choices=['true', 'false'], description='start the recorder too'
             ),
-            Node(
-                package='quad_attitude_ctl',
-                executable='attitude_controller',
-                name='attitude_controller',
-                namespace=namespace,
-                parameters=common + [{'mode': mode}],
-                output='screen',
+            DeclareLaunchArgument(
+                'bag', default_value='', description='bag folder for record:=true (default: bag_<date>_<time>)'
             ),
+            OpaqueFunction(function=cascades),
         ]
     )

@@ -45,6 +45,9 @@ RECORDED = (
     (interfaces.CONTROL, 'geometry_msgs/msg/WrenchStamped'),
     ('attitude_controller/transmissions', 'diagnostic_msgs/msg/DiagnosticStatus'),
     ('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray'),
+    ('position_controller/flown_path', 'nav_msgs/msg/Path'),
+    ('position_controller/reference_path', 'nav_msgs/msg/Path'),
+    ('position_controller/vehicle_marker', 'visualization_msgs/msg/Marker'),
 )
 DOMAIN_IDS = range(20, 230)  # valid ROS 2 domain ids on Linux, clear of the default 0
 LOCK_DIR = Path(tempfile.gettempdir()) / 'quad-cascade-domains'
@@ -126,11 +129,16 @@ def cpu_seconds(pid: int) -> float | None:
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
-def stop(procs: list[Proc], timeout: float = 10.0) -> dict[str, int]:
-    """SIGINT each process by its pid (in the order given), wait, SIGKILL what is left."""
+def stop(procs: list[Proc], timeout: float = 10.0, together: bool = False) -> dict[str, int]:
+    """SIGINT each process by its pid (in the order given) and wait for it, SIGKILL what is left;
+    together: SIGINT them all first, then wait for each."""
     codes: dict[str, int] = {}
+    if together:
+        for p in procs:
+            if p.popen.poll() is None:
+                p.popen.send_signal(signal.SIGINT)
     for p in procs:
-        if p.popen.poll() is None:
+        if p.popen.poll() is None and not together:
             p.popen.send_signal(signal.SIGINT)
         try:
             codes[p.name] = p.popen.wait(timeout=timeout)
@@ -184,6 +192,22 @@ class GraphClient:
         if not future.done():
             raise GraphError(f'{name} did not answer within {timeout_s:g} s')
         return future.result()
+
+    def count_messages(self, topics: list[str]) -> dict[str, int]:
+        """Count control messages on each topic from now on (the dict fills while spinning)."""
+        from geometry_msgs.msg import WrenchStamped
+
+        counts = dict.fromkeys(topics, 0)
+        for topic in topics:
+            self.node.create_subscription(
+                WrenchStamped, topic, lambda _m, t=topic: counts.__setitem__(t, counts[t] + 1), interfaces.MONITOR_QOS
+            )
+        return counts
+
+    def spin_and(self, predicate: Callable[[], bool]) -> bool:
+        """Take what arrived (at most 50 ms), then predicate()."""
+        self.executor.spin_once(timeout_sec=0.05)
+        return predicate()
 
     def publish(self, topic: str, msg: Any, wait_s: float = 10.0) -> None:
         """Publish msg on topic (reliable, depth 10) once a subscriber is matched."""
@@ -545,14 +569,18 @@ class Launch:
         return done
 
     def stop_in_order(self, recording: bool) -> None:
-        """The attitude loop first (no command after the end), the plant last, then the recorder."""
+        """The attitude loop first (no command after the end), then position loop and plant at
+        once (the plant's motor watchdog would cut the motors if it outlived the last command
+        by its timeout), then the recorder."""
         by_name = {p.name: p for p in self.procs}
         t_stop = time.monotonic()
-        loops = (
-            [VEHICLE_PROCESS] if VEHICLE_PROCESS in by_name else ['attitude_controller', 'position_controller', 'plant']
-        )
-        order = loops + (['recorder'] if recording else [])
-        self.codes = stop([by_name[n] for n in order])
+        if VEHICLE_PROCESS in by_name:
+            self.codes = stop([by_name[VEHICLE_PROCESS]])
+        else:
+            self.codes = stop([by_name['attitude_controller']])
+            self.codes |= stop([by_name['position_controller'], by_name['plant']], together=True)
+        if recording:
+            self.codes |= stop([by_name['recorder']])
         self.timings['stop_s'] = time.monotonic() - t_stop
         time.sleep(0.2)  # let the final transmission counters arrive
 

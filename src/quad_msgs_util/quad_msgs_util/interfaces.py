@@ -39,6 +39,8 @@ ATTITUDE_SETPOINT = 'attitude_setpoint'
 CONTROL = 'control'
 TRANSMISSIONS = '~/transmissions'
 GOAL_POSE = 'goal_pose'
+ROTOR_THRUSTS = 'rotor_thrusts'  # with the attitude node's rotor_output:=true
+ROTOR_NAMES = ('rotor_0', 'rotor_1', 'rotor_2', 'rotor_3')
 PATH = 'path'
 # Synchronous simulated time only (docs/architecture.md): each loop says it finished an instant.
 SYNC_DONE = 'sync/done'
@@ -225,6 +227,17 @@ def reference_from_msg(msg: MultiDOFJointTrajectory) -> RefSample | None:
         yaw_acc = a.angular.z
     ref = RefSample(stamp_to_sec(msg.header.stamp), pos, vel, acc, yaw, yaw_rate, yaw_acc, roll, pitch)
     return ref if ref.is_finite() else None
+
+
+def rotor_thrusts_to_msg(f: np.ndarray, t: float) -> JointState:
+    """Per-rotor thrusts (N) as JointState efforts named rotor_0..rotor_3, in the order of the
+    vehicle's allocation (docs/adapter.md)."""
+    msg = JointState()
+    sec_to_stamp(t, msg.header.stamp)
+    msg.header.frame_id = BODY_FRAME
+    msg.name = list(ROTOR_NAMES)
+    msg.effort = [float(v) for v in f]
+    return msg
 
 
 def pose_from_msg(pose) -> tuple[np.ndarray, float] | None:

@@ -85,13 +85,13 @@ def declare(
     hi: float | None = None,
     choices: tuple[str, ...] | None = None,
     on_change: Callable[[Any], None] | None = None,
+    length: int | None = None,
 ) -> Any:
     """Declare one parameter with a descriptor and return its validated value. With on_change
     the parameter is live: a valid ``ros2 param set`` calls on_change(new value); without, it
-    is read-only."""
-    field = dataclasses.field(
-        default=default, metadata={'description': description, 'lo': lo, 'hi': hi, 'choices': choices}
-    )
+    is read-only. length: the number of values a list parameter must have."""
+    meta = {'description': description, 'lo': lo, 'hi': hi, 'choices': choices, 'length': length}
+    field = dataclasses.field(default=default, metadata=meta)
     field.name = name
     value = _declare_field(node, name, field, default, live=on_change is not None)
     if on_change is not None:
@@ -115,6 +115,9 @@ def _checked(name: str, f: dataclasses.Field, default: Any, v: Any) -> Any:
     if isinstance(default, tuple):
         v = tuple(str(x) for x in v) if default and isinstance(default[0], str) else tuple(float(x) for x in v)
     lo, hi, choices = f.metadata['lo'], f.metadata['hi'], f.metadata['choices']
+    length = f.metadata.get('length')
+    if length is not None and len(v) != length:
+        raise StartupError(f'parameter {name} needs {length} values, got {len(v)}')
     if choices is not None and v not in choices:
         raise StartupError(f'parameter {name}={v!r} is not one of {", ".join(choices)}')
     values = v if isinstance(v, tuple) else [v]

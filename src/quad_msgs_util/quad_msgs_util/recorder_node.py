@@ -125,7 +125,13 @@ class RecorderNode(QuadNode):
             type_name, qos = self.pending.pop(topic)
             # The offered QoS of the publishers that exist now (what rosbag2 stores).
             offered = [profile_dict(i.qos_profile) for i in self.get_publishers_info_by_topic(topic)]
-            self.writer.add_topic(topic, type_name, offered or [profile_dict(qos)])
+            try:
+                self.writer.add_topic(topic, type_name, offered or [profile_dict(qos)])
+            except SchemaError as e:  # its .msg definition is not installed: the bag could not be read
+                self.get_logger().warning(f'not recording {topic}: {e}')
+                self.destroy_subscription(self.subs[topic])
+                self.subs[topic] = None
+                return
         publish_ns = int(info.get('source_timestamp', 0)) if isinstance(info, dict) else 0
         self.writer.write(topic, data, log_ns, publish_ns or log_ns)
 

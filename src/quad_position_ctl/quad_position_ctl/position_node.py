@@ -31,11 +31,12 @@ from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare
 from .core.base import outer_registry
 from .core.references import REFERENCES
 from .planner_inputs import GOAL, PlannerInputs, on_the_ground
+from .visualization import FlightVisuals
 
 TOPIC = 'topic'
 
 
-class PositionNode(PlannerInputs, QuadNode):
+class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
     def __init__(self) -> None:
         super().__init__('position_controller')
         registry = outer_registry()
@@ -69,6 +70,16 @@ class PositionNode(PlannerInputs, QuadNode):
             0.0,
             3600.0,
             on_change=lambda v: setattr(self, 'reference_timeout', v),
+        )
+        self.reference_offset = np.array(
+            declare(
+                self,
+                'reference_offset',
+                (0.0, 0.0, 0.0),
+                'added to the built-in reference position (m, world ENU): several vehicles fly it apart',
+                on_change=self.set_reference_offset,
+                length=3,
+            )
         )
         self.odom_lost = False
         self.reference_held = False
@@ -110,6 +121,7 @@ class PositionNode(PlannerInputs, QuadNode):
         self.published = 0
         self.source = TOPIC if self.builtin is None else 'builtin'
         self.declare_planner_inputs()
+        self.declare_visuals()
         self.timing = LoopTiming(1.0 / self.rate)
         if not self.sync:
             self.create_timer(1.0 / self.rate, self.on_timer)
@@ -120,6 +132,9 @@ class PositionNode(PlannerInputs, QuadNode):
 
     def retune_reference(self, params: object) -> None:
         self.builtin.retune(params)
+
+    def set_reference_offset(self, offset: tuple) -> None:
+        self.reference_offset = np.array(offset)
 
     def on_first_control(self, msg: WrenchStamped) -> None:
         if self.t_start is None:
@@ -145,7 +160,10 @@ class PositionNode(PlannerInputs, QuadNode):
         if self.source == GOAL:
             return self.follower.step(t)
         if self.builtin is not None:
-            return self.builtin.sample(t)
+            ref = self.builtin.sample(t)
+            if self.reference_offset.any():
+                ref.position = ref.position + self.reference_offset
+            return ref
         if self.topic_ref is not None:
             stale = self.reference_timeout and self.clock_s() - self.reference_rx > self.reference_timeout
             if stale != self.reference_held:
@@ -223,6 +241,7 @@ class PositionNode(PlannerInputs, QuadNode):
             self.t_start = now
         ref = self.current_reference(0.0 if self.t_start is None else now - self.t_start)
         self.last_ref = ref
+        self.keep_poses(now, self.meas, ref)
         if self.published == 0 and self.source == TOPIC and on_the_ground(self.meas):
             self.landed = True  # on the ground with no planner yet: idle until ~/takeoff or a goal
             self.get_logger().info('on the ground: motors idle until ~/takeoff or a goal')

@@ -41,6 +41,10 @@ def register(sub: Any) -> None:
             )
         if name in ('plot', 'export'):
             p.add_argument('--out', metavar='DIR', help='new folder for the files (default: BAG_plots / BAG_csv)')
+        if name in ('traffic', 'compare', 'plot', 'export'):
+            p.add_argument(
+                '--vehicle', metavar='NS', help='the vehicle under namespace NS, in a bag of several (info lists them)'
+            )
         p.add_argument('--json', action='store_true', help='print one JSON object')
         p.set_defaults(func=run)
 
@@ -85,8 +89,12 @@ def _finished_bag_command(args: argparse.Namespace) -> tuple[Any, str]:
         n = len(read_bag(target).messages)
         return {'repaired': str(target), 'messages': n}, f'wrote a finished copy: {target} ({n} messages)'
     bag = read_bag(args.bag, allow_incomplete=False)
+    if args.vehicle:
+        bag = report.vehicle_view(bag, args.vehicle)
     if cmd == 'compare':
-        out = report.compare(bag, read_bag(args.other, allow_incomplete=False), args.transient)
+        other = read_bag(args.other, allow_incomplete=False)
+        other = report.vehicle_view(other, args.vehicle) if args.vehicle else other
+        out = report.compare(bag, other, args.transient)
         return out, compare_text(out)
     if cmd == 'traffic':
         out = report.traffic(bag)
@@ -105,6 +113,8 @@ def info_text(i: dict) -> str:
         f'file {i["file"]}',
         f'duration {i["duration_s"]:.3f} s, {i["messages"]} messages',
     ]
+    if len(i.get('vehicles') or []) > 1:
+        rows.append(f'vehicles {", ".join(i["vehicles"])} (--vehicle NS for traffic, compare, plot, export)')
     for t in i['topics']:
         rows.append(f'  {t["name"]:<40} {t["type"]:<45} {t["count"]:>8}  {t["rate_hz"]:8.1f} Hz')
     return '\n'.join(rows)

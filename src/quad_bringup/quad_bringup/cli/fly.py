@@ -47,6 +47,20 @@ def register(sub: Any) -> None:
     )
     p.add_argument('--namespace', default='', metavar='NS', help='push the whole vehicle into namespace NS')
     p.add_argument('--record', metavar='DIR', help='record the flight into the bag folder DIR (must not exist)')
+    p.add_argument(
+        '--vehicles',
+        type=int,
+        default=1,
+        metavar='N',
+        help='N namespaced cascades /uav1.. /uavN on one domain and the wall clock, one recorder for all',
+    )
+    p.add_argument(
+        '--spacing',
+        type=positive_float,
+        default=2.0,
+        metavar='M',
+        help='with --vehicles: vehicle k starts and flies its reference M x (k - 1) m along x (default 2)',
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -62,6 +76,8 @@ def run(args: argparse.Namespace) -> int:
         return 2
     s = scenario_from(args)
     duration = args.duration if args.duration is not None else s.duration_s
+    if args.vehicles != 1:
+        return run_fleet(args, s, duration)
     rtf = None if args.wall_clock else args.rtf if args.rtf is not None else s.graph_rtf
     if not args.json:
         clock = f'simulated time at {rtf:g} x real time' if rtf else 'wall time'
@@ -82,6 +98,75 @@ def run(args: argparse.Namespace) -> int:
     for line in missed_sample_warnings(flight.report):
         print(f'quad: warning: {line}', file=sys.stderr)
     return 0 if all(c == 0 for c in flight.exit_codes.values()) else 1
+
+
+def run_fleet(args: argparse.Namespace, s: Any, duration: float) -> int:
+    from ..fleet import fly_fleet
+
+    clashes = [f for f, on in (('--sync', args.sync), ('--rtf', args.rtf), ('--one-process', args.one_process)) if on]
+    clashes += ['--namespace'] if args.namespace else []
+    if args.vehicles < 1 or clashes or (s.graph_rtf and not args.wall_clock):
+        why = (
+            f'--vehicles {args.vehicles}: at least 1'
+            if args.vehicles < 1
+            else f'--vehicles flies on the wall clock under /uav1.. and excludes {", ".join(clashes)}'
+            if clashes
+            else f'--vehicles flies on the wall clock; {s.name} flies on simulated time (add --wall-clock to insist)'
+        )
+        print(f'quad fly: {why}', file=sys.stderr)
+        return 2
+    if not args.json:
+        print(
+            f'flying {args.vehicles} x {s.name} in {args.mode} mode for {duration:g} s on wall time ...',
+            file=sys.stderr,
+        )
+    flight = fly_fleet(s, args.mode, duration, args.vehicles, args.workdir, args.record, args.spacing)
+    out = fleet_report(flight)
+    print(json.dumps(out) if args.json else fleet_text(out))
+    for ns, v in out['vehicles'].items():
+        for line in missed_sample_warnings({'loops': v['loops']}):
+            print(f'quad: warning: {ns}: {line}', file=sys.stderr)
+    return 0 if all(c == 0 for c in flight.exit_codes.values()) else 1
+
+
+def fleet_report(flight: Any) -> dict[str, Any]:
+    """Per vehicle: its loops' counters and, with a bag, its traffic and tracking from the bag."""
+    vehicles = {}
+    bag = None
+    if flight.bag is not None:
+        from quad_msgs_util.bag.store import read_bag
+
+        bag = read_bag(flight.bag)
+    for ns in flight.namespaces:
+        stats = flight.node_stats[ns]
+        att = stats.get('attitude_controller') or {}
+        v = {
+            'control_sent': att.get('sent'),
+            'loops': {n: (stats.get(n) or {}).get('loop') for n in ('position_controller', 'attitude_controller')},
+            'plant_state': (stats.get('plant') or {}).get('state'),
+        }
+        if bag is not None:
+            from quad_msgs_util.bag import report
+
+            f = report.flight(report.vehicle_view(bag, ns))
+            v['tracking_rms_m'] = f['tracking'].get('rms_m')
+            v['bag_control'] = f['topics']['control']['count']
+        vehicles[ns] = v
+    return {'vehicles': vehicles, 'exit_codes': flight.exit_codes, 'bag': str(flight.bag) if flight.bag else None}
+
+
+def fleet_text(out: dict[str, Any]) -> str:
+    rows = []
+    for ns, v in out['vehicles'].items():
+        att = v['loops'].get('attitude_controller') or {}
+        line = f'{ns}: control sent {v["control_sent"]}, attitude samples {att.get("samples")}'
+        line += f' (missed {att.get("missed")}), plant {v["plant_state"]}'
+        if 'tracking_rms_m' in v:
+            line += f', tracking rms {v["tracking_rms_m"]:.4f} m (bag: {v["bag_control"]} control)'
+        rows.append(line)
+    if out['bag']:
+        rows.append(f'bag {out["bag"]}: ./quad bag traffic {out["bag"]} --vehicle /uav1')
+    return '\n'.join(rows)
 
 
 MISSED_WARNING_SHARE = 0.01

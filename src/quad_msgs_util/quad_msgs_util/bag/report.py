@@ -32,11 +32,32 @@ def info(bag: Bag) -> dict[str, Any]:
         'duration_s': span,
         'start_ns': bag.start_ns,
         'end_ns': bag.end_ns,
+        'vehicles': vehicles(bag),
         'topics': [
             {'name': t.name, 'type': t.type, 'count': t.count, 'rate_hz': t.count / span if span > 0 else 0.0}
             for t in bag.topics.values()
         ],
     }
+
+
+def vehicles(bag: Bag) -> list[str]:
+    """The namespaces of the vehicles in a bag (one per control topic; '' for none)."""
+    return sorted(t.removesuffix('/control') for t in bag.topics if t == '/control' or t.endswith('/control'))
+
+
+def vehicle_view(bag: Bag, namespace: str) -> Bag:
+    """The bag as one vehicle's: only its topics (under namespace) and the global ones."""
+    import dataclasses
+
+    ns = '/' + namespace.strip('/')
+    known = vehicles(bag)
+    if ns not in known:
+        raise ValueError(f'no vehicle {ns} in {bag.path} (vehicles: {", ".join(known) or "none"})')
+    others = [v for v in known if v != ns and v]
+    keep = {
+        t: i for t, i in bag.topics.items() if t.startswith(ns + '/') or not any(t.startswith(v + '/') for v in others)
+    }
+    return dataclasses.replace(bag, topics=keep, messages=[m for m in bag.messages if m.topic in keep])
 
 
 def find_topic(bag: Bag, relative: str) -> str | None:

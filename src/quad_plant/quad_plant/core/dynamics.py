@@ -16,6 +16,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from quad_core.mixer import Mixer
 from quad_core.rotations import euler_to_quat
 from quad_core.state import Measurement
 from quad_core.vehicles import Vehicle
@@ -65,16 +66,9 @@ class QuadrotorPlant:
         self._inertia_terms = (ixx, iyy, ixy, izz)
         self._drag_lin = self.drag_linear.T.copy()
         self._drag_ang = self.drag_angular.T.copy()
-        self.alloc = np.stack([v.allocation() for v in vehicles])
-        self.alloc_inv = np.linalg.inv(self.alloc)
-        # A Monte Carlo batch scales masses and inertias, not the frame: one matrix then serves
-        # every row (a plain matrix product instead of a batched einsum per command).
-        self._shared_alloc = bool(np.all(self.alloc == self.alloc[0]))
+        self.mixer = Mixer(vehicles)
         self.direct = np.array([v.actuator == 'wrench' for v in vehicles])
         self.any_direct = bool(self.direct.any())
-        self.yaw_last = np.array([v.mixer == 'yaw_last' for v in vehicles])
-        self.any_yaw_last, self.all_yaw_last = bool(self.yaw_last.any()), bool(self.yaw_last.all())
-        self._rotor_top = self.rotor_max[:, None]
         seeds = np.random.SeedSequence(seed).spawn(2)
         self.disturbances = Disturbances(
             disturbance or DisturbanceParams(),
@@ -119,36 +113,12 @@ class QuadrotorPlant:
     def command(self, u: np.ndarray) -> np.ndarray:
         """Hold u = [thrust N, tau_x, tau_y, tau_z N m] (B, 4) until the next command.
 
-        The mixer turns u into rotor thrusts clipped to [0, rotor_max]; for a vehicle with mixer
-        'yaw_last' (PX4's mixer desaturates yaw first) thrust, roll and pitch are mixed, the yaw
-        part is scaled down until every rotor fits, and what still does not fit is clipped.
-        Without the priority a yaw demand at low collective thrust turns into extra lift when
-        rotors clip at zero (seen in the paper 001 Monte Carlo: light vehicles could not
-        descend). The plant applies the wrench the rotors really produce; returns that wrench."""
+        The mixer (quad_core.mixer) turns u into rotor thrusts within their limits; the plant
+        applies the wrench the rotors really produce, and returns it."""
         u = np.asarray(u, float).reshape(self.batch, 4)
-        top = self._rotor_top
-        if not self.any_yaw_last:
-            return self._apply(u, np.minimum(np.maximum(self._to_rotors(u), 0.0), top))
-        f_yaw = (self.alloc_inv[0, :, 3] if self._shared_alloc else self.alloc_inv[:, :, 3]) * u[:, 3:4]
-        f = self._to_rotors(u) - f_yaw
-        # Largest share of the yaw part that keeps each rotor in [0, top] (from the side it moves to).
-        room = np.where(f_yaw > 0, top - f, f) / np.maximum(np.abs(f_yaw), 1e-12)
-        # The smallest of four columns pairwise: a reduction along a short last axis costs 5x.
-        least = np.minimum(np.minimum(room[:, 0], room[:, 1]), np.minimum(room[:, 2], room[:, 3]))
-        scale = np.minimum(np.maximum(least, 0.0), 1.0)[:, None]
-        if not self.all_yaw_last:
-            scale = np.where(self.yaw_last[:, None], scale, 1.0)
-        return self._apply(u, np.minimum(np.maximum(f + scale * f_yaw, 0.0), top))
-
-    def _to_rotors(self, u: np.ndarray) -> np.ndarray:
-        """Unclipped rotor thrusts (B, 4) of wrenches u (B, 4)."""
-        if self._shared_alloc:
-            return u @ self.alloc_inv[0].T
-        return np.einsum('bij,bj->bi', self.alloc_inv, u)
-
-    def _apply(self, u: np.ndarray, f: np.ndarray) -> np.ndarray:
+        f = self.mixer.rotor_thrusts(u)
         self.rotor_thrusts = f
-        w = f @ self.alloc[0].T if self._shared_alloc else np.einsum('bij,bj->bi', self.alloc, f)
+        w = self.mixer.wrench(f)
         if self.any_direct:
             direct = u.copy()
             direct[:, 0] = np.clip(u[:, 0], 0.0, 4 * self.rotor_max)

@@ -1,0 +1,50 @@
+"""Several vehicles in one graph (./quad fly --vehicles N): namespaced cascades on one domain,
+starting apart, one recorder for all, the bag read per vehicle."""
+
+import json
+
+import numpy as np
+import pytest
+from conftest import run_quad
+
+from quad_bringup.core.scenarios import get_scenario
+from quad_bringup.fleet import fly_fleet
+from quad_msgs_util.bag import report
+from quad_msgs_util.bag.store import iter_decoded, read_bag
+
+pytestmark = pytest.mark.graph
+
+
+def test_three_vehicles_fly_apart_and_record_into_one_bag(tmp_path):
+    bag_dir = tmp_path / 'bag'
+    f = fly_fleet(get_scenario('demo'), 'event', 6.0, 3, workdir=tmp_path / 'run', record=bag_dir)
+    assert len(f.exit_codes) == 10 and set(f.exit_codes.values()) == {0}, f.exit_codes
+    bag = read_bag(bag_dir)
+    assert report.vehicles(bag) == ['/uav1', '/uav2', '/uav3']
+    mean_x = {}
+    for ns in f.namespaces:
+        view = report.vehicle_view(bag, ns)
+        flown = report.flight(view)
+        assert flown['topics']['control']['count'] == f.node_stats[ns]['attitude_controller']['sent']
+        assert flown['tracking']['rms_m'] < 0.1, (ns, flown['tracking'])
+        odom = [m.pose.pose.position.x for _, m in iter_decoded(view, f'{ns}/odom')]
+        mean_x[ns] = float(np.mean(odom))
+        assert f.node_stats[ns]['plant']['state'] == 'flying'
+    # The demo circle, each 2 m further along x.
+    assert mean_x['/uav2'] - mean_x['/uav1'] == pytest.approx(2.0, abs=0.1)
+    assert mean_x['/uav3'] - mean_x['/uav1'] == pytest.approx(4.0, abs=0.1)
+    out = run_quad('bag', 'traffic', str(bag_dir), '--vehicle', '/uav2', '--json')
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)['control']['topic'] == '/uav2/control'
+    missing = run_quad('bag', 'traffic', str(bag_dir), '--vehicle', '/uav9')
+    assert missing.returncode == 2 and 'vehicles: /uav1, /uav2, /uav3' in missing.stderr
+
+
+def test_fly_refuses_a_fleet_it_cannot_fly():
+    for args, needle in (
+        (['--vehicles', '0'], 'at least 1'),
+        (['--vehicles', '2', '--sync'], 'excludes --sync'),
+        (['--vehicles', '2', '--scenario', 'paper003'], 'simulated time'),
+    ):
+        out = run_quad('fly', *args, '--duration', '1')
+        assert out.returncode == 2 and needle in out.stderr, (args, out.stderr)
