@@ -119,3 +119,32 @@ def test_fly_and_the_launch_file_refuse_a_heartbeat_the_plant_would_not_wait_for
     with pytest.raises(ParameterError, match=r'max_silence_s = 1\.5 s'):
         check_params_file(str(slow), 'event')
     check_params_file(str(slow), 'periodic')  # periodic sends every sample: nothing to refuse
+
+
+@pytest.mark.graph
+def test_a_killed_plant_is_lost_odometry_and_its_restart_hands_control_back(tmp_path):
+    """No odometry: the attitude loop goes odom_lost (level thrust, then idle) within its
+    timeout and the position loop stops its setpoints; the plant restarted (a fresh vehicle
+    at the start position), both fly again, the attitude controller re-initialised."""
+    bag_dir = tmp_path / 'bag'
+    f = fly(
+        get_scenario('demo'),
+        'event',
+        12.0,
+        workdir=tmp_path / 'run',
+        record=bag_dir,
+        actions=[(3.0, _kill('plant')), (6.0, _restart('plant'))],
+    )
+    (_, t_kill), (_, t_back) = f.actions
+    assert set(f.exit_codes.values()) == {0}, f.exit_codes
+    timeline = _failsafe_timeline(read_bag(bag_dir))
+    states = [s for _, s in timeline]
+    assert states[:2] == ['nominal', 'odom_lost'] and states[-1] == 'nominal', timeline
+    t_lost = timeline[1][0]
+    assert 0.25 - 0.05 <= t_lost - t_kill <= 0.25 + SLACK_S, (t_kill, t_lost)
+    assert timeline[-1][0] > t_back
+    position = f.node_stats['position_controller']['failsafe']
+    # Once in flight; once more if the plant, stopped with it at the end, went first.
+    assert position['odom_lost'] in (1, 2)
+    log = (Path(tmp_path) / 'run' / 'position_controller.log').read_text()
+    assert 'odometry lost' in log and 'odometry back: controller re-initialised' in log

@@ -193,8 +193,9 @@ def test_rotor_output_sends_each_command_through_the_mixer_as_rotor_thrusts(tmp_
     got = {'control': [], 'rotors': []}
 
     def publish(node, proc):
-        node.create_subscription(WrenchStamped, interfaces.CONTROL, got['control'].append, 10)
-        node.create_subscription(JointState, 'rotor_thrusts', got['rotors'].append, 10)
+        # Reliable and deep: a loaded machine must not make this listener lose a message.
+        node.create_subscription(WrenchStamped, interfaces.CONTROL, got['control'].append, interfaces.MONITOR_QOS)
+        node.create_subscription(JointState, 'rotor_thrusts', got['rotors'].append, interfaces.MONITOR_QOS)
         odom_pub = node.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
         sp_pub = node.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_QOS)
         _wait_matched(odom_pub, proc)
@@ -218,10 +219,61 @@ def test_rotor_output_sends_each_command_through_the_mixer_as_rotor_thrusts(tmp_
     stats, _ = _publish_and_stop(
         'quad_attitude_ctl', 'attitude_controller', tmp_path / 's.json', publish, 'controller:=pd', 'rotor_output:=true'
     )
-    assert stats['sent'] > 10 and len(got['rotors']) == len(got['control']), (stats, len(got['rotors']))
+
+    def stamp(m):
+        return m.header.stamp.sec, m.header.stamp.nanosec
+
+    rotors = {stamp(r): r for r in got['rotors']}
+    pairs = [(c, rotors[stamp(c)]) for c in got['control'] if stamp(c) in rotors]
+    # The node keeps sending until it is stopped: the last command may arrive without its rotors.
+    assert stats['sent'] > 10 and len(pairs) >= len(got['control']) - 1 > 10, (stats, len(pairs))
     mixer = Mixer([PAPER002])
-    for c, r in zip(got['control'], got['rotors']):
+    for c, r in pairs:
         assert list(r.name) == ['rotor_0', 'rotor_1', 'rotor_2', 'rotor_3']
         w = mixer.wrench(np.array([r.effort]))[0]
         assert w[0] == pytest.approx(c.wrench.force.z, abs=1e-9)
         assert w[1:] == pytest.approx([c.wrench.torque.x, c.wrench.torque.y, c.wrench.torque.z], abs=1e-9)
+
+
+def test_position_node_holds_the_last_position_of_a_planner_that_went_quiet(tmp_path):
+    """reference:=topic: a planner's stream stops; after reference_timeout_s the node holds the
+    last reference position (zero velocity and acceleration), says so once, and counts it."""
+    from rclpy.executors import SingleThreadedExecutor
+    from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+    setpoints = []
+
+    def publish(node, proc):
+        odom_pub = node.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
+        ref_pub = node.create_publisher(MultiDOFJointTrajectory, interfaces.REFERENCE, interfaces.STATE_QOS)
+        node.create_subscription(JointState, interfaces.ATTITUDE_SETPOINT, setpoints.append, 10)
+        _wait_matched(odom_pub, proc)
+        _wait_matched(ref_pub, proc)
+        executor = SingleThreadedExecutor(context=node.context)
+        executor.add_node(node)
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 3.0:  # odometry throughout; the reference for the first second
+            m = Odometry()
+            m.header.frame_id = 'odom'
+            m.header.stamp = node.get_clock().now().to_msg()
+            m.pose.pose.position.z = 1.0
+            m.pose.pose.orientation.w = 1.0
+            odom_pub.publish(m)
+            if time.monotonic() - t0 < 1.0:
+                moving = RefSample(0.0, np.array([0.5, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]), np.zeros(3))
+                ref_pub.publish(interfaces.reference_to_msg(moving, 0.0))
+            executor.spin_once(timeout_sec=0.02)
+
+    stats, out = _publish_and_stop(
+        'quad_position_ctl',
+        'position_controller',
+        tmp_path / 'pos.json',
+        publish,
+        'reference:=topic',
+        'controller:=pd',
+        'reference_timeout_s:=0.5',
+        'wait_readers:=1',
+    )
+    assert stats['failsafe']['reference_held'] == 1, stats
+    assert out.count('reference lost: holding its last position') == 1, out
+    assert len(setpoints) > 50
