@@ -25,10 +25,10 @@ def test_three_vehicles_fly_apart_and_record_into_one_bag(tmp_path):
     for ns in f.namespaces:
         view = report.vehicle_view(bag, ns)
         flown = report.flight(view)
-        sent = f.node_stats[ns]['attitude_controller']['sent']
-        # A process that exits right after its last reliable publish can lose that sample to a
-        # recorder that is still running (seen once in 70 under four CPU hogs; docs/results.md).
-        assert sent - 2 <= flown['topics']['control']['count'] <= sent, (ns, sent)
+        att = f.node_stats[ns]['attitude_controller']
+        # What the trigger sent, and any failsafe command (a start on a busy machine may see one).
+        sent = att['sent'] + att['failsafe_sent']
+        assert flown['topics']['control']['count'] == sent, (ns, att)
         assert flown['tracking']['rms_m'] < 0.1, (ns, flown['tracking'])
         odom = [m.pose.pose.position.x for _, m in iter_decoded(view, f'{ns}/odom')]
         mean_x[ns] = float(np.mean(odom))

@@ -51,11 +51,13 @@ def vehicle_offsets(n: int, spacing_m: float) -> list[tuple[float, float, float]
 def _vehicle_commands(s: Scenario, mode: str, workdir: Path, k: int, offset: tuple, recording: bool) -> list:
     ns = f'/uav{k}'
     start = tuple(a + b for a, b in zip(s.initial_position, offset))
-    # No runner's monitor here: each output waits for its next loop (and the recorder) only.
+    # Each output waits for its next loop and the recorder. control has two more readers: the
+    # runner's probe and the position loop (it starts its reference at the first command); without
+    # counting them, they could let a loop start before the recorder listened (seen: a bag 2 short).
     readers = 1 + int(recording)
     extra = {
         'position_controller': {'reference_offset': list(offset), 'wait_readers': readers},
-        'attitude_controller': {'wait_readers': readers},
+        'attitude_controller': {'wait_readers': readers + 2},
     }
     sub = workdir / ns.strip('/')
     sub.mkdir(parents=True, exist_ok=True)
@@ -107,9 +109,9 @@ def fly_fleet(
                 name, cmd = _recorder_command(workdir, namespaces, bag)
                 launch.spawn(name, cmd)
                 launch.wait_for(lambda: _recorder_ready(probe, namespaces), 'recorder not subscribed')
+            counts = probe.count_messages([f'{ns}/control' for ns in namespaces])
             for name, cmd in commands:
                 launch.spawn(name, cmd, name.strip('/').replace('/', '.'))
-            counts = probe.count_messages([f'{ns}/control' for ns in namespaces])
             launch.wait_for(lambda: probe.spin_and(lambda: all(counts.values())), 'not every vehicle is flying')
             end = time.monotonic() + duration_s
             while time.monotonic() < end:
