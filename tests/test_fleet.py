@@ -3,7 +3,6 @@ starting apart, one recorder for all, the bag read per vehicle."""
 
 import json
 
-import numpy as np
 import pytest
 from conftest import run_quad
 
@@ -21,7 +20,7 @@ def test_three_vehicles_fly_apart_and_record_into_one_bag(tmp_path):
     assert len(f.exit_codes) == 10 and set(f.exit_codes.values()) == {0}, f.exit_codes
     bag = read_bag(bag_dir)
     assert report.vehicles(bag) == ['/uav1', '/uav2', '/uav3']
-    mean_x = {}
+    starts = {}
     for ns in f.namespaces:
         view = report.vehicle_view(bag, ns)
         flown = report.flight(view)
@@ -30,12 +29,16 @@ def test_three_vehicles_fly_apart_and_record_into_one_bag(tmp_path):
         sent = att['sent'] + att['failsafe_sent']
         assert flown['topics']['control']['count'] == sent, (ns, att)
         assert flown['tracking']['rms_m'] < 0.1, (ns, flown['tracking'])
-        odom = [m.pose.pose.position.x for _, m in iter_decoded(view, f'{ns}/odom')]
-        mean_x[ns] = float(np.mean(odom))
+        # Vehicle k starts, and its reference (held at its t = 0 sample until the first command)
+        # begins, 2 m x (k - 1) along x from the first: compare the first of each, not means
+        # (the vehicles start at different instants, so their circles run at different phases).
+        first_odom = next(m for _, m in iter_decoded(view, f'{ns}/odom')).pose.pose.position.x
+        first_ref = next(m for _, m in iter_decoded(view, f'{ns}/reference')).points[0].transforms[0].translation.x
+        starts[ns] = (first_odom, first_ref)
         assert f.node_stats[ns]['plant']['state'] == 'flying'
-    # The demo circle, each 2 m further along x.
-    assert mean_x['/uav2'] - mean_x['/uav1'] == pytest.approx(2.0, abs=0.1)
-    assert mean_x['/uav3'] - mean_x['/uav1'] == pytest.approx(4.0, abs=0.1)
+    for k, ns in enumerate(f.namespaces):
+        assert starts[ns][0] - starts['/uav1'][0] == pytest.approx(2.0 * k, abs=0.03)  # odometry noise 5 mm
+        assert starts[ns][1] - starts['/uav1'][1] == pytest.approx(2.0 * k, abs=1e-9)
     out = run_quad('bag', 'traffic', str(bag_dir), '--vehicle', '/uav2', '--json')
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout)['control']['topic'] == '/uav2/control'
