@@ -20,14 +20,10 @@ from quad_msgs_util.bag.store import iter_decoded, read_bag
 SLACK_S = 0.5  # a loaded machine's scheduling delay on top of a timeout
 
 
-def _now(view) -> float:
-    return view.monitor.get_clock().now().nanoseconds * 1e-9
-
-
 def _kill(name):
     def action(view):
         view.launch.kill(name)
-        return _now(view)
+        return view.now()
 
     return action
 
@@ -35,7 +31,7 @@ def _kill(name):
 def _restart(name):
     def action(view):
         view.launch.restart(name)
-        return _now(view)
+        return view.now()
 
     return action
 

@@ -26,10 +26,6 @@ REFUSED = [
 ]
 
 
-def _now(view) -> float:
-    return view.monitor.get_clock().now().nanoseconds * 1e-9
-
-
 def _refuse_all(view):
     out = []
     for values, _ in REFUSED:
@@ -40,11 +36,11 @@ def _refuse_all(view):
 def _tighten(view):
     # A tenth of the demo's margins: headless, 50 sends/s instead of 14.7 (seed 1, after 5 s).
     results = view.client.set('attitude_controller', {'relative.margin_thrust': 0.02, 'relative.margin_torque': 0.002})
-    return _now(view), [r.successful for r in results]
+    return view.now(), [r.successful for r in results]
 
 
 def _periodic(view):
-    return _now(view), [r.successful for r in view.client.set('attitude_controller', {'mode': 'periodic'})]
+    return view.now(), [r.successful for r in view.client.set('attitude_controller', {'mode': 'periodic'})]
 
 
 def test_param_set_changes_thresholds_and_mode_mid_flight_and_refuses_bad_values(tmp_path):

@@ -28,14 +28,10 @@ def _pose(x, y, z, frame='odom', yaw=0.0):
     return ps
 
 
-def _now(view):
-    return view.monitor.get_clock().now().nanoseconds * 1e-9
-
-
 def _service(name):
     def action(view):
         r = view.client.call_trigger(f'position_controller/{name}')
-        return _now(view), r.success, r.message
+        return view.now(), r.success, r.message
 
     return action
 
@@ -43,7 +39,7 @@ def _service(name):
 def _goal(view):
     view.client.publish('goal_pose', _pose(0.0, 0.0, 3.0, frame='map'))  # another frame: refused
     view.client.publish('goal_pose', _pose(*GOAL, yaw=0.5))
-    return _now(view)
+    return view.now()
 
 
 def _path(view):
@@ -51,7 +47,7 @@ def _path(view):
     path.header.frame_id = 'odom'
     path.poses = [_pose(*p) for p in SQUARE]
     view.client.publish('path', path)
-    return _now(view)
+    return view.now()
 
 
 def test_take_off_fly_a_goal_and_a_path_and_land_with_motors_idle(tmp_path):

@@ -30,7 +30,7 @@ from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 
 from .core.base import inner_registry
-from .core.failsafe import DESCEND, LANDED, NOMINAL, ODOM_LOST, Failsafe, FailsafeParams
+from .core.failsafe import DESCEND, NOMINAL, ODOM_LOST, Failsafe, FailsafeParams
 from .core.inner_loop import InnerLoop
 from .core.triggers import TRIGGERS
 
@@ -230,7 +230,7 @@ class AttitudeNode(QuadNode):
             # Landed or without odometry: a fixed command, repeated so the motor watchdog knows.
             self.fixed_last_t = now
             self.failsafe_sent += 1
-            self.publish_command(self.failsafe.open_loop_command(now) if state != LANDED else np.zeros((1, 4)), now)
+            self.publish_command(self.failsafe.fixed_command(now), now)
 
     def publish_command(self, u: np.ndarray, now: float) -> None:
         stamp = self.meas.t if self.command_stamp == 'odom' else now

@@ -143,11 +143,6 @@ def test_inner_controller_takes_every_live_parameter(name):
 
     params = make_inner(name, PAPER002).p
     assert retune_problems(make, params, _drive_inner) == []
-    same, plain = make(params), make(params)
-    _drive_inner(same, 5)
-    _drive_inner(plain, 5)
-    same.retune(params)
-    assert all(np.array_equal(a, b) for a, b in zip(_drive_inner(same, 10), _drive_inner(plain, 10)))
 
 
 @pytest.mark.parametrize('name', sorted(n for n in TRIGGERS if n != 'periodic'))

@@ -256,6 +256,10 @@ class FlightView:
     launch: Any
     client: GraphClient
 
+    def now(self) -> float:
+        """The flight's clock (the monitor's), s."""
+        return self.monitor.get_clock().now().nanoseconds * 1e-9
+
 
 VEHICLE_TOPICS = (interfaces.CONTROL, interfaces.ODOM, interfaces.REFERENCE, interfaces.ATTITUDE_SETPOINT)
 

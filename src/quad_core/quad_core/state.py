@@ -87,3 +87,9 @@ class RefSample:
                 )
             )
         )
+
+
+def resting_on_ground(meas: Measurement, height_m: float, speed_m_s: float) -> bool:
+    """The first vehicle of meas is at or below height_m (z, world ENU) and slower than
+    speed_m_s vertically: landed (docs/failsafes.md)."""
+    return bool(meas.position[0, 2] <= height_m and abs(meas.velocity[0, 2]) < speed_m_s)

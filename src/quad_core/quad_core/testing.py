@@ -92,11 +92,18 @@ def _nudged(value: float, lo: float | None, hi: float | None) -> float:
 
 
 def retune_problems(make: Callable[[object], Any], params: object, run: Callable[[Any, int], list]) -> list[str]:
-    """Fields of params that change a fresh part's output but not a running one's after retune():
-    a live parameter the part silently ignores. make(params) builds and resets a part;
-    run(part, n) steps it n times and returns the outputs."""
+    """What is wrong with a part's retune(), as lines: a field that changes a fresh part's output
+    but not a running one's (a live parameter the part silently ignores), or a retune to the
+    same values that changes the output. make(params) builds and resets a part; run(part, n)
+    steps it n times and returns the outputs."""
     problems = []
     before = 10
+    same, plain = make(params), make(params)
+    run(same, before)
+    run(plain, before)
+    same.retune(params)
+    if not all(np.array_equal(a, b) for a, b in zip(run(same, 20), run(plain, 20))):
+        problems.append('retune() to the same values changes the output')
     for name, changed in field_variants(params):
         reference = make(params)
         run(reference, before)

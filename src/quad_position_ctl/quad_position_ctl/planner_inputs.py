@@ -13,7 +13,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 from std_srvs.srv import Trigger
 
-from quad_core.state import Measurement, RefSample
+from quad_core.state import Measurement, RefSample, resting_on_ground
 from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import declare_schema
 
@@ -25,7 +25,7 @@ LANDED_SPEED_M_S = 0.2
 
 
 def on_the_ground(meas: Measurement) -> bool:
-    return meas.position[0, 2] <= LANDED_HEIGHT_M and abs(meas.velocity[0, 2]) < LANDED_SPEED_M_S
+    return resting_on_ground(meas, LANDED_HEIGHT_M, LANDED_SPEED_M_S)
 
 
 class PlannerInputs:
@@ -91,24 +91,23 @@ class PlannerInputs:
         return self.meas.position[0].copy(), float(self.meas.euler[0, 2])
 
     def on_takeoff(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        here = self._here()
-        if here is None:
-            response.success, response.message = False, 'no odometry yet'
-            return response
-        (x, y, _), yaw = here
         height = self.follower.p.takeoff_height_m
-        self.fly_waypoints([((x, y, height), yaw)], 'take-off')
-        response.success, response.message = True, f'taking off to {height:g} m'
-        return response
+        return self._straight_to(height, 'take-off', f'taking off to {height:g} m', response)
 
     def on_land(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        return self._straight_to(0.0, 'landing', 'landing; motors idle on the ground', response, landing=True)
+
+    def _straight_to(
+        self, z: float, what: str, said: str, response: Trigger.Response, landing: bool = False
+    ) -> Trigger.Response:
+        """Fly straight up or down to height z from where the vehicle is, heading kept."""
         here = self._here()
         if here is None:
             response.success, response.message = False, 'no odometry yet'
             return response
         (x, y, _), yaw = here
-        self.fly_waypoints([((x, y, 0.0), yaw)], 'landing', landing=True)
-        response.success, response.message = True, 'landing; motors idle on the ground'
+        self.fly_waypoints([((x, y, z), yaw)], what, landing=landing)
+        response.success, response.message = True, said
         return response
 
     def on_hold(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:

@@ -143,11 +143,6 @@ def test_outer_controller_takes_every_live_parameter(name):
 
     params = make_outer(name, PAPER002).p
     assert retune_problems(make, params, _drive_outer) == []
-    same, plain = make(params), make(params)
-    _drive_outer(same, 5)
-    _drive_outer(plain, 5)
-    same.retune(params)
-    assert all(np.array_equal(a, b) for a, b in zip(_drive_outer(same, 10), _drive_outer(plain, 10)))
 
 
 @pytest.mark.parametrize('name', sorted(REFERENCES))

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from quad_core.params import param
-from quad_core.state import Measurement
+from quad_core.state import Measurement, resting_on_ground
 from quad_core.vehicles import Vehicle
 
 NOMINAL, DESCEND, LANDED, ODOM_LOST = 'nominal', 'descend', 'landed', 'odom_lost'
@@ -91,12 +91,7 @@ class Failsafe:
         return state
 
     def on_ground(self, meas: Measurement | None) -> bool:
-        p = self.p
-        return (
-            meas is not None
-            and meas.position[0, 2] <= p.landed_height_m
-            and abs(meas.velocity[0, 2]) < p.landed_speed_m_s
-        )
+        return meas is not None and resting_on_ground(meas, self.p.landed_height_m, self.p.landed_speed_m_s)
 
     def descent_setpoint(self, meas: Measurement) -> np.ndarray:
         """The (1, 4) setpoint of the descent: level, yaw held, thrust on the vertical speed."""
@@ -105,6 +100,11 @@ class Failsafe:
         accel = v.gravity + p.descent_gain * (-p.descent_speed_m_s - meas.velocity[0, 2])
         thrust = v.mass * accel / max(np.cos(roll) * np.cos(pitch), 0.5)
         return np.array([[0.0, 0.0, self.yaw_hold, max(thrust, 0.0)]])
+
+    def fixed_command(self, now: float) -> np.ndarray:
+        """The (1, 4) command of the states that do not run the controller: idle when landed,
+        the open-loop sink without odometry."""
+        return np.zeros((1, 4)) if self.state == LANDED else self.open_loop_command(now)
 
     def open_loop_command(self, now: float) -> np.ndarray:
         """The (1, 4) command without odometry: a level sinking thrust, then idle."""
