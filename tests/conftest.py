@@ -24,4 +24,15 @@ def run_quad(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
     return subprocess.run([str(ROOT / 'quad'), *args], capture_output=True, text=True, timeout=timeout, env=env)
 
 
+def flew_to_the_end(plant: dict, state: str = 'flying') -> bool:
+    """The plant's stats at exit say it was in state until the attitude loop stopped: the loop
+    stops first, so on a loaded machine the plant may outlive its last command by the motor
+    watchdog's timeout and turn the motors off once, after the flight (docs/failsafes.md)."""
+    if plant.get('crashed') or plant['motors_off'] > 1:
+        return False
+    if state == 'landed':
+        return plant['state'] == 'landed'
+    return (plant['state'], plant['motors_off']) in (('flying', 0), ('motors_off', 1))
+
+
 sys.path.insert(0, str(Path(__file__).parent))

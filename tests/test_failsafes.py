@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import run_quad
+from conftest import flew_to_the_end, run_quad
 
 from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.graph import fly
@@ -47,6 +47,19 @@ def _failsafe_timeline(bag) -> list[tuple[float, str]]:
     return out
 
 
+def _without_odom_blips(timeline: list[tuple[float, str]]) -> list[tuple[float, str]]:
+    """The timeline without odom_lost episodes shorter than SLACK_S (a loaded machine can delay
+    odometry past its 0.25 s timeout, most of all while a node restarts), repeats merged."""
+    out = []
+    for k, (t, state) in enumerate(timeline):
+        t_next = timeline[k + 1][0] if k + 1 < len(timeline) else float('inf')
+        if state == 'odom_lost' and t_next - t < SLACK_S:
+            continue
+        if not out or out[-1][1] != state:
+            out.append((t, state))
+    return out
+
+
 def _heights(bag) -> tuple[np.ndarray, np.ndarray]:
     topic = report.find_topic(bag, 'odom')
     rows = [(r.log_ns * 1e-9, m.pose.pose.position.z) for r, m in iter_decoded(bag, topic)]
@@ -67,7 +80,7 @@ def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_ag
     (_, t_kill), (_, t_back) = f.actions
     assert set(f.exit_codes.values()) == {0}, f.exit_codes
     bag = read_bag(bag_dir)
-    timeline = _failsafe_timeline(bag)
+    timeline = _without_odom_blips(_failsafe_timeline(bag))
     states = [s for _, s in timeline]
     assert states[:4] == ['nominal', 'descend', 'landed', 'nominal'], timeline
     t_descend, t_landed, t_nominal = (t for t, _ in timeline[1:4])
@@ -80,7 +93,7 @@ def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_ag
     assert np.all(np.abs(z[on_ground]) < 0.02), z[on_ground]
     assert np.max(z[times > t_nominal + 3.0]) > 0.7  # took off again towards the 1 m circle
     fs = f.report['failsafe']
-    assert fs['plant']['crashed'] is None and fs['plant']['state'] == 'flying'
+    assert flew_to_the_end(fs['plant']), fs['plant']
     assert fs['attitude_controller']['state'] == 'nominal' and fs['attitude_controller']['landed'] == 1
 
 
@@ -133,7 +146,7 @@ def test_a_killed_plant_is_lost_odometry_and_its_restart_hands_control_back(tmp_
     )
     (_, t_kill), (_, t_back) = f.actions
     assert set(f.exit_codes.values()) == {0}, f.exit_codes
-    timeline = _failsafe_timeline(read_bag(bag_dir))
+    timeline = _without_odom_blips(_failsafe_timeline(read_bag(bag_dir)))
     states = [s for _, s in timeline]
     assert states[:2] == ['nominal', 'odom_lost'] and states[-1] == 'nominal', timeline
     t_lost = timeline[1][0]

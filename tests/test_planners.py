@@ -4,6 +4,7 @@ frame, land with ~/land and end with the motors idle on the ground."""
 
 import numpy as np
 import pytest
+from conftest import flew_to_the_end
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 
@@ -86,8 +87,7 @@ def test_take_off_fly_a_goal_and_a_path_and_land_with_motors_idle(tmp_path):
     assert np.linalg.norm(at(t_land - 0.2) - SQUARE[-1]) < TRACKING_M
     assert np.all(np.abs(xyz[times > t_land + 4.5][:, 2]) < NOISE_M)  # down from 1 m in about 2.5 s
     assert f.node_stats['position_controller']['dropped'] == {'goal_pose_frame': 1}
-    assert f.report['failsafe']['plant']['state'] == 'landed'
-    assert f.report['failsafe']['plant']['crashed'] is None
+    assert flew_to_the_end(f.report['failsafe']['plant'], 'landed'), f.report['failsafe']['plant']
     last = [m.wrench.force.z for _, m in iter_decoded(bag, report.find_topic(bag, 'control'))][-1]
     assert last == 0.0  # motors idle
     assert max(f.report['failsafe']['attitude_controller'].get(k, 0) for k in ('descend', 'odom_lost')) == 0

@@ -47,6 +47,10 @@ def test_lost_odometry_sinks_open_loop_then_idles_and_hands_back_to_the_descent(
     fs2 = Failsafe(FailsafeParams(), PAPER002)
     fs2.update(0.3, 0.3, 0.0, _meas())
     assert fs2.update(1.0, 1.0, 1.0, _meas()) == NOMINAL
+    # Odometry back while resting on the ground without setpoints: landed, no descent.
+    fs3 = Failsafe(FailsafeParams(), PAPER002)
+    fs3.update(0.3, 0.0, 0.0, _meas(z=0.0))
+    assert fs3.update(0.4, 0.0, 0.4, _meas(z=0.0)) == LANDED
 
 
 def test_zero_timeouts_never_engage():

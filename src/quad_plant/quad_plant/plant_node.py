@@ -310,15 +310,16 @@ class PlantNode(QuadNode):
             )
 
     def state(self) -> str:
-        """held (before the first command), flying, motors_off, landed (on the ground) or crashed."""
+        """held (before the first command), flying, motors_off (in the air), landed (on the ground,
+        motors idle or off: a vehicle at rest there is not in trouble) or crashed."""
         ground = self.plant.ground
         if ground is not None and ground.crashed[0]:
             return 'crashed'
         if not self.started:
             return 'held'
-        if self.motors_off:
-            return 'motors_off'
-        return 'landed' if ground is not None and self.plant.x[0, 2] <= 0.0 else 'flying'
+        if ground is not None and self.plant.x[0, 2] <= 0.0:
+            return 'landed'
+        return 'motors_off' if self.motors_off else 'flying'
 
     def health(self) -> tuple[int, str]:
         from diagnostic_msgs.msg import DiagnosticStatus

@@ -4,7 +4,8 @@
     descend --below landed_height_m, slower than landed_speed_m_s--> landed (motors idle)
     any     --odometry older than odom_timeout_s--> odom_lost (level thrust, no torque, then idle)
     descend, landed --setpoints fresh for recovery_s--> nominal (controller re-initialised)
-    odom_lost --odometry fresh again--> descend, or nominal once setpoints are fresh too
+    odom_lost --odometry fresh again--> descend (landed if resting on the ground), or nominal
+              once setpoints are fresh too
 
 Descend: level (roll = pitch = 0), the yaw held from when it engaged, and a thrust that tracks
 a descent speed from the odometry's vertical velocity,
@@ -74,7 +75,9 @@ class Failsafe:
         elif recovered:
             target = NOMINAL
         elif state == ODOM_LOST:
-            target = DESCEND
+            # Resting on the ground when odometry returns (a late odometry on a loaded machine):
+            # stay landed rather than spin up a descent that would only land again.
+            target = LANDED if self.on_ground(meas) else DESCEND
         elif state == DESCEND and self.on_ground(meas):
             target = LANDED
         else:
