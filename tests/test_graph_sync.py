@@ -126,3 +126,43 @@ def test_one_process_flies_the_headless_run(tmp_path):
     f = fly(s, 'event', 3.0, workdir=tmp_path, sync=True, one_process=True)
     assert set(f.exit_codes) == {'vehicle'}
     assert_same_flight(f, headless_digest(s, 'event', 3.0))
+
+
+def test_a_finished_sync_flight_repeats_its_last_clock_for_readers_that_lost_it(tmp_path):
+    """The plant holds its clock after the last instant and repeats the final reading: ROS time
+    sources read /clock best effort with a depth of one, and a reader that lost the last
+    messages on a busy machine (or joins late) must still learn that the flight ended."""
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock
+
+    from quad_bringup.graph import GraphClient, Launch, domain_lease, graph_env, node_commands, stop, write_parameters
+    from quad_msgs_util import interfaces
+
+    s, stop_s = get_scenario('demo'), 0.2
+    alone = {  # no runner's monitor here: each loop's output has one reader, the plant two
+        'plant': {'sync_subscribers': 2},
+        'position_controller': {'wait_readers': 1},
+        'attitude_controller': {'wait_readers': 1},
+    }
+    params = write_parameters(s, 'event', tmp_path, '', None, alone, sync=True, duration_s=stop_s)
+    final = stop_s + s.physics_dt
+    with domain_lease() as dom:
+        launch = Launch(graph_env(dom), tmp_path, 60.0)
+        client = GraphClient(dom)
+        try:
+            heard, late = [], []
+
+            def reading(into):
+                return lambda m: into.append(interfaces.stamp_to_sec(m.clock))
+
+            client.node.create_subscription(Clock, '/clock', reading(heard), interfaces.MONITOR_QOS)
+            for name, cmd in node_commands(params, tmp_path, '', True, None, sync=True):
+                launch.spawn(name, cmd)
+            launch.wait_for(lambda: client.spin_and(lambda: heard and heard[-1] >= final - 1e-9), 'no end of flight')
+            best_effort = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+            client.node.create_subscription(Clock, '/clock', reading(late), best_effort)
+            launch.wait_for(lambda: client.spin_and(lambda: len(late) >= 2), 'the final clock was not repeated')
+        finally:
+            client.close()
+            stop(launch.procs)
+    assert late[0] == pytest.approx(final, abs=1e-9) and late[-1] == late[0]

@@ -318,6 +318,8 @@ def fly(
             view = FlightView(dom, monitor, launch, setter)
             end = t_end + (0.5 * s.physics_dt if sync else 0.0)
             done = launch.fly_until(monitor, end, duration_s, rtf, sync, scheduled, view)
+            if sync:
+                catch_up(monitor)
             launch.stop_in_order(record is not None)
             if sync:
                 drain(monitor, read_node_stats(workdir))
@@ -591,6 +593,20 @@ class Launch:
     def stop_all(self) -> None:
         """Whatever still runs (after a failure too); keeps the codes of an orderly stop."""
         self.codes = {**stop(self.procs), **self.codes}
+
+
+def catch_up(monitor: Any) -> None:
+    """On synchronous time, before any writer stops: wait while the monitor is still taking the
+    commands the attitude loop said it sent (sync/done). A busy machine can leave the monitor
+    far behind the flight, and a writer that exits takes with it what it had not delivered.
+    Gives up once nothing arrives for STALL_S (the report then shows what is missing)."""
+    taken, last_move = -1, time.monotonic()
+    while (now_taken := monitor.count(interfaces.CONTROL)) < monitor.published_by('attitude_controller'):
+        if now_taken > taken:
+            taken, last_move = now_taken, time.monotonic()
+        if time.monotonic() - last_move > STALL_S:
+            return
+        time.sleep(0.05)
 
 
 def drain(monitor: Any, stats: dict[str, Any], timeout_s: float = 30.0) -> None:

@@ -54,7 +54,11 @@ class Monitor(Node):
         self.create_subscription(DiagnosticStatus, TRANSMISSIONS_TOPIC, lambda m: self._stats(m), qos)
         self.odom_sub = None
         self.sync = sync
+        self.published: dict[str, int] = {}  # on sync: what each loop said it published (sync/done)
         if sync:
+            from std_msgs.msg import Header
+
+            self.create_subscription(Header, interfaces.SYNC_DONE, self._on_sync_done, interfaces.SYNC_QOS)
             self.matched_at: float | None = None
             from rclpy.clock import Clock, ClockType
 
@@ -101,6 +105,18 @@ class Monitor(Node):
             if not any(i.node_name == 'recorder' for i in self.get_subscriptions_info_by_topic(name)):
                 return False
         return True
+
+    def _on_sync_done(self, msg: Any) -> None:
+        done = interfaces.sync_done_from_msg(msg)
+        if done is not None:
+            _, loop, n = done
+            with self.lock:
+                self.published[loop] = max(n, self.published.get(loop, 0))
+
+    def published_by(self, loop: str) -> int:
+        """On sync: the messages loop said it had published by its last finished instant."""
+        with self.lock:
+            return self.published.get(loop, 0)
 
     def count(self, topic: str) -> int:
         with self.lock:

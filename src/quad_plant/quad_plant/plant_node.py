@@ -36,6 +36,7 @@ from .core.sync import SyncDigest, SyncSchedule
 # Longest stretch of physics one tick may integrate: if the process is starved, simulated time
 # falls behind (the achieved real-time factor reports it) instead of jumping.
 MAX_CATCH_UP_S = 0.05
+FINAL_CLOCK_REPEAT_S = 0.1  # wall time between repeats of the held clock after a sync flight
 
 
 class PlantNode(QuadNode):
@@ -197,10 +198,17 @@ class PlantNode(QuadNode):
         which tells observers that every command of the flight has arrived."""
         if not self.sync_finished:
             self.sync_finished = True
-            c = ClockMsg()
-            interfaces.sec_to_stamp(self.plant.t + self.dt, c.clock)
-            self.clock_pub.publish(c)
+            self.publish_final_clock()
+            # rclpy's and rclcpp's time sources take /clock best effort, keep last 1: a busy
+            # machine can drop the last messages, and with the clock held no later one would
+            # ever replace them. Repeat the final reading until the plant is stopped.
+            self.create_timer(FINAL_CLOCK_REPEAT_S, self.publish_final_clock, clock=self.wall)
             self.get_logger().info(f'synchronous flight complete at t = {self.plant.t:.3f} s')
+
+    def publish_final_clock(self) -> None:
+        c = ClockMsg()
+        interfaces.sec_to_stamp(self.plant.t + self.dt, c.clock)
+        self.clock_pub.publish(c)
 
     def on_sync_done(self, msg) -> None:
         done = interfaces.sync_done_from_msg(msg)
