@@ -321,8 +321,6 @@ def fly(
             if sync:
                 catch_up(monitor)
             launch.stop_in_order(record is not None)
-            if sync:
-                drain(monitor, read_node_stats(workdir))
         finally:
             launch.stop_all()
             if setter is not None:
@@ -605,17 +603,6 @@ def catch_up(monitor: Any) -> None:
         if now_taken > taken:
             taken, last_move = now_taken, time.monotonic()
         if time.monotonic() - last_move > STALL_S:
-            return
-        time.sleep(0.05)
-
-
-def drain(monitor: Any, stats: dict[str, Any], timeout_s: float = 30.0) -> None:
-    """On synchronous time the monitor may lag behind the flight: wait until it has taken every
-    command the attitude loop sent (or timeout_s)."""
-    sent = (stats.get('attitude_controller') or {}).get('sent', 0)
-    deadline = time.monotonic() + timeout_s
-    while monitor.count(interfaces.CONTROL) < sent:
-        if time.monotonic() > deadline:
             return
         time.sleep(0.05)
 
