@@ -37,7 +37,7 @@ def test_streaming_metrics_equal_the_full_log_of_the_same_run():
         drag_angular=tuple(d.drag_angular[0]),
     )
     overrides = {k: getattr(d, k) for k in ('step_force', 'step_force_time', 'step_torque', 'step_torque_time')}
-    r = simulate(s, seed=mc.chunk_seed(3, 0), duration_s=4.0, vehicles=[v], disturbance_overrides=overrides)
+    r = simulate(s, seed=mc.run_seed(3, 0), duration_s=4.0, vehicles=[v], disturbance_overrides=overrides)
     report = r.report()
     full_ise = report['tracking']['ise_xyz'] + report['attitude']['ise_rpy']
     # Same run: the sink's rectangle rule against the trapezoid of the full log, IADU exactly.

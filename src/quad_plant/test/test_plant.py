@@ -150,6 +150,41 @@ def test_disturbances_and_noise_are_seeded():
     assert not np.allclose(runs[0][0], runs[2][0])
 
 
+def test_a_row_with_its_own_seed_flies_as_if_it_were_alone():
+    # Per-row seeds (a Monte Carlo's per-run seeds): row 1 of a batch seeded [5, 6, 7] flies
+    # exactly as in a batch seeded [8, 6, 9], and as the plant seeded 6 alone (to the rounding
+    # of the batch integrator, a separate implementation), disturbances and noise included; a
+    # one-row plant seeded [6] is the plant seeded 6.
+    from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
+
+    d = DisturbanceParams(force_std=0.2, torque_std=0.01, hold_s=0.002)
+    n = NoiseParams(position_std=(0.01, 0.01, 0.01), velocity_std=0.02, angle_std=0.01, rate_std=0.05)
+
+    def fly(seed, batch: int) -> tuple[np.ndarray, np.ndarray]:
+        p = QuadrotorPlant(PAPER002, batch=batch, disturbance=d, noise=n, seed=seed)
+        p.reset([0.0, 0.0, 1.0])
+        p.command(np.tile(hover_command(PAPER002), (batch, 1)))
+        measured = []
+        for _ in range(600):  # past a ROW_BLOCK of noise and of disturbance draws
+            p.step(1)
+            measured.append(p.measure().position.copy())
+        return p.x.copy(), np.array(measured)
+
+    alone_x, alone_m = fly(6, 1)
+    batch_x, batch_m = fly([5, 6, 7], 3)
+    other_x, other_m = fly([8, 6, 9], 3)
+    np.testing.assert_array_equal(batch_x[1], other_x[1])
+    np.testing.assert_array_equal(batch_m[:, 1], other_m[:, 1])
+    np.testing.assert_allclose(batch_x[1], alone_x[0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(batch_m[:, 1], alone_m[:, 0], rtol=0, atol=1e-12)
+    assert not np.allclose(batch_m[:, 0], batch_m[:, 1])
+    one_x, one_m = fly([6], 1)
+    np.testing.assert_array_equal(one_x, alone_x)
+    np.testing.assert_array_equal(one_m, alone_m)
+    with pytest.raises(ValueError, match='2 seeds for a batch of 3'):
+        QuadrotorPlant(PAPER002, batch=3, seed=[1, 2])
+
+
 def test_batch_integrator_equals_the_single_vehicle_one_while_tilted_rotating_and_disturbed():
     # The batch path (B > 1) and the one-vehicle path are separate implementations of one model:
     # each row of a batch must be the single run, with force and torque steps acting and the

@@ -220,8 +220,10 @@ def parse_controllers(spec: str, scenario: Scenario) -> list[tuple[str, str, str
     return out
 
 
-def chunk_seed(seed: int, chunk: int) -> int:
-    return int(np.random.SeedSequence([seed, 1, chunk]).generate_state(1)[0])
+def run_seed(seed: int, run: int) -> int:
+    """The plant's seed of run number run (from 0) of a Monte Carlo of seed seed: per run, so a
+    run flies the same whichever chunk, worker or backend it lands in."""
+    return int(np.random.SeedSequence([seed, 2, run]).generate_state(1)[0])
 
 
 def run_chunk(
@@ -230,12 +232,13 @@ def run_chunk(
     inner: str,
     draws: Draws,
     seed: int,
-    chunk: int,
+    first_run: int,
     mode: str = 'periodic',
     duration_s: float | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> dict[str, np.ndarray]:
-    """Fly one chunk of draws (rows share one batch) with the given cascade; per-run arrays."""
+    """Fly one chunk of draws, runs first_run, first_run + 1, ... of the Monte Carlo, in one
+    batch with the given cascade; per-run arrays."""
     nominal = get_vehicle(s.vehicle)
     vehicles = [
         nominal.scaled(
@@ -256,7 +259,7 @@ def run_chunk(
     simulate(
         s.with_changes(outer=outer, inner=inner),
         mode,
-        seed=chunk_seed(seed, chunk),
+        seed=[run_seed(seed, first_run + i) for i in range(len(draws))],
         duration_s=duration_s,
         vehicles=vehicles,
         disturbance_overrides=overrides,
@@ -266,8 +269,12 @@ def run_chunk(
     return sink.arrays()
 
 
-def chunks(runs: int) -> list[tuple[int, int]]:
-    return [(lo, min(lo + CHUNK_RUNS, runs)) for lo in range(0, runs, CHUNK_RUNS)]
+def chunks(runs: int, size: int | None = None) -> list[tuple[int, int]]:
+    """[lo, hi) spans of at most size runs (default CHUNK_RUNS)."""
+    size = CHUNK_RUNS if size is None else size
+    if size < 1:
+        raise ParameterError(f'a chunk needs at least 1 run, got {size}')
+    return [(lo, min(lo + size, runs)) for lo in range(0, runs, size)]
 
 
 def _stats(values: np.ndarray) -> dict[str, float | None]:

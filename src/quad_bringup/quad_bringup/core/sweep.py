@@ -155,11 +155,11 @@ def fly_rows(
     mode = 'periodic' if point is None else 'event'
     flown = s if point is None else s.with_changes(trigger=point.trigger, trigger_params=dict(point.values))
     if draws:
-        # The Monte Carlo's chunks and chunk seeds: a point equals ``./quad montecarlo`` with its trigger.
+        # The Monte Carlo's draws and per-run seeds: a point equals ``./quad montecarlo`` with its trigger.
         drawn = mc.draw(runs, seed)
         parts = [
-            mc.run_chunk(flown, s.outer, s.inner, drawn.rows(lo, hi), seed, k, mode, duration_s)
-            for k, (lo, hi) in enumerate(mc.chunks(runs))
+            mc.run_chunk(flown, s.outer, s.inner, drawn.rows(lo, hi), seed, lo, mode, duration_s)
+            for lo, hi in mc.chunks(runs)
         ]
         return mc.merge(parts)
     sink = mc.MetricsSink(s.transient_s, 1.0 / s.inner_rate_hz)

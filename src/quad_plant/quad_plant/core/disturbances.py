@@ -50,6 +50,44 @@ class NoiseParams:
     rate_std: float = param(0.0, 'body-rate noise std (rad/s)', 0.0)
 
 
+class RowNormals:
+    """Standard normals for a batch: from one generator shared by every row, or from one
+    generator per row (a Monte Carlo's per-run seeds, so that a run's numbers do not depend on
+    the rows flown beside it). For one row the two are the same numbers."""
+
+    # Draws per row and call when each row has its own generator: one call per row would cost
+    # more than the numbers themselves.
+    ROW_BLOCK = 256
+
+    def __init__(self, generators: list[np.random.Generator]) -> None:
+        self.generators = generators
+        self.shared = len(generators) == 1
+        self._rows_block = np.empty((0, 0, 0))
+        self._rows_next = 0
+
+    def rows(self, batch: int, width: int) -> np.ndarray:
+        """(batch, width): a shared generator fills it row by row; per row each row's own next
+        width numbers (drawn ROW_BLOCK at a time, which gives the same numbers)."""
+        if self.shared:
+            return self.generators[0].standard_normal((batch, width))
+        if batch != len(self.generators):
+            raise ValueError(f'{len(self.generators)} random generators for a batch of {batch}')
+        if self._rows_next >= self._rows_block.shape[1] or self._rows_block.shape[2] != width:
+            self._rows_block = np.stack([g.standard_normal((self.ROW_BLOCK, width)) for g in self.generators])
+            self._rows_next = 0
+        out = self._rows_block[:, self._rows_next]
+        self._rows_next += 1
+        return out
+
+    def columns(self, batch: int, *shape: int) -> np.ndarray:
+        """(*shape, batch): for a shared generator in that order, per row each row's own."""
+        if self.shared:
+            return self.generators[0].standard_normal((*shape, batch))
+        if batch != len(self.generators):
+            raise ValueError(f'{len(self.generators)} random generators for a batch of {batch}')
+        return np.stack([g.standard_normal(shape) for g in self.generators], axis=-1)
+
+
 class Disturbances:
     """Force/torque disturbance generator for a batch of B vehicles.
 
@@ -61,7 +99,7 @@ class Disturbances:
         self,
         params: DisturbanceParams,
         batch: int,
-        rng: np.random.Generator,
+        rng: np.random.Generator | RowNormals,
         mass: np.ndarray | None = None,
         inertia_diag: np.ndarray | None = None,
         step_force: np.ndarray | None = None,
@@ -70,7 +108,7 @@ class Disturbances:
         step_torque_time: np.ndarray | None = None,
     ) -> None:
         self.p = params
-        self.rng = rng
+        self.rng = rng if isinstance(rng, RowNormals) else RowNormals([rng])
         self.batch = batch
         self.step_force = np.broadcast_to(params.step_force if step_force is None else step_force, (batch, 3)).astype(
             float
@@ -122,7 +160,7 @@ class Disturbances:
         """(force (B,3) world N, torque (B,3) body N m) acting at time t."""
         if self.random_on:
             while t >= self._next_sample - 1e-12:
-                self._random = self.rng.standard_normal((self.batch, 6)) * self._random_std
+                self._random = self.rng.rows(self.batch, 6) * self._random_std
                 # k hold_s rather than a running sum, which drifts off the grid over a long flight.
                 self._held += 1
                 self._next_sample = self._held * self.p.hold_s
@@ -151,10 +189,11 @@ class MeasurementNoise:
     # Samples per draw: 16 x 500 rows x 12 normals stays in the L2 cache (measured 65 us per
     # sample of 500 rows, against 82 us with blocks of 256).
     BLOCK = 16
+    ROW_BLOCK = 256
 
-    def __init__(self, params: NoiseParams, rng: np.random.Generator) -> None:
+    def __init__(self, params: NoiseParams, rng: np.random.Generator | RowNormals) -> None:
         self.p = params
-        self.rng = rng
+        self.rng = rng if isinstance(rng, RowNormals) else RowNormals([rng])
         self._block = np.empty((0, 12, 0))
         self._next = 0
         self.enabled = bool(
@@ -173,7 +212,9 @@ class MeasurementNoise:
         same numbers as one draw per call (the generator fills arrays in order) at a fraction of
         the per-call overhead."""
         if self._next >= len(self._block) or self._block.shape[2] != batch:
-            self._block = self.rng.standard_normal((self.BLOCK, 12, batch))
+            # A generator per row pays one call per row and block: longer blocks amortise it.
+            block = self.BLOCK if self.rng.shared else self.ROW_BLOCK
+            self._block = self.rng.columns(batch, block, 12)
             self._next = 0
         z = self._block[self._next]
         self._next += 1

@@ -21,10 +21,24 @@ from quad_core.rotations import euler_to_quat
 from quad_core.state import Measurement
 from quad_core.vehicles import Vehicle
 
-from .disturbances import DisturbanceParams, Disturbances, MeasurementNoise, NoiseParams
+from .disturbances import DisturbanceParams, Disturbances, MeasurementNoise, NoiseParams, RowNormals
 from .ground import Ground, GroundParams
 
 STATE_SIZE = 13
+
+
+def _generators(seed: int | Sequence[int], batch: int) -> tuple[RowNormals, RowNormals]:
+    """The disturbance and the noise generators of one seed, or of one seed per row."""
+    seeds = [seed] if np.ndim(seed) == 0 else [int(s) for s in seed]
+    if len(seeds) not in (1, batch):
+        raise ValueError(f'{len(seeds)} seeds for a batch of {batch}')
+    pairs = [np.random.SeedSequence(int(s)).spawn(2) for s in seeds]
+    # SFC64 for the sensor noise, drawn 12 x B normals per sample: 25 % cheaper than the
+    # default PCG64 (measured 57 against 78 us per sample of 500 rows).
+    return (
+        RowNormals([np.random.default_rng(p[0]) for p in pairs]),
+        RowNormals([np.random.Generator(np.random.SFC64(p[1])) for p in pairs]),
+    )
 
 
 class QuadrotorPlant:
@@ -37,12 +51,13 @@ class QuadrotorPlant:
         dt: float = 1e-3,
         disturbance: DisturbanceParams | None = None,
         noise: NoiseParams | None = None,
-        seed: int = 0,
+        seed: int | Sequence[int] = 0,
         disturbance_overrides: dict | None = None,
         ground: GroundParams | None = None,
     ) -> None:
         """ground: a plane at z = 0 with contact and crashes (ground.py); None or disabled: free
-        space, as the papers fly."""
+        space, as the papers fly. seed: one seed for the whole batch, or one per row (a row's
+        disturbances and noise then do not depend on the other rows)."""
         if isinstance(vehicles, Vehicle):
             vehicles = [vehicles] * (batch or 1)
         vehicles = list(vehicles)
@@ -69,18 +84,16 @@ class QuadrotorPlant:
         self.mixer = Mixer(vehicles)
         self.direct = np.array([v.actuator == 'wrench' for v in vehicles])
         self.any_direct = bool(self.direct.any())
-        seeds = np.random.SeedSequence(seed).spawn(2)
+        disturbance_rng, noise_rng = _generators(seed, b)
         self.disturbances = Disturbances(
             disturbance or DisturbanceParams(),
             b,
-            np.random.default_rng(seeds[0]),
+            disturbance_rng,
             self.mass,
             np.stack([np.diag(i) for i in self.inertia]),
             **(disturbance_overrides or {}),
         )
-        # SFC64 for the sensor noise, drawn 12 x B normals per sample: 25 % cheaper than the
-        # default PCG64 (measured 57 against 78 us per sample of 500 rows).
-        self.noise = MeasurementNoise(noise or NoiseParams(), np.random.Generator(np.random.SFC64(seeds[1])))
+        self.noise = MeasurementNoise(noise or NoiseParams(), noise_rng)
         self.t = 0.0
         # Stored as (13, B) columns, the layout the batch integrator works in; x is its (B, 13) view.
         self._xt = np.zeros((STATE_SIZE, b))

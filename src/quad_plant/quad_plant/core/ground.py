@@ -41,25 +41,28 @@ class Ground:
 
     def touch(self, xt: np.ndarray, t: float) -> None:
         """Resolve contact in place for the rows of xt (13, B) below the plane."""
-        below = (xt[2] < 0.0) & ~self.crashed
-        if not below.any():
+        rows = np.flatnonzero((xt[2] < 0.0) & ~self.crashed)
+        if not len(rows):
             return
-        qx, qy, qz, qw = xt[6:10]
+        # Only the rows below the plane: during a take-off of a large batch most rows are not.
+        x = xt[:, rows]
+        qx, qy, qz, qw = x[6:10]
         tilt = np.arccos(np.clip(1.0 - 2.0 * (qx * qx + qy * qy), -1.0, 1.0))
-        speed = -xt[5]
-        crash = below & ((speed > self.p.crash_speed) | (tilt > self.p.crash_tilt))
-        for row in np.flatnonzero(crash):
-            self.crashes[int(row)] = Crash(t, float(speed[row]), float(tilt[row]))
-        xt[2, below] = 0.0
-        xt[3:6, below] = 0.0
-        xt[10:13, below] = 0.0
-        rest = below & ~crash
+        speed = -x[5]
+        crash = (speed > self.p.crash_speed) | (tilt > self.p.crash_tilt)
+        for i in np.flatnonzero(crash):
+            self.crashes[int(rows[i])] = Crash(t, float(speed[i]), float(tilt[i]))
+        x[2] = 0.0
+        x[3:6] = 0.0
+        x[10:13] = 0.0
+        rest = ~crash
         # Level on the ground, heading kept: the yaw-only quaternion of the current attitude.
         yaw = np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-        xt[6, rest], xt[7, rest] = 0.0, 0.0
-        xt[8, rest], xt[9, rest] = np.sin(0.5 * yaw[rest]), np.cos(0.5 * yaw[rest])
-        self.crashed |= crash
-        self.frozen[:, crash] = xt[:, crash]
+        x[6, rest], x[7, rest] = 0.0, 0.0
+        x[8, rest], x[9, rest] = np.sin(0.5 * yaw[rest]), np.cos(0.5 * yaw[rest])
+        xt[:, rows] = x
+        self.crashed[rows[crash]] = True
+        self.frozen[:, rows[crash]] = x[:, crash]
 
     def hold_crashed(self, xt: np.ndarray) -> None:
         """Crashed rows keep the state they crashed in."""
