@@ -1,52 +1,24 @@
-"""``./quad montecarlo``: the chunks of core.montecarlo on worker processes, a progress bar,
-the summary table, JSON and box plots."""
+"""``./quad montecarlo``: the chunks of core.montecarlo on a Dask cluster or worker processes,
+a progress bar, the summary table, JSON and box plots."""
 
 from __future__ import annotations
 
-import concurrent.futures as futures
-import multiprocessing
-import os
-import resource
-import sys
 import time
-from typing import Any, TextIO
+from typing import Any
 
 import numpy as np
 
+from .chunk_backends import run_chunks
 from .core import montecarlo as mc
 from .core.scenarios import Scenario
-
-_progress: Any = None
-
-
-def _init_worker(progress: Any) -> None:
-    global _progress
-    _progress = progress
+from .progress import RunsProgress
 
 
-def _job(args: tuple) -> tuple[int, int, dict[str, np.ndarray], float]:
-    job, s, outer, inner, draws, seed, chunk, mode, duration = args
-
-    def report(t: float) -> None:
-        if _progress is not None:
-            _progress[job] = t
-
-    arrays = mc.run_chunk(s, outer, inner, draws, seed, chunk, mode, duration, report)
-    report(duration if duration is not None else s.duration_s)
-    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    return job, chunk, arrays, peak_mb
-
-
-def progress_bar(done: float, elapsed: float, out: TextIO) -> None:
-    width = 30
-    filled = int(round(width * done))
-    eta = elapsed / done - elapsed if done > 0.01 else float('nan')
-    out.write(
-        f'\r[{"#" * filled}{"." * (width - filled)}] {100 * done:5.1f} %  {elapsed:5.0f} s'
-        + (f'  ~{eta:.0f} s left' if eta == eta else '')
-        + '   '
-    )
-    out.flush()
+def fly_chunk(args: tuple, report: Any) -> dict[str, np.ndarray]:
+    """One chunk of one controller pair: the per-run arrays of core.montecarlo.run_chunk."""
+    s, outer, inner, draws, seed, first_run, mode, duration_s = args
+    duration = s.duration_s if duration_s is None else duration_s
+    return mc.run_chunk(s, outer, inner, draws, seed, first_run, mode, duration_s, lambda t: report(t / duration))
 
 
 def run(
@@ -58,48 +30,36 @@ def run(
     duration_s: float | None = None,
     workers: int | None = None,
     progress: bool | None = None,
+    backend: str = 'dask',
+    scheduler: str | None = None,
+    chunk_runs: int | None = None,
 ) -> dict[str, Any]:
-    """Fly runs draws with every controller; the result dictionary of ``--json``."""
+    """Fly runs draws with every controller; the result dictionary of ``--json``. The chunks go
+    to the backend (chunk_backends); a run's result is the same whichever runs it."""
     draws = mc.draw(runs, seed)
-    spans = mc.chunks(runs)
+    spans = mc.chunks(runs, chunk_runs)
     duration = s.duration_s if duration_s is None else duration_s
     jobs = [
-        (len(spans) * ci + k, s, outer, inner, draws.rows(lo, hi), seed, k, mode, duration_s)
-        for ci, (_, outer, inner) in enumerate(controllers)
-        for k, (lo, hi) in enumerate(spans)
+        (s, outer, inner, draws.rows(lo, hi), seed, lo, mode, duration_s)
+        for _, outer, inner in controllers
+        for lo, hi in spans
     ]
-    workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
-    show = sys.stderr.isatty() if progress is None else progress
-    ctx = multiprocessing.get_context('fork')
-    shared = ctx.Array('d', len(jobs), lock=False)
-    weights = np.array([hi - lo for _ in controllers for lo, hi in spans], float)
+    weights = [hi - lo for _ in controllers for lo, hi in spans]
     started = time.perf_counter()
-    results: dict[int, tuple[int, dict[str, np.ndarray]]] = {}
-    peak_mb = 0.0
-    with futures.ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker, initargs=(shared,)) as pool:
-        pending = {pool.submit(_job, job) for job in jobs}
-        while pending:
-            done, pending = futures.wait(pending, timeout=0.5)
-            for f in done:
-                job, chunk, arrays, mb = f.result()
-                results[job] = (chunk, arrays)
-                peak_mb = max(peak_mb, mb)
-            if show:
-                fraction = float(np.sum(weights * np.minimum(np.array(shared[:]) / duration, 1.0)) / np.sum(weights))
-                progress_bar(fraction, time.perf_counter() - started, sys.stderr)
+    with RunsProgress(runs * len(controllers), 'runs', 'Monte Carlo', progress) as bar:
+        flown, ran = run_chunks(fly_chunk, jobs, weights, backend, workers, scheduler, bar.fraction)
     wall = time.perf_counter() - started
-    if show:
-        sys.stderr.write('\n')
     out: dict[str, Any] = {
         'scenario': s.name,
         'runs': runs,
         'seed': seed,
         'mode': mode,
         'duration_s': duration,
-        'workers': workers,
-        'chunk_runs': mc.CHUNK_RUNS,
+        'backend': ran['backend'],
+        'workers': ran['workers'],
+        'chunk_runs': spans[0][1] - spans[0][0],
         'wall_s': wall,
-        'peak_worker_rss_mb': peak_mb,
+        'peak_worker_rss_mb': ran['peak_worker_rss_mb'],
         'spec': {
             'position_m': mc.DrawSpec().position_spec_m,
             'attitude_deg': mc.DrawSpec().attitude_spec_deg,
@@ -109,8 +69,7 @@ def run(
     }
     per_run: dict[str, dict[str, np.ndarray]] = {}
     for ci, (label, outer, inner) in enumerate(controllers):
-        parts = [results[len(spans) * ci + k][1] for k in range(len(spans))]
-        arrays = mc.merge(parts)
+        arrays = mc.merge(flown[len(spans) * ci : len(spans) * (ci + 1)])
         per_run[label] = arrays
         out['controllers'][label] = {'outer': outer, 'inner': inner, **mc.summarise(arrays)}
     first = controllers[0][0]
@@ -129,7 +88,7 @@ def table(result: dict[str, Any]) -> str:
     width = max(12, *(len(n) + 2 for n in names))
     lines = [
         f'Monte Carlo: scenario {result["scenario"]}, {result["runs"]} runs, seed {result["seed"]}, '
-        f'{result["wall_s"]:.1f} s wall on {result["workers"]} worker(s), '
+        f'{result["wall_s"]:.1f} s wall on {result["workers"]} worker(s) ({result["backend"]}), '
         f'peak worker memory {result["peak_worker_rss_mb"]:.0f} MB',
         f'steady state (t >= {result["spec"]["transient_s"]:g} s): max position error < '
         f'{100 * result["spec"]["position_m"]:g} cm and mean attitude error < {result["spec"]["attitude_deg"]:g} deg',

@@ -112,13 +112,15 @@ def reproduce_000(out: str, **_: Any) -> tuple[list[dict], list[str]]:
 
 
 def reproduce_001(
-    out: str, runs: int = 1000, workers: int | None = None, progress: bool = False, **_: Any
+    out: str, runs: int = 1000, workers: int | None = None, progress: bool = False, **backend: Any
 ) -> tuple[list[dict], list[str]]:
     from . import mc_runner
     from .core.montecarlo import STATES, parse_controllers
 
     s = get_scenario('paper001')
-    result = mc_runner.run(s, parse_controllers(MC_CONTROLLERS, s), runs, seed=1, workers=workers, progress=progress)
+    result = mc_runner.run(
+        s, parse_controllers(MC_CONTROLLERS, s), runs, seed=1, workers=workers, progress=progress, **backend
+    )
     path = os.path.join(out, 'paper001_montecarlo.png')
     mc_runner.box_plots(result, path)
     result.pop('_per_run')
@@ -268,7 +270,13 @@ REPRODUCERS: dict[str, Callable[..., tuple[list[dict], list[str]]]] = {
 
 
 def reproduce(
-    papers: list[str], out: str, runs: int = 1000, workers: int | None = None, progress: bool = False
+    papers: list[str],
+    out: str,
+    runs: int = 1000,
+    workers: int | None = None,
+    progress: bool = False,
+    backend: str = 'dask',
+    scheduler: str | None = None,
 ) -> dict[str, Any]:
     os.makedirs(out, exist_ok=True)
     rows: list[dict] = []
@@ -276,7 +284,9 @@ def reproduce(
     timing = {}
     for paper in papers:
         started = time.perf_counter()
-        r, f = REPRODUCERS[paper](out, runs=runs, workers=workers, progress=progress)
+        r, f = REPRODUCERS[paper](
+            out, runs=runs, workers=workers, progress=progress, backend=backend, scheduler=scheduler
+        )
         timing[paper] = round(time.perf_counter() - started, 1)
         rows += r
         figures += f

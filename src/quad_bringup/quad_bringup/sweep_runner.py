@@ -1,13 +1,10 @@
-"""``./quad sweep`` and ``./quad tune-trigger``: the points of core.sweep on worker processes, a
-progress bar, the table, JSON and the Pareto plot."""
+"""``./quad sweep`` and ``./quad tune-trigger``: the points of core.sweep on a Dask cluster or
+worker processes, a progress bar, the table, JSON and the Pareto plot."""
 
 from __future__ import annotations
 
-import concurrent.futures as futures
 import dataclasses
 import math
-import multiprocessing
-import os
 import sys
 import time
 from typing import Any
@@ -16,14 +13,16 @@ import numpy as np
 
 from quad_core.params import ParameterError
 
+from .chunk_backends import run_chunks
 from .core import sweep
 from .core.scenarios import Scenario
-from .mc_runner import progress_bar
+from .progress import RunsProgress
 
 
-def _job(args: tuple) -> tuple[int, dict[str, np.ndarray]]:
-    index, s, point, runs, seed, duration_s, draws = args
-    return index, sweep.fly_rows(s, point, runs, seed, duration_s, draws)
+def fly_point(args: tuple, report: Any) -> dict[str, np.ndarray]:
+    """The per-row metrics of one point (a chunk for chunk_backends)."""
+    s, point, runs, seed, duration_s, draws = args
+    return sweep.fly_rows(s, point, runs, seed, duration_s, draws)
 
 
 def fly_points(
@@ -35,25 +34,14 @@ def fly_points(
     draws: bool,
     workers: int | None,
     progress: bool,
+    backend: str = 'dask',
+    scheduler: str | None = None,
 ) -> list[dict[str, np.ndarray]]:
-    """Per-row metrics of every point (None: periodic), flown on worker processes."""
-    jobs = [(i, s, p, runs, seed, duration_s, draws) for i, p in enumerate(points)]
-    workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
-    started = time.perf_counter()
-    results: dict[int, dict[str, np.ndarray]] = {}
-    ctx = multiprocessing.get_context('fork')
-    with futures.ProcessPoolExecutor(workers, mp_context=ctx) as pool:
-        pending = {pool.submit(_job, job) for job in jobs}
-        while pending:
-            done, pending = futures.wait(pending, timeout=0.5)
-            for f in done:
-                index, rows = f.result()
-                results[index] = rows
-            if progress:
-                progress_bar(len(results) / len(jobs), time.perf_counter() - started, sys.stderr)
-    if progress:
-        sys.stderr.write('\n')
-    return [results[i] for i in range(len(jobs))]
+    """Per-row metrics of every point (None: periodic), flown on the backend's workers."""
+    jobs = [(s, p, runs, seed, duration_s, draws) for p in points]
+    with RunsProgress(len(jobs), 'points', 'sweep', progress) as bar:
+        flown, _ = run_chunks(fly_point, jobs, [1.0] * len(jobs), backend, workers, scheduler, bar.fraction)
+    return flown
 
 
 def run(
@@ -66,6 +54,8 @@ def run(
     workers: int | None = None,
     progress: bool | None = None,
     bounds: sweep.Bounds | None = None,
+    backend: str = 'dask',
+    scheduler: str | None = None,
 ) -> dict[str, Any]:
     """Fly the periodic baseline and every point; the result dictionary of ``--json``."""
     if not points:
@@ -73,7 +63,7 @@ def run(
     bounds = bounds or sweep.Bounds()
     show = sys.stderr.isatty() if progress is None else progress
     started = time.perf_counter()
-    flown = fly_points(s, [None, *points], runs, seed, duration_s, draws, workers, show)
+    flown = fly_points(s, [None, *points], runs, seed, duration_s, draws, workers, show, backend, scheduler)
     periodic, rows = flown[0], flown[1:]
     scores = [sweep.score(r, periodic) for r in rows]
     chosen = sweep.choose(scores, bounds)

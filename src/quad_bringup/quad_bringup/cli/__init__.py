@@ -45,9 +45,10 @@ def main(argv: list[str] | None = None) -> int:
         print('quad: interrupted', file=sys.stderr)
         return 130
     except Exception as e:
+        from ..chunk_backends import BackendError
         from ..graph import GraphError
 
-        if isinstance(e, GraphError):  # one readable line for a graph that could not fly
+        if isinstance(e, (GraphError, BackendError)):  # one readable line for what could not run
             print(f'quad: {e}', file=sys.stderr)
             return 1
         raise

@@ -87,6 +87,33 @@ def add_scenario_options(p: argparse.ArgumentParser, mode: bool = True) -> None:
     p.add_argument('--json', action='store_true', help='print one JSON object (keys in docs/cli.md)')
 
 
+def add_backend_options(p: argparse.ArgumentParser, chunks: bool = True) -> None:
+    """--workers, --backend, --scheduler (and --chunk-runs): where the headless runs fly
+    (docs/scaling.md)."""
+    p.add_argument('--workers', type=positive_int, default=None, help='local worker processes (default: one per core)')
+    p.add_argument(
+        '--backend',
+        choices=('dask', 'processes'),
+        default='dask',
+        help='dask: a Dask cluster (an embedded local one unless --scheduler or DASK_SCHEDULER_ADDRESS names '
+        'one); processes: worker processes forked from this one (default dask)',
+    )
+    p.add_argument(
+        '--scheduler',
+        metavar='tcp://HOST:PORT',
+        default=None,
+        help='an existing Dask scheduler to run on (default: $DASK_SCHEDULER_ADDRESS, else a local cluster)',
+    )
+    if chunks:
+        p.add_argument(
+            '--chunk-runs',
+            type=positive_int,
+            default=None,
+            metavar='N',
+            help='runs flown together in one vectorised batch (default 500); results do not depend on it',
+        )
+
+
 def add_trigger_file_option(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         '--trigger-file',

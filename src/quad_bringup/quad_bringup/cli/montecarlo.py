@@ -7,7 +7,15 @@ import json
 from typing import Any
 
 from ..core.scenarios import SCENARIOS, get_scenario
-from .common import MODES, add_command, add_trigger_file_option, positive_float, positive_int, with_trigger_file
+from .common import (
+    MODES,
+    add_backend_options,
+    add_command,
+    add_trigger_file_option,
+    positive_float,
+    positive_int,
+    with_trigger_file,
+)
 
 
 def short_scenario(name: str) -> str:
@@ -23,7 +31,7 @@ def register(sub: Any) -> None:
         run,
         'Fly RUNS draws of the scenario (mass, inertias and drag uniform within +-50 % of nominal, '
         'random step disturbances and onsets, fresh noise; docs/papers.md §2.6) in one vectorised '
-        'loop per chunk of 500 runs, chunks spread over worker processes, every controller on the '
+        'loop per chunk of 500 runs, chunks spread over a Dask cluster or worker processes, every controller on the '
         'same draws. Prints ISE per state, IADU per input and the share of runs within the '
         'steady-state spec.',
     )
@@ -49,7 +57,7 @@ def register(sub: Any) -> None:
     p.add_argument(
         '--duration', type=positive_float, default=None, metavar='S', help="seconds per run (default: the scenario's)"
     )
-    p.add_argument('--workers', type=positive_int, default=None, help='worker processes (default: one per core)')
+    add_backend_options(p)
     p.add_argument('--plot', metavar='FILE.png', help='write box plots of ISE, IADU and steady-state errors')
     p.add_argument('--json', action='store_true', help='print one JSON object')
 
@@ -68,6 +76,9 @@ def run(args: argparse.Namespace) -> int:
         args.duration,
         args.workers,
         progress=None if not args.json else False,
+        backend=args.backend,
+        scheduler=args.scheduler,
+        chunk_runs=args.chunk_runs,
     )
     if args.plot:
         mc_runner.box_plots(result, args.plot)

@@ -10,6 +10,8 @@ from typing import Any
 
 from quad_core.params import ParameterError
 
+from .common import add_backend_options
+
 
 def register(sub: Any) -> None:
     p = sub.add_parser(
@@ -22,7 +24,7 @@ def register(sub: Any) -> None:
     )
     p.add_argument('papers', nargs='*', metavar='PAPER', help='000 001 002 003 (default: all)')
     p.add_argument('--runs', type=int, default=1000, help='Monte Carlo runs for 001 (default 1000)')
-    p.add_argument('--workers', type=int, default=None, help='Monte Carlo worker processes (default: one per core)')
+    add_backend_options(p, chunks=False)
     p.add_argument('--out', metavar='DIR', help='folder for the figures (default out/reproduce_<time>)')
     p.add_argument('--json', action='store_true', help='print {"rows": [...], ...}')
     p.set_defaults(func=run)
@@ -41,7 +43,13 @@ def run(args: argparse.Namespace) -> int:
     if not args.json:
         print(f'reproducing paper(s) {", ".join(papers)}; figures in {out} ...', file=sys.stderr)
     result = reproduce.reproduce(
-        papers, out, runs=args.runs, workers=args.workers, progress=sys.stderr.isatty() and not args.json
+        papers,
+        out,
+        runs=args.runs,
+        workers=args.workers,
+        progress=sys.stderr.isatty() and not args.json,
+        backend=args.backend,
+        scheduler=args.scheduler,
     )
     if args.json:
         print(json.dumps(result))

@@ -10,7 +10,7 @@ from typing import Any
 from quad_core.params import ParameterError
 
 from ..core.scenarios import SCENARIOS, Scenario, get_scenario
-from .common import add_command, positive_float, positive_int
+from .common import add_backend_options, add_command, positive_float, positive_int
 from .montecarlo import short_scenario
 
 
@@ -52,7 +52,7 @@ def add_sweep_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         '--duration', type=positive_float, default=None, metavar='S', help="seconds per run (default: the scenario's)"
     )
-    p.add_argument('--workers', type=positive_int, default=None, help='worker processes (default: one per core)')
+    add_backend_options(p, chunks=False)
     p.add_argument(
         '--max-rms-ratio',
         type=positive_float,
@@ -162,6 +162,8 @@ def sweep(args: argparse.Namespace) -> dict[str, Any]:
         args.workers,
         progress=False if args.json else None,
         bounds=bounds_from(args),
+        backend=args.backend,
+        scheduler=args.scheduler,
     )
 
 

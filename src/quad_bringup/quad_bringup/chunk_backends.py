@@ -1,0 +1,188 @@
+"""Where the chunks of a Monte Carlo or a sweep fly: on a Dask cluster (an embedded local one
+sized to the machine, or an existing scheduler), or on worker processes forked from this one.
+
+Every chunk is a pure function of its inputs (per-run seeds, docs/scaling.md), so a result does
+not depend on the backend, the number of workers or which worker a chunk landed on; a chunk
+whose worker died is simply flown again elsewhere. Nothing here imports ROS: a Dask worker needs
+only the pure core.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as futures
+import contextlib
+import logging
+import multiprocessing
+import os
+import resource
+from collections.abc import Callable, Sequence
+from typing import Any
+
+BACKENDS = ('dask', 'processes')
+PROGRESS_TOPIC = 'quad-chunk-progress'
+
+# fn(args, report) -> result; report(fraction of the chunk done) may be called any number of times.
+ChunkFn = Callable[[Any, Callable[[float], None]], Any]
+Progress = Callable[[float], None]
+
+
+class BackendError(RuntimeError):
+    """A backend that cannot start (no Dask installed, a scheduler that does not answer)."""
+
+
+def scheduler_address(explicit: str | None) -> str | None:
+    """--scheduler, else the address Dask users set (DASK_SCHEDULER_ADDRESS, or
+    ``scheduler-address`` in their Dask config), else None: an embedded local cluster."""
+    if explicit:
+        return explicit
+    env = os.environ.get('DASK_SCHEDULER_ADDRESS')
+    if env:
+        return env
+    try:
+        import dask
+    except ImportError:
+        return None
+    return dask.config.get('scheduler-address', None)
+
+
+def run_chunks(
+    fn: ChunkFn,
+    jobs: Sequence[Any],
+    weights: Sequence[float],
+    backend: str = 'dask',
+    workers: int | None = None,
+    scheduler: str | None = None,
+    on_progress: Progress | None = None,
+) -> tuple[list[Any], dict[str, Any]]:
+    """fn of every job, in job order, and what ran them ({'backend', 'workers', 'peak_worker_rss_mb'}).
+    on_progress(fraction of the whole work done, weighted by weights) about twice a second."""
+    if backend not in BACKENDS:
+        raise BackendError(f'unknown backend {backend!r}: one of {", ".join(BACKENDS)}')
+    if not jobs:
+        return [], {'backend': backend, 'workers': 0, 'peak_worker_rss_mb': 0.0}
+    total = float(sum(weights))
+    done = [0.0] * len(jobs)
+
+    def progress() -> None:
+        if on_progress is not None:
+            on_progress(sum(w * min(max(d, 0.0), 1.0) for w, d in zip(weights, done)) / total)
+
+    if backend == 'processes':
+        return _run_processes(fn, jobs, workers, done, progress)
+    return _run_dask(fn, jobs, workers, scheduler_address(scheduler), done, progress)
+
+
+def _peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+_shared_progress: Any = None
+
+
+def _init_process(shared: Any) -> None:
+    global _shared_progress
+    _shared_progress = shared
+
+
+def _process_task(fn: ChunkFn, index: int, args: Any) -> tuple[int, Any, float]:
+    def report(fraction: float) -> None:
+        _shared_progress[index] = fraction
+
+    result = fn(args, report)
+    report(1.0)
+    return index, result, _peak_rss_mb()
+
+
+def _run_processes(
+    fn: ChunkFn, jobs: Sequence[Any], workers: int | None, done: list[float], progress: Callable[[], None]
+) -> tuple[list[Any], dict[str, Any]]:
+    n = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
+    # fork: the workers start at once with the parent's imports (spawn would re-import numpy and
+    # the core in every worker).
+    ctx = multiprocessing.get_context('fork')
+    shared = ctx.Array('d', len(jobs), lock=False)
+    results: list[Any] = [None] * len(jobs)
+    peak = 0.0
+    with futures.ProcessPoolExecutor(n, mp_context=ctx, initializer=_init_process, initargs=(shared,)) as pool:
+        pending = {pool.submit(_process_task, fn, i, job) for i, job in enumerate(jobs)}
+        while pending:
+            finished, pending = futures.wait(pending, timeout=0.5)
+            for f in finished:
+                i, result, mb = f.result()
+                results[i] = result
+                peak = max(peak, mb)
+            done[:] = shared[:]
+            progress()
+    return results, {'backend': 'processes', 'workers': n, 'peak_worker_rss_mb': peak}
+
+
+def _dask_task(fn: ChunkFn, index: int, args: Any) -> tuple[Any, float]:
+    """Runs on a Dask worker: fn, with its progress logged as a worker event the client hears."""
+    from distributed import get_worker
+
+    worker = get_worker()
+
+    def report(fraction: float) -> None:
+        worker.log_event(PROGRESS_TOPIC, (index, fraction))
+
+    return fn(args, report), _peak_rss_mb()
+
+
+def _run_dask(
+    fn: ChunkFn,
+    jobs: Sequence[Any],
+    workers: int | None,
+    address: str | None,
+    done: list[float],
+    progress: Callable[[], None],
+) -> tuple[list[Any], dict[str, Any]]:
+    try:
+        from distributed import Client, LocalCluster, wait
+    except ImportError as e:
+        raise BackendError(f'the dask backend needs dask.distributed ({e}); or use --backend processes') from None
+    cluster = None
+    if address is None:
+        n = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
+        # One single-threaded worker process per core: the chunks are numpy loops holding the GIL.
+        cluster = LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
+        )
+    try:
+        # The connect timeout is the user's Dask config (distributed.comm.timeouts.connect, 30 s).
+        client = Client(cluster if cluster is not None else address)
+    except (OSError, TimeoutError) as e:
+        if cluster is not None:
+            cluster.close()
+        raise BackendError(f'no Dask scheduler answers at {address}: {e}') from None
+    try:
+        client.subscribe_topic(PROGRESS_TOPIC, lambda event: _note(done, event))
+        names = client.scheduler_info().get('workers', {})
+        pending = [
+            client.submit(_dask_task, fn, i, job, key=f'quad-chunk-{i}-{os.getpid()}-{id(jobs)}', pure=False)
+            for i, job in enumerate(jobs)
+        ]
+        index = {f.key: i for i, f in enumerate(pending)}
+        results: list[Any] = [None] * len(jobs)
+        peak = 0.0
+        remaining = set(pending)
+        while remaining:
+            with contextlib.suppress(TimeoutError):  # a timeout only refreshes the progress
+                wait(list(remaining), timeout=0.5, return_when='FIRST_COMPLETED')
+            for f in [f for f in remaining if f.done()]:
+                remaining.discard(f)
+                i = index[f.key]
+                results[i], mb = f.result()
+                peak = max(peak, mb)
+                done[i] = 1.0
+            progress()
+        return results, {'backend': 'dask', 'workers': len(names), 'peak_worker_rss_mb': peak}
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _note(done: list[float], event: Any) -> None:
+    _, (index, fraction) = event
+    if done[index] < 1.0:
+        done[index] = fraction
