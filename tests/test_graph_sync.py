@@ -5,8 +5,8 @@ instants, and the vehicle flies the same path, whatever the load on the machine.
 
 Compared (docs/architecture.md): the number of instants and the sum of the true positions at
 them, the number of commands the plant received, the sum of their stamps and of their values,
-against the same sums of the headless run; and the flight report's count of control messages
-the sender sent and its split into rule sends and heartbeats."""
+against the same sums of the headless run; the flight report's count of control messages the
+sender sent and its split into rule sends and heartbeats; and its tracking RMS."""
 
 import numpy as np
 import pytest
@@ -46,6 +46,7 @@ def headless_digest(s, mode: str, duration_s: float) -> dict:
         'events': sum(1 for *_, why in sent if why == EVENT),
         'heartbeats': sum(1 for *_, why in sent if why == HEARTBEAT),
         'sends': sent,
+        'tracking_rms_m': r.report()['tracking']['rms_m'],
     }
 
 
@@ -65,6 +66,10 @@ def assert_same_flight(f, h: dict) -> None:
     control = f.report['control']
     assert control['sent'] == h['commands'] and control['events'] == h['events'], control
     assert control['heartbeats'] == h['heartbeats'], control
+    # Scored as ./quad sim scores it: the true state at every instant against the reference.
+    tracking = f.report['tracking']
+    assert tracking['source'] == 'ground_truth', tracking
+    assert tracking['rms_m'] == pytest.approx(h['tracking_rms_m'], rel=1e-9), (tracking, h['tracking_rms_m'])
 
 
 @pytest.mark.slow

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from quad_msgs_util import interfaces
@@ -279,6 +280,7 @@ def fly(
     start_order: tuple[str, ...] | None = None,
     one_process: bool = False,
     actions: Sequence[tuple[float, Callable[[FlightView], Any]]] = (),
+    progress: Callable[[float], None] | None = None,
 ) -> Flight:
     """Fly scenario s over the ROS graph for duration_s seconds of flight (after connection).
 
@@ -293,7 +295,7 @@ def fly(
     one_process: the three nodes in one process, spun by one executor (quad_bringup vehicle).
     actions: (t, fn) pairs: fn(FlightView) is called once the flight's clock passes t seconds
     after the window opened (e.g. a ros2 param set, or killing a node); Flight.actions holds
-    (when it ran, what it returned)."""
+    (when it ran, what it returned). progress(share of the flight flown) while it flies."""
     if sync:
         rtf = None
     workdir = Path(workdir or tempfile.mkdtemp(prefix=f'quad-fly-{mode}-'))
@@ -317,7 +319,7 @@ def fly(
             scheduled = [(t_start + t, fn) for t, fn in sorted(actions, key=lambda a: a[0])]
             view = FlightView(dom, monitor, launch, setter)
             end = t_end + (0.5 * s.physics_dt if sync else 0.0)
-            done = launch.fly_until(monitor, end, duration_s, rtf, sync, scheduled, view)
+            done = launch.fly_until(monitor, end, duration_s, rtf, sync, scheduled, view, progress)
             if sync:
                 catch_up(monitor)
             launch.stop_in_order(record is not None)
@@ -336,7 +338,10 @@ def fly(
         # The sender's own count at exit is complete even if its last diagnostic was missed.
         counters = {k: v for k, v in stats['attitude_controller'].items() if k != 'loop'}
         transmissions = {**transmissions, **counters}
-    report = flight_report_of(s, mode, data, transmissions, t_start, t_end, rtf, launch, stats, record)
+    # On sync the flight is the headless run: scored as ./quad sim scores it, against the
+    # scenario's reference itself at every instant (unless the test changed the position loop).
+    reference_at = scenario_reference(s) if sync and 'position_controller' not in (extra_params or {}) else None
+    report = flight_report_of(s, mode, data, transmissions, t_start, t_end, rtf, launch, stats, record, reference_at)
     if sync:
         report['clock'] = 'synchronous'
         report['sync'] = (stats.get('plant') or {}).get('sync')
@@ -539,6 +544,7 @@ class Launch:
         sync: bool = False,
         actions: Sequence[tuple[float, Callable[[FlightView], Any]]] = (),
         view: FlightView | None = None,
+        progress: Callable[[float], None] | None = None,
     ) -> list[tuple[float, Any]]:
         """Until the monitor's clock reaches t_end (on simulated time, however long that takes),
         running each action once its time has passed; records each process's CPU share
@@ -562,6 +568,8 @@ class Launch:
             if stalled if sync else time.monotonic() > wall_deadline:
                 raise GraphError(f'the flight did not reach {duration_s:g} s of simulated time (at {now:.3f} s)')
             self.check_alive('during the flight')
+            if progress is not None:
+                progress(max(0.0, 1.0 - (t_end - now) / duration_s))
             time.sleep(0.05)
         wall = time.monotonic() - wall0
         cpu1 = {p.name: cpu_seconds(p.popen.pid) for p in self.procs}
@@ -622,6 +630,14 @@ def read_node_stats(workdir: Path) -> dict[str, Any]:
     return stats
 
 
+def scenario_reference(s: Scenario) -> Callable[[np.ndarray], np.ndarray]:
+    """The reference positions (N, 3) of scenario s at times t, as the headless run samples them."""
+    from quad_position_ctl.core.references import make_reference
+
+    reference = make_reference(s.reference, s.reference_params)
+    return lambda t: np.array([reference.sample(float(ti)).position for ti in t]).reshape(len(t), 3)
+
+
 def flight_report_of(
     s: Scenario,
     mode: str,
@@ -633,12 +649,13 @@ def flight_report_of(
     launch: Launch,
     stats: dict[str, Any],
     record: str | os.PathLike | None,
+    reference_at: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> dict[str, Any]:
     """The metrics of what the monitor received in the window, with clock, exit codes,
     latency and timings (docs/cli.md: JSON keys)."""
     from quad_msgs_util.flight_report import flight_report
 
-    report = flight_report(data, transmissions, s.transient_s, mode, t_start, t_end)
+    report = flight_report(data, transmissions, s.transient_s, mode, t_start, t_end, reference_at)
     report['scenario'] = s.name
     report['clock'] = 'simulated' if rtf is not None else 'wall'
     report['exit_codes'] = launch.codes

@@ -40,7 +40,7 @@ class Monitor(Node):
             parameter_overrides=[Parameter('use_sim_time', Parameter.Type.BOOL, use_sim_time)],
         )
         self.lock = threading.Lock()
-        self.rows: dict[str, list] = {t: [] for t in TOPICS}
+        self.rows: dict[str, list] = {t: [] for t in (*TOPICS, interfaces.GROUND_TRUTH)}
         self.transmissions: dict[str, int] = {}
         qos = interfaces.output_qos(interfaces.MONITOR_QOS, sync)
         self.others = [
@@ -49,6 +49,7 @@ class Monitor(Node):
                 (interfaces.REFERENCE, MultiDOFJointTrajectory),
                 (interfaces.ATTITUDE_SETPOINT, JointState),
                 (interfaces.CONTROL, WrenchStamped),
+                (interfaces.GROUND_TRUTH, Odometry),
             )
         ]
         self.create_subscription(DiagnosticStatus, TRANSMISSIONS_TOPIC, lambda m: self._stats(m), qos)
@@ -90,7 +91,8 @@ class Monitor(Node):
             self.rows[topic].append((self._now(), time.monotonic(), stamp, values))
 
     def _on(self, topic: str, msg: Any) -> None:
-        row = message_row(topic, msg)
+        # The true state is an Odometry like the measured one.
+        row = message_row(interfaces.ODOM if topic == interfaces.GROUND_TRUTH else topic, msg)
         if row is not None:
             self._add(topic, *row)
 

@@ -34,6 +34,8 @@ from quad_core.rotations import euler_to_quat, quat_to_rotmat
 from quad_core.state import Measurement, RefSample
 
 ODOM = 'odom'
+# The simulated plant's true state, without sensor noise (what a flight is scored on).
+GROUND_TRUTH = 'ground_truth/odom'
 REFERENCE = 'reference'
 ATTITUDE_SETPOINT = 'attitude_setpoint'
 CONTROL = 'control'

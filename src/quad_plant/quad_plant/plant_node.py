@@ -84,6 +84,9 @@ class PlantNode(QuadNode):
         self.odom_pub = self.create_publisher(
             Odometry, interfaces.ODOM, interfaces.output_qos(interfaces.STATE_QOS, sync)
         )
+        self.truth_pub = self.create_publisher(
+            Odometry, interfaces.GROUND_TRUTH, interfaces.output_qos(interfaces.STATE_QOS, sync)
+        )
         clock_qos = interfaces.output_qos(interfaces.STATE_QOS, sync) if sync else 10
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', clock_qos) if self.use_sim_time else None
         self.create_subscription(WrenchStamped, interfaces.CONTROL, self.on_control, interfaces.COMMAND_QOS)
@@ -190,8 +193,7 @@ class PlantNode(QuadNode):
         c = ClockMsg()
         interfaces.sec_to_stamp(self.plant.t, c.clock)
         self.clock_pub.publish(c)
-        self.odom_pub.publish(interfaces.odom_to_msg(self.plant.measure(), self.plant.t))
-        self.odom_published += 1
+        self.publish_state(self.plant.t)
 
     def finish_sync(self) -> None:
         """The last instant is complete: the clock moves one step past it (the physics holds),
@@ -295,8 +297,16 @@ class PlantNode(QuadNode):
                 if not self.use_sim_time:
                     self.t0_ros = self.get_clock().now().nanoseconds * 1e-9
         if due:
-            self.odom_pub.publish(interfaces.odom_to_msg(self.plant.measure(), self.stamp_now()))
-            self.odom_published += 1
+            self.publish_state(self.stamp_now())
+
+    def publish_state(self, stamp: float) -> None:
+        """The true state on ground_truth/odom and the measured one on odom, both stamped with
+        the same instant. The truth costs a conversion: on wall and paced time only while
+        someone listens (on sync always, as a reader that matched late would miss instants)."""
+        if self.schedule is not None or self.truth_pub.get_subscription_count():
+            self.truth_pub.publish(interfaces.odom_to_msg(self.plant.true_state(), stamp))
+        self.odom_pub.publish(interfaces.odom_to_msg(self.plant.measure(), stamp))
+        self.odom_published += 1
 
     def watch(self) -> None:
         """The motor watchdog and the crash report, once per tick (docs/failsafes.md)."""

@@ -58,6 +58,7 @@ def run(args: argparse.Namespace) -> int:
     from quad_msgs_util.bag.store import read_bag
 
     from ..graph import fly
+    from ..progress import RunsProgress
 
     s = scenario_from(args)
     duration = args.duration if args.duration is not None else s.duration_s
@@ -72,7 +73,8 @@ def run(args: argparse.Namespace) -> int:
                 f'[demo] flying {s.name} over ROS 2, attitude loop {mode}, {duration:g} s, recording {out / mode} ...',
                 file=sys.stderr,
             )
-        flight = fly(s, mode, duration, record=out / mode)
+        with RunsProgress(duration, 's', f'{mode} flight', False if args.json else None) as bar:
+            flight = fly(s, mode, duration, record=out / mode, progress=bar.fraction)
         codes_ok &= all(c == 0 for c in flight.exit_codes.values())
         results[mode] = bag_flight(read_bag(out / mode, allow_incomplete=False), s.transient_s)
         results[mode].update(scenario=s.name, mode=mode)

@@ -65,6 +65,7 @@ def register(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..graph import fly
+    from ..progress import RunsProgress
 
     clocks = [
         flag
@@ -83,17 +84,19 @@ def run(args: argparse.Namespace) -> int:
         clock = f'simulated time at {rtf:g} x real time' if rtf else 'wall time'
         clock = 'synchronous simulated time' if args.sync else clock
         print(f'flying {s.name} in {args.mode} mode for {duration:g} s over ROS 2 on {clock} ...', file=sys.stderr)
-    flight = fly(
-        s,
-        args.mode,
-        duration,
-        workdir=args.workdir,
-        rtf=rtf,
-        namespace=args.namespace,
-        record=args.record,
-        sync=args.sync,
-        one_process=args.one_process,
-    )
+    with RunsProgress(duration, 's', 'flight', False if args.json else None) as bar:
+        flight = fly(
+            s,
+            args.mode,
+            duration,
+            workdir=args.workdir,
+            rtf=rtf,
+            namespace=args.namespace,
+            record=args.record,
+            sync=args.sync,
+            one_process=args.one_process,
+            progress=bar.fraction,
+        )
     print(json.dumps(flight.report) if args.json else flight_text(flight.report))
     for line in missed_sample_warnings(flight.report):
         print(f'quad: warning: {line}', file=sys.stderr)
