@@ -42,7 +42,7 @@ def test_the_tuned_demo_point_saves_most_messages_within_its_tracking_bounds():
 
 @pytest.mark.slow
 def test_paper001_monte_carlo_in_event_mode_keeps_every_run_within_spec():
-    # bench, 1000 runs: 90.4 % saved, 998 of 1000 within spec (docs/results.md)
+    # bench, 1000 runs: 90.5 % saved, 999 of 1000 within spec (docs/results.md)
     sc = _event_and_periodic('paper001', runs=50, draws=True)
     assert sc['share_within_spec'] >= 0.98
     assert sc['saving_pct'] >= 89.5
