@@ -144,9 +144,14 @@ def _run_dask(
     if address is None:
         n = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
         # One single-threaded worker process per core: the chunks are numpy loops holding the GIL.
-        cluster = LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
-        )
+        # Without a dashboard nobody reads the workers' statistical profiler, which samples the
+        # running chunk's stack every 10 ms under the GIL.
+        import dask
+
+        with dask.config.set({'distributed.worker.profile.enabled': False}):
+            cluster = LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
+            )
     try:
         # The connect timeout is the user's Dask config (distributed.comm.timeouts.connect, 30 s).
         client = Client(cluster if cluster is not None else address)
