@@ -154,3 +154,8 @@ def test_an_unreachable_scheduler_is_one_line(monkeypatch):
     assert out.returncode == 1
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and 'no Dask scheduler answers at tcp://127.0.0.1:9' in lines[0], out.stderr
+
+
+def test_a_scheduler_with_the_processes_backend_is_refused():
+    out = run_quad('montecarlo', '--runs', '2', '--backend', 'processes', '--scheduler', 'tcp://127.0.0.1:9')
+    assert out.returncode == 1 and 'needs the dask backend' in out.stderr, out.stderr

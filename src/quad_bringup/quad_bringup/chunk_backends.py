@@ -58,6 +58,8 @@ def run_chunks(
     on_progress(fraction of the whole work done, weighted by weights) about twice a second."""
     if backend not in BACKENDS:
         raise BackendError(f'unknown backend {backend!r}: one of {", ".join(BACKENDS)}')
+    if backend == 'processes' and scheduler:
+        raise BackendError(f'--scheduler {scheduler} needs the dask backend, not processes')
     if not jobs:
         return [], {'backend': backend, 'workers': 0, 'peak_worker_rss_mb': 0.0}
     total = float(sum(weights))
