@@ -224,9 +224,13 @@ def test_rotor_output_sends_each_command_through_the_mixer_as_rotor_thrusts(tmp_
         return m.header.stamp.sec, m.header.stamp.nanosec
 
     rotors = {stamp(r): r for r in got['rotors']}
-    pairs = [(c, rotors[stamp(c)]) for c in got['control'] if stamp(c) in rotors]
-    # The node keeps sending until it is stopped: the last command may arrive without its rotors.
-    assert stats['sent'] > 10 and len(pairs) >= len(got['control']) - 1 > 10, (stats, len(pairs))
+    # The node keeps sending until it is stopped, and this listener takes one message per spin:
+    # commands after the last rotor message it took may have theirs still queued. Every command
+    # up to that one has its rotors.
+    last = max(rotors, default=(0, 0))
+    taken = [c for c in got['control'] if stamp(c) <= last]
+    pairs = [(c, rotors[stamp(c)]) for c in taken if stamp(c) in rotors]
+    assert stats['sent'] > 10 and len(pairs) == len(taken) > 10, (stats, len(pairs), len(taken))
     mixer = Mixer([PAPER002])
     for c, r in pairs:
         assert list(r.name) == ['rotor_0', 'rotor_1', 'rotor_2', 'rotor_3']
