@@ -321,7 +321,7 @@ def fly(
             end = t_end + (0.5 * s.physics_dt if sync else 0.0)
             done = launch.fly_until(monitor, end, duration_s, rtf, sync, scheduled, view, progress)
             if sync:
-                catch_up(monitor)
+                catch_up(monitor, sync_instants(s, duration_s))
             launch.stop_in_order(record is not None)
         finally:
             launch.stop_all()
@@ -601,18 +601,32 @@ class Launch:
         self.codes = {**stop(self.procs), **self.codes}
 
 
-def catch_up(monitor: Any) -> None:
+def catch_up(monitor: Any, instants: int = 0) -> None:
     """On synchronous time, before any writer stops: wait while the monitor is still taking the
-    commands the attitude loop said it sent (sync/done). A busy machine can leave the monitor
+    commands the attitude loop said it sent (sync/done) and the true state of every one of the
+    flight's instants. A busy machine can leave the monitor
     far behind the flight, and a writer that exits takes with it what it had not delivered.
     Gives up once nothing arrives for STALL_S (the report then shows what is missing)."""
     taken, last_move = -1, time.monotonic()
-    while (now_taken := monitor.count(interfaces.CONTROL)) < monitor.published_by('attitude_controller'):
-        if now_taken > taken:
-            taken, last_move = now_taken, time.monotonic()
+
+    def missing() -> tuple[bool, int]:
+        control, truth = monitor.count(interfaces.CONTROL), monitor.count(interfaces.GROUND_TRUTH)
+        behind = control < monitor.published_by('attitude_controller') or truth < instants
+        return behind, control + truth
+
+    while (state := missing())[0]:
+        if state[1] > taken:
+            taken, last_move = state[1], time.monotonic()
         if time.monotonic() - last_move > STALL_S:
             return
         time.sleep(0.05)
+
+
+def sync_instants(s: Scenario, duration_s: float) -> int:
+    """The instants of a synchronous flight of duration_s: where a loop is due, from 0 to the end."""
+    n_outer, n_inner = (int(round(1.0 / (rate * s.physics_dt))) for rate in (s.outer_rate_hz, s.inner_rate_hz))
+    k = np.arange(int(round(duration_s / s.physics_dt)) + 1)
+    return int(np.sum((k % n_outer == 0) | (k % n_inner == 0)))
 
 
 def read_node_stats(workdir: Path) -> dict[str, Any]:
