@@ -624,7 +624,10 @@ def catch_up(monitor: Any, instants: int = 0) -> None:
 
 def sync_instants(s: Scenario, duration_s: float) -> int:
     """The instants of a synchronous flight of duration_s: where a loop is due, from 0 to the end."""
-    n_outer, n_inner = (int(round(1.0 / (rate * s.physics_dt))) for rate in (s.outer_rate_hz, s.inner_rate_hz))
+    from .core.lockstep import _steps
+
+    n_outer = _steps(1.0 / s.outer_rate_hz, s.physics_dt, 'outer loop')
+    n_inner = _steps(1.0 / s.inner_rate_hz, s.physics_dt, 'inner loop')
     k = np.arange(int(round(duration_s / s.physics_dt)) + 1)
     return int(np.sum((k % n_outer == 0) | (k % n_inner == 0)))
 

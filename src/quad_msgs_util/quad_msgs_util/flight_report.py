@@ -51,8 +51,10 @@ def _scored(
     data: dict,
     transient_s: float,
     reference_at: Callable[[np.ndarray], np.ndarray] | None,
+    source: str,
 ) -> tuple[dict[str, Any], dict[str, Any]]:
-    """(tracking, attitude) metrics of state rows [x, y, z, roll, pitch, yaw] at times t."""
+    """(tracking, attitude) metrics of state rows [x, y, z, roll, pitch, yaw] at times t;
+    tracking says which state it scored (source)."""
     _, _, ref_t, ref = data[interfaces.REFERENCE]
     if len(t) < 2 or (reference_at is None and len(ref_t) < 2):
         return {}, {}
@@ -60,7 +62,7 @@ def _scored(
         ref_pos = reference_at(t)
     else:
         ref_pos = np.stack([np.interp(t, ref_t, ref[:, k]) for k in range(3)], axis=1)
-    tracking = metrics.tracking_metrics(t, states[:, :3], ref_pos, transient_s)
+    tracking = {**metrics.tracking_metrics(t, states[:, :3], ref_pos, transient_s), 'source': source}
     attitude: dict[str, Any] = {}
     sp_t, sp = data[interfaces.ATTITUDE_SETPOINT][2], data[interfaces.ATTITUDE_SETPOINT][3]
     if len(sp_t):
@@ -96,7 +98,7 @@ def flight_report(
     inside = (odom_arr >= t_start) & (odom_arr <= t_end)
     if len(ref_t) >= 2 and reference_at is None:  # where the reference topic can be interpolated
         inside &= (odom_t >= ref_t[0]) & (odom_t <= ref_t[-1])
-    measured = _scored(odom_t[inside], odom[inside], data, transient_s, reference_at)
+    measured = _scored(odom_t[inside], odom[inside], data, transient_s, reference_at, 'odometry')
     scored = measured
     if truth is not None and np.sum(inside) >= 2:
         # The true state at the instants of the odometry scored above.
@@ -104,11 +106,8 @@ def flight_report(
         lo, hi = odom_t[inside][0], odom_t[inside][-1]
         keep = (t_t >= lo - 1e-9) & (t_t <= hi + 1e-9)
         if np.sum(keep) >= 2:
-            scored = _scored(t_t[keep], t_values[keep], data, transient_s, reference_at)
-            scored[0]['source'] = 'ground_truth'
+            scored = _scored(t_t[keep], t_values[keep], data, transient_s, reference_at, 'ground_truth')
     tracking, attitude = scored
-    if tracking and 'source' not in tracking:
-        tracking['source'] = 'odometry'
 
     ctl_arr, _, ctl_t, ctl = data[interfaces.CONTROL]
     in_ctl = (ctl_arr >= t_start) & (ctl_arr <= t_end)

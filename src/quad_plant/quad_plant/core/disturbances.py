@@ -65,13 +65,16 @@ class RowNormals:
         self._rows_block = np.empty((0, 0, 0))
         self._rows_next = 0
 
+    def _check(self, batch: int) -> None:
+        if batch != len(self.generators):
+            raise ValueError(f'{len(self.generators)} random generators for a batch of {batch}')
+
     def rows(self, batch: int, width: int) -> np.ndarray:
         """(batch, width): a shared generator fills it row by row; per row each row's own next
         width numbers (drawn ROW_BLOCK at a time, which gives the same numbers)."""
         if self.shared:
             return self.generators[0].standard_normal((batch, width))
-        if batch != len(self.generators):
-            raise ValueError(f'{len(self.generators)} random generators for a batch of {batch}')
+        self._check(batch)
         if self._rows_next >= self._rows_block.shape[1] or self._rows_block.shape[2] != width:
             self._rows_block = np.stack([g.standard_normal((self.ROW_BLOCK, width)) for g in self.generators])
             self._rows_next = 0
@@ -83,8 +86,7 @@ class RowNormals:
         """(*shape, batch): for a shared generator in that order, per row each row's own."""
         if self.shared:
             return self.generators[0].standard_normal((*shape, batch))
-        if batch != len(self.generators):
-            raise ValueError(f'{len(self.generators)} random generators for a batch of {batch}')
+        self._check(batch)
         return np.stack([g.standard_normal(shape) for g in self.generators], axis=-1)
 
 
@@ -189,7 +191,6 @@ class MeasurementNoise:
     # Samples per draw: 16 x 500 rows x 12 normals stays in the L2 cache (measured 65 us per
     # sample of 500 rows, against 82 us with blocks of 256).
     BLOCK = 16
-    ROW_BLOCK = 256
 
     def __init__(self, params: NoiseParams, rng: np.random.Generator | RowNormals) -> None:
         self.p = params
@@ -213,7 +214,7 @@ class MeasurementNoise:
         the per-call overhead."""
         if self._next >= len(self._block) or self._block.shape[2] != batch:
             # A generator per row pays one call per row and block: longer blocks amortise it.
-            block = self.BLOCK if self.rng.shared else self.ROW_BLOCK
+            block = self.BLOCK if self.rng.shared else RowNormals.ROW_BLOCK
             self._block = self.rng.columns(batch, block, 12)
             self._next = 0
         z = self._block[self._next]
