@@ -70,3 +70,53 @@ class LoopTiming:
             'jitter_p50_s': p50,
             'jitter_p99_s': p99,
         }
+
+
+class DurationHistogram:
+    """Percentiles of a flight's durations (latencies, gaps) in constant memory: log-spaced bins
+    of relative width RESOLUTION between LOW_S and HIGH_S, a percentile read back to within
+    that width (docs/reliability.md, soak). Durations below LOW_S (including negative ones, a
+    clock offset between machines) count in the lowest bin, above HIGH_S in the highest; the
+    exact minimum and maximum are kept."""
+
+    LOW_S = 1e-7
+    HIGH_S = 1e3
+    RESOLUTION = 0.01
+
+    def __init__(self) -> None:
+        self._log_low = np.log(self.LOW_S)
+        self._log_step = np.log1p(self.RESOLUTION)
+        self._counts = np.zeros(int(np.ceil(np.log(self.HIGH_S / self.LOW_S) / self._log_step)) + 1, dtype=np.int64)
+        self.count = 0
+        self.total = 0.0
+        self.minimum = float('inf')
+        self.maximum = float('-inf')
+
+    def add(self, duration_s: float) -> None:
+        if not np.isfinite(duration_s):
+            return
+        self.count += 1
+        self.total += duration_s
+        self.minimum = min(self.minimum, duration_s)
+        self.maximum = max(self.maximum, duration_s)
+        position = (np.log(duration_s) - self._log_low) / self._log_step if duration_s > self.LOW_S else 0.0
+        self._counts[min(int(position), len(self._counts) - 1)] += 1
+
+    @property
+    def mean(self) -> float | None:
+        return self.total / self.count if self.count else None
+
+    def percentile(self, q: float) -> float | None:
+        """The q-th percentile (0..100): the geometric centre of the bin that holds it, clipped
+        to the exact extremes (the extreme itself in an out-of-range bin); None before the first
+        duration."""
+        if self.count == 0:
+            return None
+        rank = q / 100.0 * (self.count - 1)
+        k = int(np.searchsorted(np.cumsum(self._counts), rank, side='right'))
+        if k == 0 and self.minimum < self.LOW_S:
+            return self.minimum  # the lowest bin holds everything below its range
+        if k == len(self._counts) - 1 and self.maximum > self.HIGH_S:
+            return self.maximum
+        centre = float(np.exp(self._log_low + (k + 0.5) * self._log_step))
+        return min(max(centre, self.minimum), self.maximum)

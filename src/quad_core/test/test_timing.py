@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from quad_core.timing import WINDOW, LoopTiming
+from quad_core.timing import WINDOW, DurationHistogram, LoopTiming
 
 
 def test_a_regular_loop_misses_nothing():
@@ -60,3 +60,29 @@ def test_memory_does_not_grow_with_the_flight():
 def test_period_must_be_positive():
     with pytest.raises(ValueError, match='positive'):
         LoopTiming(0.0)
+
+
+def test_duration_percentiles_match_the_exact_ones_within_the_bin_width():
+    rng = np.random.default_rng(3)
+    durations = rng.lognormal(np.log(2e-4), 0.8, 20000)
+    hist = DurationHistogram()
+    for d in durations:
+        hist.add(float(d))
+    for q in (1, 50, 90, 99, 99.9):
+        assert hist.percentile(q) == pytest.approx(np.percentile(durations, q), rel=1.5 * DurationHistogram.RESOLUTION)
+    assert (hist.minimum, hist.maximum, hist.count) == (durations.min(), durations.max(), len(durations))
+    assert hist.mean == pytest.approx(durations.mean(), rel=1e-12)
+
+
+def test_a_duration_histogram_costs_the_same_memory_for_any_flight_length():
+    hist = DurationHistogram()
+    size = hist._counts.nbytes
+    for d in np.linspace(-1e-3, 2e3, 100000):
+        hist.add(float(d))
+    hist.add(float('nan'))
+    assert hist._counts.nbytes == size and hist.count == 100000
+    assert hist.percentile(0) == -1e-3 and hist.percentile(100) == 2e3
+
+
+def test_an_empty_histogram_has_no_percentile():
+    assert DurationHistogram().percentile(50) is None
