@@ -243,7 +243,8 @@ def read_bag(path: str | os.PathLike, allow_incomplete: bool = True) -> Bag:
     problem = ''
     header_seen = False
     with open(mcap_path, 'rb') as fh:
-        reader = StreamReader(fh, record_size_limit=1 << 30)
+        # Chunk CRCs checked: a flipped bit ends the readable part, never yields an altered message.
+        reader = StreamReader(fh, record_size_limit=1 << 30, validate_crcs=True)
         try:
             for record in reader.records:
                 if isinstance(record, Header):
