@@ -107,6 +107,13 @@ def _acked(pub) -> None:
     assert pub.wait_for_all_acked(Duration(seconds=10))
 
 
+def _framed(msg, node, frame):
+    """Stamped now in frame: well-formed but for its values (frames and stamps: test_input_storms)."""
+    msg.header.frame_id = frame
+    msg.header.stamp = node.get_clock().now().to_msg()
+    return msg
+
+
 def test_attitude_node_drops_and_counts_malformed_odometry_and_setpoints(tmp_path):
     def publish(node, proc):
         odom_pub = node.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
@@ -120,12 +127,13 @@ def test_attitude_node_drops_and_counts_malformed_odometry_and_setpoints(tmp_pat
             m.twist.twist.angular.y = math.inf if bad == 1 else 0.0
             if bad == 2:
                 m.pose.pose.orientation.w = 0.5  # not a unit quaternion
-            odom_pub.publish(m)
+            odom_pub.publish(_framed(m, node, interfaces.WORLD_FRAME))
             _acked(odom_pub)
         sp = JointState(name=['roll', 'pitch'], position=[0.0, 0.0])
-        sp_pub.publish(sp)
+        sp_pub.publish(_framed(sp, node, interfaces.BODY_FRAME))
         _acked(sp_pub)
-        sp_pub.publish(JointState(name=['roll', 'pitch', 'yaw', 'thrust'], position=[0.0, math.nan, 0.0, 15.0]))
+        sp = JointState(name=['roll', 'pitch', 'yaw', 'thrust'], position=[0.0, math.nan, 0.0, 15.0])
+        sp_pub.publish(_framed(sp, node, interfaces.BODY_FRAME))
         _acked(sp_pub)
         time.sleep(0.5)
 
@@ -147,9 +155,9 @@ def test_position_node_drops_and_counts_malformed_odometry_and_references(tmp_pa
             m = Odometry()
             m.pose.pose.orientation.w = 1.0 if bad == 0 else 2.0  # NaN velocity; not a unit quaternion
             m.twist.twist.linear.z = math.nan if bad == 0 else 0.0
-            odom_pub.publish(m)
+            odom_pub.publish(_framed(m, node, interfaces.WORLD_FRAME))
             _acked(odom_pub)
-        ref_pub.publish(MultiDOFJointTrajectory())  # no points
+        ref_pub.publish(_framed(MultiDOFJointTrajectory(), node, interfaces.WORLD_FRAME))  # no points
         _acked(ref_pub)
         nan_point = interfaces.reference_to_msg(
             RefSample(0.0, np.array([0.0, math.nan, 1.0]), np.zeros(3), np.zeros(3)), 0.0
@@ -173,7 +181,7 @@ def test_plant_drops_malformed_commands_and_stays_held(tmp_path):
         for value in (math.nan, -5.0, math.inf):
             m = WrenchStamped()
             m.wrench.force.z = value
-            pub.publish(m)
+            pub.publish(_framed(m, node, interfaces.BODY_FRAME))
             _acked(pub)
         time.sleep(0.3)
 
@@ -206,12 +214,12 @@ def test_rotor_output_sends_each_command_through_the_mixer_as_rotor_thrusts(tmp_
         executor.add_node(node)
         for k in range(40):
             m = Odometry()
-            m.header.frame_id = 'odom'
             m.pose.pose.position.z = 1.0
             m.pose.pose.orientation.w = 1.0
-            odom_pub.publish(m)
+            odom_pub.publish(_framed(m, node, interfaces.WORLD_FRAME))
             roll = 0.05 * (k % 5)
-            sp_pub.publish(JointState(name=['roll', 'pitch', 'yaw', 'thrust'], position=[roll, 0.0, 0.0, 15.0]))
+            sp = JointState(name=['roll', 'pitch', 'yaw', 'thrust'], position=[roll, 0.0, 0.0, 15.0])
+            sp_pub.publish(_framed(sp, node, interfaces.BODY_FRAME))
             executor.spin_once(timeout_sec=0.02)
         for _ in range(20):
             executor.spin_once(timeout_sec=0.05)

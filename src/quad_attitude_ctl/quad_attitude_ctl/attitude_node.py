@@ -106,8 +106,10 @@ class AttitudeNode(QuadNode):
             self.rotor_pub = self.create_publisher(JointState, interfaces.ROTOR_THRUSTS, control_qos)
         self.stats_pub = self.create_publisher(DiagnosticStatus, interfaces.TRANSMISSIONS, interfaces.STATE_QOS)
         self.declare_wait_readers()
-        self.subscribe_odometry(self.on_sync_odometry if self.sync else None)
-        self.create_subscription(JointState, interfaces.ATTITUDE_SETPOINT, self.on_setpoint, interfaces.COMMAND_QOS)
+        self.subscribe_odometry(self.on_sync_odometry if self.sync else None, self.sync)
+        setpoint_qos = interfaces.output_qos(interfaces.INPUT_QOS, self.sync)
+        self.create_subscription(JointState, interfaces.ATTITUDE_SETPOINT, self.on_setpoint, setpoint_qos)
+        self.single_publisher_topics = [interfaces.ATTITUDE_SETPOINT]
         self.setpoint = None
         self.setpoint_t = -float('inf')
         self.setpoint_rx = -float('inf')  # node clock at the last valid setpoint
@@ -144,7 +146,12 @@ class AttitudeNode(QuadNode):
     def retune_trigger(self, params: object) -> None:
         self.triggers['event'].retune(params)
 
+    def odom_max_age_s(self) -> float | None:
+        return self.failsafe.p.odom_timeout_s
+
     def on_setpoint(self, msg: JointState) -> None:
+        if not self.admit('setpoint', msg.header, interfaces.BODY_FRAME, self.failsafe.p.setpoint_timeout_s):
+            return
         sp = interfaces.setpoint_from_msg(msg)
         if sp is None:
             self.drop('setpoint')
@@ -198,6 +205,8 @@ class AttitudeNode(QuadNode):
             'jitter_p99_us': -1 if p99 is None else round(1e6 * p99),
             'dropped_odom': self.dropped.get('odom', 0),
             'dropped_setpoint': self.dropped.get('setpoint', 0),
+            **{f'dropped_{k}': n for k, n in self.dropped.items()},
+            'second_publisher_episodes': sum(self.publisher_conflicts.values()),
             'failsafe_sent': self.failsafe_sent,
             **{f'failsafe_{s}': n for s, n in self.failsafe.transitions.items()},
         }

@@ -20,6 +20,9 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from quad_msgs_util import interfaces
 from quad_msgs_util.flight_report import TOPICS, TRANSMISSIONS_TOPIC, message_row, transmissions_counters
 
+# On wall and paced time a message this much older than the monitor's clock is no part of the flight.
+MAX_AGE_S = 30.0
+
 
 class Monitor(Node):
     """Records (arrival time, stamp, values) per topic; thread-safe snapshot()."""
@@ -40,6 +43,7 @@ class Monitor(Node):
             parameter_overrides=[Parameter('use_sim_time', Parameter.Type.BOOL, use_sim_time)],
         )
         self.lock = threading.Lock()
+        self.world_frame = ''
         self.rows: dict[str, list] = {t: [] for t in (*TOPICS, interfaces.GROUND_TRUTH)}
         self.transmissions: dict[str, int] = {}
         qos = interfaces.output_qos(interfaces.MONITOR_QOS, sync)
@@ -91,10 +95,27 @@ class Monitor(Node):
             self.rows[topic].append((self._now(), time.monotonic(), stamp, values))
 
     def _on(self, topic: str, msg: Any) -> None:
+        if not self._plausible(topic, msg.header):
+            return
         # The true state is an Odometry like the measured one.
         row = message_row(interfaces.ODOM if topic == interfaces.GROUND_TRUTH else topic, msg)
         if row is not None:
             self._add(topic, *row)
+
+    def _plausible(self, topic: str, header: Any) -> bool:
+        """What the nodes would drop is not flown (docs/reliability.md: a second publisher may
+        send anything): commands outside the body frame, states and references outside the
+        odometry's frame, stamps far from the monitor's clock."""
+        if topic in (interfaces.CONTROL, interfaces.ATTITUDE_SETPOINT):
+            frame = interfaces.BODY_FRAME
+        else:
+            frame = self.world_frame or header.frame_id
+            if topic == interfaces.ODOM and not self.world_frame:
+                self.world_frame = header.frame_id
+        if header.frame_id != frame:
+            return False
+        max_age = None if self.sync else MAX_AGE_S  # on sync a monitor may lag its flight by any amount
+        return interfaces.stamp_problem(interfaces.stamp_to_sec(header.stamp), self._now(), max_age) is None
 
     def _stats(self, msg: DiagnosticStatus) -> None:
         with self.lock:

@@ -5,16 +5,18 @@ Units SI, frames REP 103 (world ENU, body FLU), quaternions x, y, z, w.
 
 | topic              | type                                  | QoS                        |
 |--------------------|---------------------------------------|----------------------------|
-| odom               | nav_msgs/Odometry                     | reliable, keep last 10     |
-| reference          | trajectory_msgs/MultiDOFJointTrajectory | reliable, keep last 10   |
-| attitude_setpoint  | sensor_msgs/JointState (roll, pitch, yaw, thrust) | reliable, pub 20 / sub 1 |
-| control            | geometry_msgs/WrenchStamped           | reliable, pub 20 / sub 1   |
+| odom               | nav_msgs/Odometry                     | reliable, pub 10 / sub 100 |
+| reference          | trajectory_msgs/MultiDOFJointTrajectory | reliable, pub 10 / sub 100 |
+| attitude_setpoint  | sensor_msgs/JointState (roll, pitch, yaw, thrust) | reliable, pub 20 / sub 100 |
+| control            | geometry_msgs/WrenchStamped           | reliable, pub 20 / sub 100 |
 | ~/transmissions    | diagnostic_msgs/DiagnosticStatus      | reliable, depth 10         |
 | goal_pose          | geometry_msgs/PoseStamped (a goal)    | reliable, keep last 10     |
 | path               | nav_msgs/Path (waypoints)             | reliable, keep last 10     |
 
-A converter that returns None has found the message malformed (wrong names, NaN, not a unit
-quaternion); the node drops it and counts it, and never integrates it.
+A converter that returns None has found the message malformed (wrong names, NaN, a value beyond
+MAX_MAGNITUDE, not a unit quaternion); the node drops it and counts it, and never integrates
+it. A well-formed input in the wrong frame or stamped too old or ahead of the node's clock is
+dropped and counted too (QuadNode.admit, docs/reliability.md).
 """
 
 from __future__ import annotations
@@ -58,12 +60,17 @@ def _reliable(depth: int, durability: DurabilityPolicy = DurabilityPolicy.VOLATI
     )
 
 
-# A lost event is never resent: a command subscriber keeps only the newest sample, reliably.
+# What an adapter subscribes commands with: reliable, the newest sample (docs/adapter.md).
 COMMAND_QOS = _reliable(1)
 # The command publishers keep a few more: a reliable writer that keeps one sample replaces it
 # before a slow reader (a recorder on a busy machine) acknowledged it, and that reader loses it.
-# The controllers' own subscriptions still keep only the newest (COMMAND_QOS).
 COMMAND_PUB_QOS = _reliable(20)
+# The cascade's own input queues (control, attitude_setpoint, odom, reference): deep enough that
+# a flood from another publisher on the topic (a rogue controller, an input storm at 1 kHz)
+# cannot push the cascade's own message out before the node takes it; taking a backlog in
+# order ends on the newest sample, so nothing is older than with a queue of one
+# (docs/reliability.md, input storms).
+INPUT_QOS = _reliable(100)
 # Reliable publishers match both reliable and best-effort subscribers of other stacks.
 STATE_QOS = _reliable(10)
 # A loop's 'done' must reach a plant that starts later: kept for late joiners, never dropped.
@@ -77,7 +84,9 @@ SYNC_HISTORY = 10000
 
 
 def output_qos(base: QoSProfile, sync: bool) -> QoSProfile:
-    """The QoS of a vehicle output: base, or on synchronous time base with SYNC_HISTORY samples."""
+    """The QoS of a vehicle output, and of a loop's input: base, or on synchronous time base with
+    SYNC_HISTORY samples (a flood from another publisher cannot push an instant's own message
+    out of a reader's queue, docs/reliability.md)."""
     if not sync:
         return base
     return _reliable(max(base.depth, SYNC_HISTORY), base.durability)
@@ -93,8 +102,27 @@ def sec_to_stamp(t: float, stamp) -> None:
     stamp.nanosec = min(int(round((t - sec) * 1e9)), 999_999_999)
 
 
+# No quantity of a quadrotor in SI units comes near this: a larger value is a corrupt message,
+# not a command to clamp (docs/reliability.md, input storms).
+MAX_MAGNITUDE = 1e6
+# How far ahead of the receiving node's clock an input may be stamped (clock offsets between
+# machines, a simulated clock read a little late); beyond it the stamp is wrong.
+FUTURE_TOLERANCE_S = 0.5
+
+
 def _finite(*values: float) -> bool:
-    return all(math.isfinite(v) for v in values)
+    """Finite and plausible: |v| <= MAX_MAGNITUDE."""
+    return all(math.isfinite(v) and abs(v) <= MAX_MAGNITUDE for v in values)
+
+
+def stamp_problem(stamp_s: float, now_s: float, max_age_s: float | None) -> str | None:
+    """'stale' when the stamp is older than max_age_s (None or 0: no limit), 'future' when it is
+    more than FUTURE_TOLERANCE_S ahead of now_s, else None (docs/reliability.md)."""
+    if stamp_s > now_s + FUTURE_TOLERANCE_S:
+        return 'future'
+    if max_age_s and now_s - stamp_s > max_age_s:
+        return 'stale'
+    return None
 
 
 def odom_to_msg(
@@ -228,7 +256,7 @@ def reference_from_msg(msg: MultiDOFJointTrajectory) -> RefSample | None:
         acc = np.array([a.linear.x, a.linear.y, a.linear.z])
         yaw_acc = a.angular.z
     ref = RefSample(stamp_to_sec(msg.header.stamp), pos, vel, acc, yaw, yaw_rate, yaw_acc, roll, pitch)
-    return ref if ref.is_finite() else None
+    return ref if _finite(*pos, *vel, *acc, yaw, yaw_rate, yaw_acc, roll, pitch) else None
 
 
 def rotor_thrusts_to_msg(f: np.ndarray, t: float) -> JointState:

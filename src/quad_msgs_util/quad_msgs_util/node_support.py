@@ -325,6 +325,7 @@ def _program() -> str:
 
 DIAGNOSTICS_PERIOD_S = 1.0
 MISSED_WARN_SHARE = 0.01  # more missed samples than this is WARN (as ./quad fly warns)
+DROP_LOG_PERIOD_S = 5.0  # one log line per kind of dropped input at most this often
 
 
 class QuadNode(Node):
@@ -336,11 +337,15 @@ class QuadNode(Node):
         super().__init__(name, **kwargs)
         self.live = LiveParameters(self)
         self.dropped: dict[str, int] = {}
+        self._drop_logged: dict[str, float] = {}  # kind -> steady time of its last log line
         self.taken: dict[str, int] = {}
         self.meas = None
         self.odom_rx = -float('inf')  # node clock (s) at the last valid odometry
         self.odom_frame = ''
         self.timing: LoopTiming | None = None
+        self.single_publisher_topics: list[str] = []  # command topics that must have one publisher
+        self.publisher_conflicts: dict[str, int] = {}  # topic -> episodes with more than one
+        self._conflicted: set[str] = set()
         self._last_sample_t: float | None = None
         self._start_diagnostics()
 
@@ -382,6 +387,12 @@ class QuadNode(Node):
         fresh_drops = any(n > last_dropped.get(k, 0) for k, n in self.dropped.items())
         if level == DiagnosticStatus.OK and fresh_drops:
             level, message = DiagnosticStatus.WARN, 'malformed input dropped'
+        conflicts = self.check_publishers()
+        for topic, names in conflicts.items():
+            values[f'publishers on {topic}'] = ', '.join(names)
+        if conflicts:
+            level = DiagnosticStatus.ERROR
+            message = '; '.join(f'{len(n)} publishers on {t}' for t, n in conflicts.items())
         self._diag_last = (now, dict(self.taken), dict(self.dropped))
         msg = DiagnosticArray()
         msg.header.stamp = self.get_clock().now().to_msg()
@@ -390,6 +401,22 @@ class QuadNode(Node):
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         msg.status = [status]
         self._diag_pub.publish(msg)
+
+    def check_publishers(self) -> dict[str, list[str]]:
+        """Command topics with more than one publisher now (a rogue or a duplicated controller):
+        topic -> the publishing nodes. Each new episode is logged once and counted; the
+        messages stay validated one by one (docs/reliability.md, a second publisher)."""
+        conflicts = {}
+        for topic in self.single_publisher_topics:
+            infos = self.get_publishers_info_by_topic(self.resolve_topic_name(topic))
+            if len(infos) > 1:
+                names = sorted(f'{i.node_namespace.rstrip("/")}/{i.node_name}' for i in infos)
+                conflicts[topic] = names
+                if topic not in self._conflicted:
+                    self.publisher_conflicts[topic] = self.publisher_conflicts.get(topic, 0) + 1
+                    self.get_logger().error(f'{len(infos)} publishers on {topic}: {", ".join(names)}')
+        self._conflicted = set(conflicts)
+        return conflicts
 
     def diagnostic_values(self) -> dict[str, Any]:
         """The node's own key/values on /diagnostics (nodes override); the loop timing if any."""
@@ -421,18 +448,50 @@ class QuadNode(Node):
         return True
 
     def drop(self, what: str, why: str = '') -> None:
-        """Count (and log, throttled) a message that was not used: malformed, or why says."""
-        self.dropped[what] = self.dropped.get(what, 0) + 1
-        said = f'{why} dropped' if why else f'dropped malformed {what} message'
-        self.get_logger().warning(f'{said} ({self.dropped[what]} so far)', throttle_duration_sec=5.0)
+        """Count (and log, at most every DROP_LOG_PERIOD_S per kind) a message that was not used:
+        malformed, or why says. The throttle is kept here: rclpy's own costs about 0.2 ms a call,
+        which a flood of bad messages turns into a starved node (docs/reliability.md)."""
+        import time
 
-    def subscribe_odometry(self, on_new: Callable[[], None] | None = None) -> None:
-        """Keep the newest valid odometry in self.meas (a one-row Measurement); on_new() after each."""
+        self.dropped[what] = self.dropped.get(what, 0) + 1
+        now = time.monotonic()
+        if now - self._drop_logged.get(what, -float('inf')) < DROP_LOG_PERIOD_S:
+            return
+        self._drop_logged[what] = now
+        said = f'{why} dropped' if why else f'dropped malformed {what} message'
+        self.get_logger().warning(f'{said} ({self.dropped[what]} so far)')
+
+    def odom_max_age_s(self) -> float | None:
+        """Odometry stamped older than this is dropped (nodes with an odometry timeout override)."""
+        return None
+
+    def admit(self, what: str, header: Any, frame: str | None, max_age_s: float | None) -> bool:
+        """Whether a well-formed input may be used: in frame (None: any) and stamped neither older
+        than max_age_s nor ahead of the node clock (interfaces.stamp_problem); otherwise it is
+        dropped and counted as <what>_frame, <what>_stale or <what>_future (docs/reliability.md)."""
+        from . import interfaces
+
+        if frame is not None and header.frame_id != frame:
+            self.drop(f'{what}_frame', f'{what} in frame {header.frame_id!r}, not {frame!r}:')
+            return False
+        stamp = interfaces.stamp_to_sec(header.stamp)
+        problem = interfaces.stamp_problem(stamp, self.clock_s(), max_age_s)
+        if problem is not None:
+            self.drop(f'{what}_{problem}', f'{what} stamped {stamp - self.clock_s():+.3f} s from now ({problem}):')
+            return False
+        return True
+
+    def subscribe_odometry(self, on_new: Callable[[], None] | None = None, sync: bool = False) -> None:
+        """Keep the newest valid odometry in self.meas (a one-row Measurement); on_new() after each.
+        The first valid odometry names the world frame: later ones in another frame are dropped."""
         from nav_msgs.msg import Odometry
 
         from . import interfaces
 
         def on_odom(msg: Odometry) -> None:
+            # Frame and stamp first: they are cheaper than the conversion, and a flood is mostly drops.
+            if not self.admit('odom', msg.header, self.odom_frame or None, self.odom_max_age_s()):
+                return
             m = interfaces.odom_from_msg(msg)
             if m is None:
                 self.drop('odom')
@@ -444,7 +503,7 @@ class QuadNode(Node):
                 if on_new is not None:
                     on_new()
 
-        self.create_subscription(Odometry, interfaces.ODOM, on_odom, interfaces.STATE_QOS)
+        self.create_subscription(Odometry, interfaces.ODOM, on_odom, interfaces.output_qos(interfaces.INPUT_QOS, sync))
 
     def declare_sync(self, period: float) -> bool:
         """The ``sync`` parameter: on synchronous simulated time the loop samples on each odometry

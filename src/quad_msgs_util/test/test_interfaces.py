@@ -98,3 +98,19 @@ def test_stamps_round_trip_to_the_nanosecond():
     msg = WrenchStamped()
     interfaces.sec_to_stamp(1797212983.123456789, msg.header.stamp)
     assert msg.header.stamp.sec == 1797212983 and abs(msg.header.stamp.nanosec - 123456789) <= 256
+
+
+def test_stamps_too_old_or_ahead_of_the_clock_are_named():
+    assert interfaces.stamp_problem(10.0, 10.2, 0.25) is None
+    assert interfaces.stamp_problem(10.0, 10.3, 0.25) == 'stale'
+    assert interfaces.stamp_problem(10.0, 1e6, None) is None  # no age limit
+    assert interfaces.stamp_problem(10.0 + interfaces.FUTURE_TOLERANCE_S + 0.01, 10.0, 0.25) == 'future'
+    assert interfaces.stamp_problem(10.0 + interfaces.FUTURE_TOLERANCE_S - 0.01, 10.0, 0.25) is None
+
+
+def test_values_beyond_any_quadrotor_are_malformed():
+    w = interfaces.wrench_to_msg(np.array([[15.0, 0.0, 0.0, 0.0]]), 1.0)
+    w.wrench.torque.y = 2 * interfaces.MAX_MAGNITUDE
+    assert interfaces.wrench_from_msg(w) is None
+    w.wrench.torque.y = -math.inf
+    assert interfaces.wrench_from_msg(w) is None

@@ -24,6 +24,7 @@ from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from quad_core.params import ParameterError
+from quad_core.timing import DurationHistogram
 from quad_core.vehicles import PER_AXIS_SCALES, SCALABLE, VEHICLES, get_vehicle
 from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
@@ -89,7 +90,9 @@ class PlantNode(QuadNode):
         )
         clock_qos = interfaces.output_qos(interfaces.STATE_QOS, sync) if sync else 10
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', clock_qos) if self.use_sim_time else None
-        self.create_subscription(WrenchStamped, interfaces.CONTROL, self.on_control, interfaces.COMMAND_QOS)
+        control_qos = interfaces.output_qos(interfaces.INPUT_QOS, sync)
+        self.create_subscription(WrenchStamped, interfaces.CONTROL, self.on_control, control_qos)
+        self.single_publisher_topics = [interfaces.CONTROL]
         if self.schedule is not None:
             from std_msgs.msg import Header
 
@@ -108,7 +111,10 @@ class PlantNode(QuadNode):
         self.motors_off_count = 0
         self.crash_reported = False
         self.odom_published = 0
-        self.latency: list[float] = []
+        self.odom_published_idle = 0  # before the first control command (a recorder may not have matched yet)
+        # Constant memory over any flight length (docs/reliability.md, soak); the first command's
+        # latency includes discovery and is left out.
+        self.latency = DurationHistogram()
         if self.schedule is None:
             self.create_timer(1.0 / self.tick_rate, self.on_tick, clock=self.wall)
         else:
@@ -172,7 +178,8 @@ class PlantNode(QuadNode):
             raise StartupError(str(e)) from None
         self.digest = SyncDigest()
         self.sync_finished = False
-        self.instant_wall: list[float] = []  # steady time at which each instant was published
+        self.instant_gaps = DurationHistogram()  # steady time from one published instant to the next
+        self.last_instant_wall: float | None = None
         return schedule
 
     def on_sync_start(self) -> None:
@@ -188,7 +195,10 @@ class PlantNode(QuadNode):
         self.publish_instant()
 
     def publish_instant(self) -> None:
-        self.instant_wall.append(time.monotonic())
+        now = time.monotonic()
+        if self.last_instant_wall is not None:
+            self.instant_gaps.add(now - self.last_instant_wall)
+        self.last_instant_wall = now
         self.digest.instant(self.plant.true_state().position[0])
         c = ClockMsg()
         interfaces.sec_to_stamp(self.plant.t, c.clock)
@@ -242,6 +252,8 @@ class PlantNode(QuadNode):
         return factors if len(factors) == 3 else factors[0]
 
     def on_control(self, msg: WrenchStamped) -> None:
+        if not self.admit_control(msg):
+            return
         u = interfaces.wrench_from_msg(msg)
         if u is None:
             self.drop('control')
@@ -254,6 +266,7 @@ class PlantNode(QuadNode):
                 self.t0_ros = self.get_clock().now().nanoseconds * 1e-9
             self.wall_start = time.monotonic()
             self.sim_at_start = self.plant.t
+            self.odom_published_idle = self.odom_published
             self.get_logger().info('first control command: integrating')
         if self.schedule is not None:
             self.received += 1
@@ -268,8 +281,24 @@ class PlantNode(QuadNode):
             self.motors_off = False
             self.get_logger().info(f'control back at t = {self.plant.t:.3f} s: motors on')
         arrival = self.get_clock().now().nanoseconds * 1e-9
-        self.latency.append(arrival - interfaces.stamp_to_sec(msg.header.stamp))
+        if self.received > 1:
+            self.latency.add(arrival - interfaces.stamp_to_sec(msg.header.stamp))
         self.plant.command(u)
+
+    def admit_control(self, msg: WrenchStamped) -> bool:
+        """In the body frame and stamped now (docs/reliability.md): on synchronous time exactly the
+        current instant, else within the motor watchdog's timeout of the node clock."""
+        if self.schedule is None:
+            return self.admit('control', msg.header, interfaces.BODY_FRAME, self.command_timeout or None)
+        if msg.header.frame_id != interfaces.BODY_FRAME:
+            self.drop('control_frame', f'control in frame {msg.header.frame_id!r}:')
+            return False
+        offset = interfaces.stamp_to_sec(msg.header.stamp) - self.plant.t
+        if abs(offset) > 0.5 * self.dt:
+            why = 'future' if offset > 0 else 'stale'
+            self.drop(f'control_{why}', f'control stamped {offset:+.6f} s off the instant:')
+            return False
+        return True
 
     def on_tick(self) -> None:
         self.advance()
@@ -368,19 +397,21 @@ class PlantNode(QuadNode):
     def close(self) -> None:
         wall = time.monotonic() - self.wall_start if self.started else 0.0
         flown = self.plant.t - self.sim_at_start
-        lat = np.array(self.latency[1:]) if len(self.latency) > 1 else np.zeros(0)
         stats = {
             'control_received': self.received,
             'control_dropped': self.dropped.get('control', 0),
+            'dropped': dict(self.dropped),
+            'second_publisher_episodes': sum(self.publisher_conflicts.values()),
             'state': self.state(),
             'motors_off': self.motors_off_count,
             'crashed': self.crash_report(),
             'odom_published': self.odom_published,
+            'odom_published_idle': self.odom_published_idle,
             'sim_time_s': flown,
             'wall_time_s': wall,
             'rtf': flown / wall if wall > 0 else None,
-            'latency_p50_s': float(np.percentile(lat, 50)) if len(lat) else None,
-            'latency_p99_s': float(np.percentile(lat, 99)) if len(lat) else None,
+            'latency_p50_s': self.latency.percentile(50),
+            'latency_p99_s': self.latency.percentile(99),
         }
         if self.schedule is not None:
             stats['sync'] = {**self.digest.report(), **self._instant_wall_times()}
@@ -391,13 +422,11 @@ class PlantNode(QuadNode):
 
     def _instant_wall_times(self) -> dict:
         """Wall time from one instant to the next on synchronous time: mean, p50, p99, max (s)."""
-        gaps = np.diff(self.instant_wall)
-        if not len(gaps):
+        gaps = self.instant_gaps
+        if not gaps.count:
             return {}
-        return {
-            f'instant_wall_{k}_s': float(v)
-            for k, v in zip(('mean', 'p50', 'p99', 'max'), (gaps.mean(), *np.percentile(gaps, [50, 99]), gaps.max()))
-        }
+        values = (gaps.mean, gaps.percentile(50), gaps.percentile(99), gaps.maximum)
+        return {f'instant_wall_{k}_s': float(v) for k, v in zip(('mean', 'p50', 'p99', 'max'), values)}
 
 
 def main(args: list[str] | None = None) -> None:

@@ -103,12 +103,12 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
             self.ref_pub = self.create_publisher(MultiDOFJointTrajectory, interfaces.REFERENCE, ref_qos)
         else:
             self.create_subscription(
-                MultiDOFJointTrajectory, interfaces.REFERENCE, self.on_reference, interfaces.STATE_QOS
+                MultiDOFJointTrajectory, interfaces.REFERENCE, self.on_reference, interfaces.INPUT_QOS
             )
         setpoint_qos = interfaces.output_qos(interfaces.COMMAND_PUB_QOS, self.sync)
         self.setpoint_pub = self.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, setpoint_qos)
         self.declare_wait_readers()
-        self.subscribe_odometry(self.on_sync_odometry if self.sync else None)
+        self.subscribe_odometry(self.on_sync_odometry if self.sync else None, self.sync)
         self.armed_sub = None
         if self.builtin is not None and not self.sync:
             self.armed_sub = self.create_subscription(
@@ -137,6 +137,8 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         self.reference_offset = np.array(offset)
 
     def on_first_control(self, msg: WrenchStamped) -> None:
+        if interfaces.wrench_from_msg(msg) is None or msg.header.frame_id != interfaces.BODY_FRAME:
+            return  # not a command of the attitude loop (docs/reliability.md)
         if self.t_start is None:
             self.t_start = self.get_clock().now().nanoseconds * 1e-9
             self.get_logger().info('vehicle flying: reference clock started')
@@ -144,7 +146,14 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
             self.destroy_subscription(self.armed_sub)
             self.armed_sub = None
 
+    def odom_max_age_s(self) -> float | None:
+        return self.odom_timeout
+
     def on_reference(self, msg: MultiDOFJointTrajectory) -> None:
+        # A trajectory's stamp may be its start (time_from_start counts from it): no age limit here,
+        # its arrival is what reference_timeout_s watches.
+        if not self.admit('reference', msg.header, self.odom_frame or interfaces.WORLD_FRAME, None):
+            return
         r = interfaces.reference_from_msg(msg)
         if r is None:
             self.drop('reference')

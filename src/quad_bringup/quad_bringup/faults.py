@@ -1,0 +1,200 @@
+"""Fault injection for the reliability campaign (docs/reliability.md): an input storm, an
+external publisher that sends every kind of bad message on the cascade's input topics."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from typing import Any
+
+from quad_msgs_util import interfaces
+
+FAR_S = 1000.0  # how far a stale or future stamp is from the receiver's clock
+
+
+def _stamp(header: Any, t: float) -> None:
+    interfaces.sec_to_stamp(t, header.stamp)
+
+
+def bad_control(kind: str, now: float) -> Any:
+    from geometry_msgs.msg import WrenchStamped
+
+    m = WrenchStamped()
+    m.header.frame_id = interfaces.BODY_FRAME
+    _stamp(m.header, now)
+    m.wrench.force.z = 15.0
+    if kind == 'nan':
+        m.wrench.force.z = math.nan
+    elif kind == 'inf':
+        m.wrench.torque.x = math.inf
+    elif kind == 'huge':
+        m.wrench.force.z = 1e9
+    elif kind == 'frame':
+        m.header.frame_id = 'map'
+    elif kind in ('stale', 'future'):
+        _stamp(m.header, now + (FAR_S if kind == 'future' else -FAR_S))
+    return m
+
+
+def bad_setpoint(kind: str, now: float) -> Any:
+    import numpy as np
+
+    m = interfaces.setpoint_to_msg(np.array([[0.3, -0.3, 1.0, 30.0]]), now)
+    if kind == 'nan':
+        m.position[0] = math.nan
+    elif kind == 'inf':
+        m.position[3] = math.inf
+    elif kind == 'huge':
+        m.position[3] = 1e9
+    elif kind == 'frame':
+        m.header.frame_id = 'map'
+    elif kind == 'names':
+        m.name = ['a', 'b', 'c', 'd']
+    elif kind in ('stale', 'future'):
+        _stamp(m.header, now + (FAR_S if kind == 'future' else -FAR_S))
+    return m
+
+
+def bad_odometry(kind: str, now: float) -> Any:
+    from nav_msgs.msg import Odometry
+
+    m = Odometry()
+    m.header.frame_id, m.child_frame_id = interfaces.WORLD_FRAME, interfaces.BODY_FRAME
+    _stamp(m.header, now)
+    m.pose.pose.orientation.w = 1.0
+    m.pose.pose.position.z = 5.0
+    if kind == 'nan':
+        m.pose.pose.position.x = math.nan
+    elif kind == 'inf':
+        m.twist.twist.linear.z = -math.inf
+    elif kind == 'huge':
+        m.pose.pose.position.z = 1e9
+    elif kind == 'frame':
+        m.header.frame_id = 'map'
+    elif kind == 'quaternion':
+        m.pose.pose.orientation.w = 0.0
+    elif kind in ('stale', 'future'):
+        _stamp(m.header, now + (FAR_S if kind == 'future' else -FAR_S))
+    return m
+
+
+def bad_reference(kind: str, now: float) -> Any:
+    import numpy as np
+
+    from quad_core.state import RefSample
+
+    ref = RefSample(0.0, np.array([3.0, 3.0, 3.0]), np.zeros(3), np.zeros(3), 0.0)
+    m = interfaces.reference_to_msg(ref, now)
+    tr = m.points[0].transforms[0]
+    if kind == 'nan':
+        tr.translation.x = math.nan
+    elif kind == 'inf':
+        m.points[0].velocities[0].linear.y = math.inf
+    elif kind == 'huge':
+        tr.translation.z = 1e9
+    elif kind == 'frame':
+        m.header.frame_id = 'map'
+    elif kind == 'empty':
+        m.points = []
+    elif kind == 'future':
+        _stamp(m.header, now + FAR_S)
+    return m
+
+
+# topic -> (message factory, the kinds of bad message it sends in turn)
+STORM_TOPICS: dict[str, tuple[Callable[[str, float], Any], tuple[str, ...]]] = {
+    interfaces.CONTROL: (bad_control, ('nan', 'inf', 'huge', 'frame', 'stale', 'future')),
+    interfaces.ATTITUDE_SETPOINT: (bad_setpoint, ('nan', 'inf', 'huge', 'frame', 'names', 'stale', 'future')),
+    interfaces.ODOM: (bad_odometry, ('nan', 'inf', 'huge', 'frame', 'quaternion', 'stale', 'future')),
+    interfaces.REFERENCE: (bad_reference, ('nan', 'inf', 'huge', 'frame', 'empty', 'future')),
+}
+
+
+class InputStorm:
+    """A separate process on the flight's domain (a rogue participant, with its own interpreter)
+    publishing bad messages on every input topic at rate_hz each for duration_s of wall time;
+    start(), then join() for what it sent per topic. Stamps are read from its own clock:
+    simulated when use_sim_time (it follows /clock)."""
+
+    def __init__(self, domain: int, rate_hz: float, duration_s: float, use_sim_time: bool, namespace: str = '') -> None:
+        self.args = [f'--rate={rate_hz}', f'--seconds={duration_s}', f'--namespace={namespace}']
+        self.args += ['--sim-time'] if use_sim_time else []
+        self.domain = domain
+        self.sent: dict[str, int] = {}
+        self._proc: subprocess.Popen | None = None
+
+    def start(self) -> InputStorm:
+        from .graph import graph_env
+
+        cmd = [sys.executable, '-m', 'quad_bringup.faults', *self.args]
+        self._proc = subprocess.Popen(cmd, env=graph_env(self.domain), stdout=subprocess.PIPE, text=True)
+        return self
+
+    def join(self, timeout: float | None = None) -> dict[str, int]:
+        out, _ = self._proc.communicate(timeout=timeout)
+        if self._proc.returncode != 0:
+            raise RuntimeError(f'the input storm exited with code {self._proc.returncode}')
+        self.sent = json.loads(out.strip().splitlines()[-1])
+        return self.sent
+
+
+def storm(rate_hz: float, duration_s: float, use_sim_time: bool, namespace: str = '') -> dict[str, int]:
+    """Publish the storm from this process (ROS_DOMAIN_ID from the environment); sent per topic."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+
+    rclpy.init()
+    node = rclpy.create_node(
+        'input_storm',
+        namespace=namespace or '',
+        parameter_overrides=[Parameter('use_sim_time', Parameter.Type.BOOL, use_sim_time)],
+    )
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        pubs = {
+            topic: node.create_publisher(type(f(kinds[0], 0.0)), topic, 10)
+            for topic, (f, kinds) in STORM_TOPICS.items()
+        }
+        return _publish_for(node, executor, pubs, rate_hz, duration_s)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def _publish_for(node: Any, executor: Any, pubs: dict[str, Any], rate_hz: float, duration_s: float) -> dict[str, int]:
+    sent = dict.fromkeys(pubs, 0)
+    t0 = time.monotonic()
+    k = 0
+    while time.monotonic() - t0 < duration_s:
+        executor.spin_once(timeout_sec=0.0)  # /clock, when simulated
+        now = node.get_clock().now().nanoseconds * 1e-9
+        for topic, (factory, kinds) in STORM_TOPICS.items():
+            pubs[topic].publish(factory(kinds[k % len(kinds)], now))
+            sent[topic] += 1
+        k += 1
+        delay = t0 + k / rate_hz - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+    return sent
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description='An input storm: bad messages on every input topic (docs/reliability.md).')
+    ap.add_argument('--rate', type=float, default=1000.0, help='messages per second on each topic')
+    ap.add_argument('--seconds', type=float, default=5.0, help='how long (wall time)')
+    ap.add_argument('--sim-time', action='store_true', help='stamp from /clock')
+    ap.add_argument('--namespace', default='', help="the vehicle's namespace")
+    args = ap.parse_args()
+    print(json.dumps(storm(args.rate, args.seconds, args.sim_time, args.namespace)), flush=True)
+
+
+if __name__ == '__main__':
+    main()

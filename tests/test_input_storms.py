@@ -1,0 +1,97 @@
+"""Input storms and a second publisher (docs/reliability.md): an external participant sends NaN,
+Inf, huge values, wrong frames, wrong joint names, non-unit quaternions and stale or future
+stamps on control, attitude_setpoint, odom and reference at 1 kHz each during a flight. Nothing
+is integrated (on synchronous time the flight is the clean one to the last bit), every kind is
+dropped and counted, and the plant and the attitude loop report the second publisher on
+their command topic."""
+
+import pytest
+
+from quad_bringup.core.scenarios import get_scenario
+from quad_bringup.faults import STORM_TOPICS, InputStorm
+from quad_bringup.graph import fly
+from quad_msgs_util import interfaces
+
+STORM_HZ = 1000.0
+
+
+def _storm(storms, seconds, simulated, rate_hz=STORM_HZ):
+    def action(view):
+        storms.append(InputStorm(view.domain, rate_hz, seconds, simulated).start())
+
+    return action
+
+
+def _kinds(topic, receiver):
+    """The drop counters a receiver keeps for the bad messages of one topic."""
+    _, kinds = STORM_TOPICS[topic]
+    malformed = {'nan', 'inf', 'huge', 'names', 'quaternion', 'empty'}
+    out = {receiver if k in malformed else f'{receiver}_{k}' for k in kinds}
+    return out
+
+
+def test_every_bad_message_of_the_storm_is_refused_as_malformed_or_by_its_stamp():
+    parse = {
+        interfaces.CONTROL: interfaces.wrench_from_msg,
+        interfaces.ATTITUDE_SETPOINT: interfaces.setpoint_from_msg,
+        interfaces.ODOM: interfaces.odom_from_msg,
+        interfaces.REFERENCE: interfaces.reference_from_msg,
+    }
+    frames = {interfaces.CONTROL: 'base_link', interfaces.ATTITUDE_SETPOINT: 'base_link'}
+    for topic, (factory, kinds) in STORM_TOPICS.items():
+        good = factory('none', 50.0)
+        assert parse[topic](good) is not None, topic
+        for kind in kinds:
+            m = factory(kind, 50.0)
+            stamp = interfaces.stamp_to_sec(m.header.stamp)
+            refused = (
+                parse[topic](m) is None
+                or m.header.frame_id != frames.get(topic, 'odom')
+                or interfaces.stamp_problem(stamp, 50.0, 0.5) is not None
+            )
+            assert refused, (topic, kind)
+
+
+@pytest.mark.graph
+def test_a_storm_on_every_input_leaves_a_synchronous_flight_exactly_as_it_was(tmp_path):
+    s = get_scenario('demo')
+    # Synchronous time runs faster than real time: 20 s of flight last about 5 s here, and the
+    # storm's participant needs a second to be discovered.
+    clean = fly(s, 'event', 20.0, workdir=tmp_path / 'clean', sync=True)
+    storms = []
+    stormy = fly(s, 'event', 20.0, workdir=tmp_path / 'storm', sync=True, actions=[(0.0, _storm(storms, 4.0, True))])
+    sent = storms[0].join(30)
+    assert min(sent.values()) > 500, sent
+    digest = ('instants', 'position_sum', 'commands', 'stamp_sum', 'command_sum')
+    assert [stormy.report['sync'][k] for k in digest] == [clean.report['sync'][k] for k in digest]
+    assert stormy.report['tracking']['rms_m'] == clean.report['tracking']['rms_m']
+    plant, attitude = stormy.node_stats['plant'], stormy.node_stats['attitude_controller']
+    position = stormy.node_stats['position_controller']
+    # Every kind of bad message was dropped and counted by the node that takes that topic.
+    assert {k for k, n in plant['dropped'].items() if n > 0} >= _kinds('control', 'control'), plant
+    dropped_at_attitude = {k.removeprefix('dropped_') for k, n in attitude.items() if k.startswith('dropped_') and n}
+    assert dropped_at_attitude >= _kinds('attitude_setpoint', 'setpoint') | _kinds('odom', 'odom'), attitude
+    assert {k for k, n in position['dropped'].items() if n > 0} >= _kinds('odom', 'odom'), position
+    assert plant['second_publisher_episodes'] >= 1 and attitude['second_publisher_episodes'] >= 1
+
+
+@pytest.mark.graph
+def test_a_storm_on_wall_time_is_dropped_and_counted_and_the_flight_goes_on(tmp_path):
+    """Wall time: 300 Hz per topic (bench/storm.py measures 1 kHz, docs/reliability.md). A storm
+    message that got through would fly the vehicle metres off (its setpoints tilt 0.3 rad at twice
+    the hover thrust, its odometry says 5 m up); the bound below leaves room only for the
+    run-to-run spread of wall-time flights on a loaded machine."""
+    s = get_scenario('demo')
+    clean = fly(s, 'periodic', 10.0, workdir=tmp_path / 'clean')
+    storms = []
+    stormy = fly(s, 'periodic', 10.0, workdir=tmp_path / 'storm', actions=[(2.0, _storm(storms, 5.0, False, 300.0))])
+    sent = storms[0].join(30)
+    assert min(sent.values()) > 1000, sent
+    rms, clean_rms = stormy.report['tracking']['rms_m'], clean.report['tracking']['rms_m']
+    assert rms <= 1.1 * clean_rms + 0.005, (rms, clean_rms)
+    plant, attitude = stormy.node_stats['plant'], stormy.node_stats['attitude_controller']
+    assert {k for k, n in plant['dropped'].items() if n > 0} >= _kinds('control', 'control'), plant
+    dropped_at_attitude = {k.removeprefix('dropped_') for k, n in attitude.items() if k.startswith('dropped_') and n}
+    assert dropped_at_attitude >= _kinds('attitude_setpoint', 'setpoint') | _kinds('odom', 'odom'), attitude
+    assert plant['crashed'] is None and plant['motors_off'] == 0, plant
+    assert plant['second_publisher_episodes'] >= 1 and attitude['second_publisher_episodes'] >= 1
