@@ -289,3 +289,40 @@ def test_position_node_holds_the_last_position_of_a_planner_that_went_quiet(tmp_
     assert stats['failsafe']['reference_held'] == 1, stats
     assert out.count('reference lost: holding its last position') == 1, out
     assert len(setpoints) > 50
+
+
+def test_setpoints_beyond_the_envelope_are_clamped_and_counted(tmp_path):
+    """A planner (or a rogue) asks for 80 degrees of roll and thirty times the hover thrust: the
+    attitude loop flies 1 rad (envelope.max_tilt_rad) and the rotors' sum, and counts it."""
+    from geometry_msgs.msg import WrenchStamped
+
+    from quad_core.vehicles import PAPER002
+
+    got = []
+
+    def publish(node, proc):
+        node.create_subscription(WrenchStamped, interfaces.CONTROL, got.append, interfaces.MONITOR_QOS)
+        odom_pub = node.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
+        sp_pub = node.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_QOS)
+        _wait_matched(odom_pub, proc)
+        _wait_matched(sp_pub, proc)
+        from rclpy.executors import SingleThreadedExecutor
+
+        executor = SingleThreadedExecutor(context=node.context)
+        executor.add_node(node)
+        for _ in range(30):
+            m = Odometry()
+            m.pose.pose.position.z = 1.0
+            m.pose.pose.orientation.w = 1.0
+            odom_pub.publish(_framed(m, node, interfaces.WORLD_FRAME))
+            sp = JointState(name=['roll', 'pitch', 'yaw', 'thrust'], position=[1.4, 0.0, 0.0, 30 * 15.7])
+            sp_pub.publish(_framed(sp, node, interfaces.BODY_FRAME))
+            executor.spin_once(timeout_sec=0.02)
+        for _ in range(10):
+            executor.spin_once(timeout_sec=0.05)
+
+    stats, _ = _publish_and_stop(
+        'quad_attitude_ctl', 'attitude_controller', tmp_path / 's.json', publish, 'controller:=pd'
+    )
+    assert stats['samples'] > 10 and stats['clamped'] == stats['samples'], stats
+    assert got and all(c.wrench.force.z <= 4 * PAPER002.rotor_max / (np.cos(1.0) * 0.999) for c in got)

@@ -30,6 +30,7 @@ from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 
 from .core.base import inner_registry
+from .core.envelope import EnvelopeParams
 from .core.failsafe import DESCEND, NOMINAL, ODOM_LOST, Failsafe, FailsafeParams
 from .core.inner_loop import InnerLoop
 from .core.triggers import TRIGGERS
@@ -86,11 +87,12 @@ class AttitudeNode(QuadNode):
         trig_cls = TRIGGERS.get_class(trigger_name)
         trig_params = declare_schema(self, trig_cls.Params, f'{trigger_name}.', on_change=self.retune_trigger)
         period = 1.0 / self.rate
+        envelope = declare_schema(self, EnvelopeParams, 'envelope.', on_change=self.retune_envelope)
         try:
             controller = cls(get_vehicle(vehicle), params, period)
             periodic = TRIGGERS.get_class('periodic')
             self.triggers = {'periodic': periodic(periodic.Params(), period), 'event': trig_cls(trig_params, period)}
-            self.loop = InnerLoop(controller, self.triggers[self.mode])
+            self.loop = InnerLoop(controller, self.triggers[self.mode], envelope)
         except (ValueError, ParameterError) as e:
             raise StartupError(str(e)) from None
         self.failsafe = Failsafe(
@@ -113,6 +115,8 @@ class AttitudeNode(QuadNode):
         self.setpoint = None
         self.setpoint_t = -float('inf')
         self.setpoint_rx = -float('inf')  # node clock at the last valid setpoint
+        self.clock_fields += ['setpoint_rx', 't_start', 'fixed_last_t']
+        self.restart_pending = False
         self.pending_t: float | None = None
         self.sent = 0
         self.t_start: float | None = None
@@ -139,6 +143,13 @@ class AttitudeNode(QuadNode):
 
     def retune_controller(self, params: object) -> None:
         self.loop.controller.retune(params)
+
+    def on_clock_jump(self, delta_s: float) -> None:
+        self.failsafe.shift_clock(delta_s)
+        self.restart_pending = True
+
+    def retune_envelope(self, params: EnvelopeParams) -> None:
+        self.loop.envelope.p = params
 
     def retune_failsafe(self, params: FailsafeParams) -> None:
         self.failsafe.p = params
@@ -226,6 +237,9 @@ class AttitudeNode(QuadNode):
         if self.t_start is None:
             self.t_start = now
             self.loop.reset(self.meas, self.setpoint)
+        elif self.restart_pending:
+            self.loop.restart(self.meas, self.setpoint)
+        self.restart_pending = False
         if not self.sync:
             change = self.failsafe.update(now, self.setpoint_rx, self.odom_rx, self.meas)
             if change is not None:

@@ -247,7 +247,8 @@ def run_node(
     executor_kind: str = 'events',
 ) -> int:
     """rclpy main idiom: init, build, spin; SIGINT or SIGTERM shut down cleanly with exit 0;
-    a StartupError or bad parameter prints one line and exits 2. loop(node, executor), if
+    a StartupError or bad parameter prints one line and exits 2; a node's exit_code attribute,
+    if set, is the exit code after a clean stop. loop(node, executor), if
     given, replaces the plain spin (it must return once stop_requested()). A factory may
     return several nodes: they share the process and its executor (composition), and each is
     closed in turn.
@@ -293,6 +294,8 @@ def run_node(
         code = 2
     finally:
         _close(nodes, executor)
+        # A node that failed at its job but kept running (a recorder whose disk filled) says so here.
+        code = code or max((getattr(n, 'exit_code', 0) for n in nodes), default=0)
         executor.shutdown()
         rclpy.try_shutdown()
         if profiler is not None:
@@ -326,6 +329,7 @@ def _program() -> str:
 DIAGNOSTICS_PERIOD_S = 1.0
 MISSED_WARN_SHARE = 0.01  # more missed samples than this is WARN (as ./quad fly warns)
 DROP_LOG_PERIOD_S = 5.0  # one log line per kind of dropped input at most this often
+CLOCK_JUMP_FORWARD_S = 1.0  # a forward step of the clock larger than this is a jump; any step back is
 
 
 class QuadNode(Node):
@@ -347,7 +351,42 @@ class QuadNode(Node):
         self.publisher_conflicts: dict[str, int] = {}  # topic -> episodes with more than one
         self._conflicted: set[str] = set()
         self._last_sample_t: float | None = None
+        self.clock_jumps = 0
+        # Node-clock times a node keeps (s): moved with the clock when it jumps, so ages survive.
+        self.clock_fields: list[str] = ['odom_rx']
         self._start_diagnostics()
+        self._watch_clock_jumps()
+
+    def _watch_clock_jumps(self) -> None:
+        """A clock that jumps (simulated time restarting with its plant, or leaping forward) is
+        reported in one log line and counted; every kept node-clock time moves with it and the
+        node re-initialises its controller (on_clock_jump), so no age turns negative or huge and
+        no integrator sees the jump (docs/reliability.md, time)."""
+        from rclpy.clock import JumpThreshold
+        from rclpy.duration import Duration
+
+        threshold = JumpThreshold(
+            min_forward=Duration(seconds=CLOCK_JUMP_FORWARD_S), min_backward=Duration(nanoseconds=-1)
+        )
+        self._jump_handle = self.get_clock().create_jump_callback(threshold, post_callback=self._on_clock_jump)
+
+    def _on_clock_jump(self, jump: Any) -> None:
+        delta = jump.delta.nanoseconds * 1e-9
+        for name in self.clock_fields:
+            value = getattr(self, name)
+            if value is not None:
+                setattr(self, name, value + delta)
+        if self._last_sample_t is None:
+            return  # the first reading of a clock (a node that started late in a flight)
+        self._last_sample_t += delta
+        if self.timing is not None and self.timing.last_t is not None:
+            self.timing.last_t += delta
+        self.clock_jumps += 1
+        self.get_logger().warning(f'clock jumped {delta:+.3f} s: controller re-initialised ({self.clock_jumps} so far)')
+        self.on_clock_jump(delta)
+
+    def on_clock_jump(self, delta_s: float) -> None:
+        """After the clock jumped by delta_s (s): nodes re-initialise what integrates over time."""
 
     def clock_s(self) -> float:
         """The node clock now (s): wall time, or /clock with use_sim_time."""

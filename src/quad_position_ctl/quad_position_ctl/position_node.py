@@ -118,6 +118,7 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         self.reference_rx = -float('inf')
         self.t_start: float | None = None
         self.initialised = False
+        self.clock_fields += ['reference_rx', 't_start']
         self.published = 0
         self.source = TOPIC if self.builtin is None else 'builtin'
         self.declare_planner_inputs()
@@ -145,6 +146,9 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         if self.armed_sub is not None:
             self.destroy_subscription(self.armed_sub)
             self.armed_sub = None
+
+    def on_clock_jump(self, delta_s: float) -> None:
+        self.initialised = False  # the next sample re-initialises the controller
 
     def odom_max_age_s(self) -> float | None:
         return self.odom_timeout

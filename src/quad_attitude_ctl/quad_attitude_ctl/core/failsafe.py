@@ -57,6 +57,12 @@ class Failsafe:
         self.yaw_hold = 0.0
         self.transitions: dict[str, int] = dict.fromkeys(STATES, 0)
 
+    def shift_clock(self, delta_s: float) -> None:
+        """The node clock jumped by delta_s: the times kept here move with it."""
+        self.since += delta_s
+        if self.fresh_since is not None:
+            self.fresh_since += delta_s
+
     def update(self, now: float, setpoint_t: float, odom_t: float, meas: Measurement | None) -> str | None:
         """The state at now from the inputs' arrival times; returns the new state on a change."""
         p = self.p

@@ -1,7 +1,8 @@
 """One inner-loop sample, the same everywhere it runs: the attitude node, the headless lockstep
 (and so the Monte Carlo) and the replay of a bag (docs/architecture.md, "One sample").
 
-    u      = controller.update(meas, setpoint)          every sample, sent or not
+    sp     = envelope.clamp(setpoint)                   roll, pitch, thrust within the vehicle's
+    u      = controller.update(meas, sp)                every sample, sent or not
     reason = trigger.decide(t, u, held, ...)            NONE, EVENT or HEARTBEAT per row
     held   = u where reason != NONE                     the zero-order hold of the actuator
     controller.applied(held, sent)                      what the plant really holds
@@ -16,26 +17,28 @@ import numpy as np
 from quad_core.state import Measurement
 
 from .base import InnerController
+from .envelope import Envelope, EnvelopeParams
 from .triggers import EVENT, HEARTBEAT, NONE, Trigger
 
-COUNTERS = ('samples', 'sent', 'events', 'heartbeats')
+COUNTERS = ('samples', 'sent', 'events', 'heartbeats', 'clamped')
 
 
 class InnerLoop:
     """An inner controller and its trigger, for a batch of B vehicles (rows)."""
 
-    def __init__(self, controller: InnerController, trigger: Trigger) -> None:
+    def __init__(self, controller: InnerController, trigger: Trigger, envelope: EnvelopeParams | None = None) -> None:
         if controller.batch != trigger.batch:
             raise ValueError(f'controller batch {controller.batch} != trigger batch {trigger.batch}')
         self.controller = controller
         self.trigger = trigger
+        self.envelope = Envelope(controller.vehicle, envelope)
         self.batch = controller.batch
         self.held = np.zeros((self.batch, 4))
         self.counts = {k: np.zeros(self.batch, int) for k in COUNTERS}
 
     def reset(self, meas: Measurement, setpoint: np.ndarray) -> None:
         """Start the controller from meas and setpoint (B, 4); nothing is held or counted yet."""
-        self.controller.reset(meas, setpoint)
+        self.controller.reset(meas, self.envelope.clamp(setpoint)[0])
         self.trigger.reset()
         self.held = np.zeros((self.batch, 4))
         self.counts = {k: np.zeros(self.batch, int) for k in COUNTERS}
@@ -43,12 +46,13 @@ class InnerLoop:
     def restart(self, meas: Measurement, setpoint: np.ndarray) -> None:
         """Re-initialise controller and trigger from meas and setpoint (after a failsafe), keeping
         the counters and what the actuator holds."""
-        self.controller.reset(meas, setpoint)
+        self.controller.reset(meas, self.envelope.clamp(setpoint)[0])
         self.trigger.reset()
 
     def step(self, t: float, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
         """One sample at loop time t: the reason per row; ``held`` is then what the actuator
         holds (on rows that sent, this sample's command)."""
+        setpoint, clamped = self.envelope.clamp(setpoint)
         u = self.controller.update(meas, setpoint)
         reason = self.trigger.decide(t, u, self.held, meas, setpoint, self.controller.trigger_terms())
         sent = reason != NONE
@@ -59,8 +63,9 @@ class InnerLoop:
         c['sent'] += sent
         c['events'] += reason == EVENT
         c['heartbeats'] += reason == HEARTBEAT
+        c['clamped'] += clamped
         return reason
 
     def counters(self, row: int = 0) -> dict[str, int]:
-        """samples, sent, events and heartbeats of one row, as plain ints."""
+        """samples, sent, events, heartbeats and clamped setpoints of one row, as plain ints."""
         return {k: int(v[row]) for k, v in self.counts.items()}
