@@ -84,7 +84,14 @@ def test_a_storm_on_wall_time_is_dropped_and_counted_and_the_flight_goes_on(tmp_
     s = get_scenario('demo')
     clean = fly(s, 'periodic', 10.0, workdir=tmp_path / 'clean')
     storms = []
-    stormy = fly(s, 'periodic', 10.0, workdir=tmp_path / 'storm', actions=[(2.0, _storm(storms, 5.0, False, 300.0))])
+    stormy = fly(
+        s,
+        'periodic',
+        10.0,
+        workdir=tmp_path / 'storm',
+        record=tmp_path / 'bag',
+        actions=[(2.0, _storm(storms, 5.0, False, 300.0))],
+    )
     sent = storms[0].join(30)
     assert min(sent.values()) > 1000, sent
     rms, clean_rms = stormy.report['tracking']['rms_m'], clean.report['tracking']['rms_m']
@@ -95,3 +102,18 @@ def test_a_storm_on_wall_time_is_dropped_and_counted_and_the_flight_goes_on(tmp_
     assert dropped_at_attitude >= _kinds('attitude_setpoint', 'setpoint') | _kinds('odom', 'odom'), attitude
     assert plant['crashed'] is None and plant['motors_off'] == 0, plant
     assert plant['second_publisher_episodes'] >= 1 and attitude['second_publisher_episodes'] >= 1
+    # The second publisher is an ERROR on /diagnostics, naming the topic.
+    errors = _diagnostic_errors(tmp_path / 'bag')
+    assert any(name.endswith('/plant') and '2 publishers on control' in m for name, m in errors), errors
+    assert any(name.endswith('attitude_controller') and 'publishers on attitude_setpoint' in m for name, m in errors)
+
+
+def _diagnostic_errors(bag_dir):
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    from quad_msgs_util.bag.store import iter_decoded, read_bag
+
+    out = set()
+    for _, msg in iter_decoded(read_bag(bag_dir), '/diagnostics'):
+        out |= {(st.name, st.message) for st in msg.status if st.level == DiagnosticStatus.ERROR}
+    return out

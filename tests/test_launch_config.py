@@ -82,6 +82,7 @@ def test_xml_launch_file_takes_the_same_arguments_and_includes_the_python_one():
             'spacing',
             'record',
             'bag',
+            'dds_transport',
         }
     )
     (include,) = root.findall('include')

@@ -10,6 +10,8 @@ The parameter files in share/quad_bringup/config are ``./quad params --scenario 
 for every shipped scenario; ``scenario:=S`` picks one (the 1 kHz paper scenarios want
 ``sync:=true``). ``record:=true`` starts the recorder beside the nodes, into ``bag:=DIR``;
 ``vehicles:=N`` starts N cascades under /uav1.. (wall clock), ``spacing:=M`` m apart.
+``dds_transport:=udp`` (the default) runs Fast DDS on UDPv4 only, as ``./quad fly`` does: its
+shared memory makes publishers wait when a subscriber dies (docs/reliability.md).
 cascade.launch.xml is the same launch in XML.
 Before anything starts, a flight whose attitude heartbeat is not shorter than the plant's
 command timeout is refused with one line (docs/failsafes.md).
@@ -29,7 +31,7 @@ from launch_ros.actions import Node
 def cascades(context):
     """The nodes of every vehicle (and the recorder), once the parameter file has passed the
     heartbeat check; vehicle k of vehicles:=N runs under <namespace>/uav<k>, spacing:=M m apart."""
-    from quad_bringup.launch_checks import check_params_file, fleet_overrides
+    from quad_bringup.launch_checks import check_params_file, dds_environment, fleet_overrides
 
     def arg(name):
         return LaunchConfiguration(name).perform(context)
@@ -41,6 +43,7 @@ def cascades(context):
     sim_time = sync or arg('use_sim_time').lower() == 'true'
     if count > 1 and sim_time:
         raise RuntimeError('vehicles:=N above 1 flies on the wall clock (each plant would publish /clock)')
+    env = dds_environment(arg('dds_transport'), os.environ)
     actions = []
     for k in range(count):
         ns = base if count == 1 else f'{base}/uav{k + 1}'.strip('/')
@@ -54,6 +57,7 @@ def cascades(context):
                 namespace=ns,
                 parameters=common + [apart['plant']],
                 output='screen',
+                additional_env=env,
             ),
             Node(
                 package='quad_position_ctl',
@@ -62,6 +66,7 @@ def cascades(context):
                 namespace=ns,
                 parameters=common + [apart['position_controller']],
                 output='screen',
+                additional_env=env,
             ),
             Node(
                 package='quad_attitude_ctl',
@@ -70,6 +75,7 @@ def cascades(context):
                 namespace=ns,
                 parameters=common + [{'mode': mode}],
                 output='screen',
+                additional_env=env,
             ),
         ]
     if arg('record').lower() == 'true':
@@ -81,6 +87,7 @@ def cascades(context):
                 namespace=base,
                 parameters=[{'output': arg('bag'), 'use_sim_time': sim_time}],
                 output='screen',
+                additional_env=env,
             )
         )
     return actions
@@ -124,6 +131,12 @@ def generate_launch_description() -> LaunchDescription:
             ),
             DeclareLaunchArgument(
                 'bag', default_value='', description='bag folder for record:=true (default: bag_<date>_<time>)'
+            ),
+            DeclareLaunchArgument(
+                'dds_transport',
+                default_value='udp',
+                choices=['udp', 'default'],
+                description='udp: Fast DDS on UDPv4 only (a killed node stalls no publisher); default: its own choice',
             ),
             OpaqueFunction(function=cascades),
         ]

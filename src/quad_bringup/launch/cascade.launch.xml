@@ -15,6 +15,7 @@
   <arg name="spacing" default="2.0" description="metres between vehicles along x"/>
   <arg name="record" default="false" description="start the recorder too"/>
   <arg name="bag" default="" description="bag folder for record:=true (default: bag_date_time)"/>
+  <arg name="dds_transport" default="udp" description="udp: Fast DDS on UDPv4 only (a killed node stalls no publisher); default: its own choice"/>
   <include file="$(find-pkg-share quad_bringup)/launch/cascade.launch.py">
     <arg name="mode" value="$(var mode)"/>
     <arg name="scenario" value="$(var scenario)"/>
@@ -26,5 +27,6 @@
     <arg name="spacing" value="$(var spacing)"/>
     <arg name="record" value="$(var record)"/>
     <arg name="bag" value="$(var bag)"/>
+    <arg name="dds_transport" value="$(var dds_transport)"/>
   </include>
 </launch>

@@ -29,6 +29,7 @@ from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import make_executor
 
 from .core.scenarios import Scenario
+from .launch_checks import dds_environment
 from .node_params import as_params_file, check_watchdog, node_parameters
 
 VEHICLE_PROCESS = 'vehicle'  # the process that hosts all three nodes with one_process
@@ -102,6 +103,7 @@ def graph_env(domain: int) -> dict[str, str]:
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env.pop('ROS_LOCALHOST_ONLY', None)  # deprecated in Jazzy; the range above replaces it
     env.pop('ROS_STATIC_PEERS', None)
+    env.update(dds_environment('udp', os.environ))
     env['PYTHONUNBUFFERED'] = '1'
     env['RCUTILS_COLORIZED_OUTPUT'] = '0'
     return env
@@ -519,10 +521,14 @@ class Launch:
         proc.popen.kill()
         proc.popen.wait()
 
-    def restart(self, name: str) -> None:
-        """Start a killed node again with the same command (its log: <name>.restart<k>.log)."""
+    def restart(self, name: str, extra_args: Sequence[str] = ()) -> None:
+        """Start a killed node again with the same command, extra_args appended (e.g. '-p',
+        'output:=bag2' for a recorder, which never writes over its first bag); its log:
+        <name>.restart<k>.log."""
         self.procs = [p for p in self.procs if p.name != name]
-        self.spawn(name, self.commands[name], f'{name}.restart{self.killed[name]}')
+        command = self.commands[name]
+        self.spawn(name, [*command, *extra_args], f'{name}.restart{self.killed[name]}')
+        self.commands[name] = command
         del self.killed[name]
 
     def wait_for_window(self, monitor: Any) -> float:

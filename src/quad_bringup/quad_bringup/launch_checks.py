@@ -3,6 +3,7 @@ here, where the tests can call them)."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import yaml
@@ -37,3 +38,21 @@ def fleet_overrides(path: str, index: int, spacing_m: float) -> dict[str, dict[s
         'plant': {'initial_position': [float(x) + dx, float(y), float(z)]},
         'position_controller': {'reference_offset': [dx, 0.0, 0.0]},
     }
+
+
+TRANSPORT_VARIABLE = 'FASTDDS_BUILTIN_TRANSPORTS'
+TRANSPORTS = ('udp', 'default')
+
+
+def dds_environment(transport: str, environ: Mapping[str, str]) -> dict[str, str]:
+    """What the suite's processes add to their environment for transport ('udp': Fast DDS on
+    UDPv4 only; 'default': Fast DDS's own choice, shared memory and UDP). Fast DDS's
+    shared-memory transport makes every publisher wait for its port health check when a
+    subscriber process dies without closing (SIGKILL): a killed recorder stalled the whole
+    cascade for 0.3-2 s and once crashed the vehicle; on UDP a dead reader costs nothing
+    (docs/reliability.md, node kill). A FASTDDS_BUILTIN_TRANSPORTS the user set wins."""
+    if transport not in TRANSPORTS:
+        raise ValueError(f'dds_transport must be one of {", ".join(TRANSPORTS)}, got {transport!r}')
+    if transport == 'default' or TRANSPORT_VARIABLE in environ:
+        return {}
+    return {TRANSPORT_VARIABLE: 'UDPv4'}

@@ -66,6 +66,9 @@ class RecorderNode(QuadNode):
             self.writer = BagWriter(output)
         except BagError as e:
             raise StartupError(str(e)) from None
+        self.write_error = ''
+        self.lost = 0  # messages taken after a write failed
+        self.exit_code = 0
         self.subs: dict[str, Any] = {}
         self.pending: dict[str, tuple[str, Any]] = {}
         self.use_sim_time = self.get_parameter('use_sim_time').value
@@ -133,11 +136,33 @@ class RecorderNode(QuadNode):
                 self.subs[topic] = None
                 return
         publish_ns = int(info.get('source_timestamp', 0)) if isinstance(info, dict) else 0
-        self.writer.write(topic, data, log_ns, publish_ns or log_ns)
+        if self.write_error:
+            self.lost += 1
+            return
+        try:
+            self.writer.write(topic, data, log_ns, publish_ns or log_ns)
+        except OSError as e:
+            self.stop_writing(e)
 
     def flush(self) -> None:
-        if not self.writer.closed:
+        if self.writer.closed or self.write_error:
+            return
+        try:
             self.writer.flush()
+        except OSError as e:
+            self.stop_writing(e)
+
+    def stop_writing(self, error: OSError) -> None:
+        """A write failed (the disk is full): one error line, nothing more is written, and the
+        bag keeps every chunk already on disk (./quad bag repair); the recorder keeps taking
+        messages, so no publisher waits for it, counts them as lost and exits 1
+        (docs/reliability.md, disk full)."""
+        self.write_error = f'{error.strerror or error}'
+        self.exit_code = 1
+        self.get_logger().error(
+            f'cannot write {self.writer.folder}: {self.write_error}; recording stopped, the bag up to its last '
+            f'chunk on disk is kept (./quad bag repair {self.writer.folder})'
+        )
 
     def drain(self) -> int:
         """Take every message waiting on every subscription; return how many.
@@ -181,8 +206,15 @@ class RecorderNode(QuadNode):
         self.drain()
 
     def close(self) -> None:
-        self.writer.close()
         counts = {t.name: t.count for t in self.writer.topics.values()}
+        if self.write_error:
+            self.writer.abandon()
+            self.get_logger().error(
+                f'bag {self.writer.folder} unfinished ({self.write_error}): {sum(counts.values())} messages taken '
+                f'before the failure, {self.lost} after it not recorded'
+            )
+            return
+        self.writer.close()
         self.get_logger().info(f'bag {self.writer.folder} finished: {sum(counts.values())} messages {counts}')
 
 

@@ -7,6 +7,7 @@ complete record before the damage is returned and ``complete`` is False.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import threading
 from collections.abc import Iterator
@@ -116,6 +117,18 @@ class BagWriter:
     def flush(self) -> None:
         self._writer.flush()
         self._sync_wanted.set()
+
+    def abandon(self) -> None:
+        """Stop without finishing the file (the disk refused a write): what is on disk stays, for
+        ./quad bag repair; no metadata.yaml is written."""
+        if self.closed:
+            return
+        self.closed = True
+        self._sync_wanted.set()
+        self._syncer.join(timeout=5.0)
+        # Its buffer cannot be written either; the file is closed all the same.
+        with contextlib.suppress(OSError):
+            self._fh.close()
 
     def close(self) -> None:
         if self.closed:

@@ -1,0 +1,75 @@
+"""Who gets in (docs/reliability.md): a flight on one domain and a participant on another do not
+hear each other, either way, with discovery on localhost (what ./quad fly and the tests set)."""
+
+import threading
+
+import pytest
+
+from quad_bringup.core.scenarios import get_scenario
+from quad_bringup.faults import InputStorm
+from quad_bringup.graph import domain_lease, fly
+from quad_msgs_util import interfaces
+
+
+class Listener:
+    """Counts what arrives on the vehicle's topics on one domain, in its own thread."""
+
+    def __init__(self, domain: int) -> None:
+        import rclpy
+        from geometry_msgs.msg import WrenchStamped
+        from nav_msgs.msg import Odometry
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node('isolation_listener', context=self.context)
+        self.heard = {interfaces.ODOM: 0, interfaces.CONTROL: 0}
+        for topic, cls in ((interfaces.ODOM, Odometry), (interfaces.CONTROL, WrenchStamped)):
+            self.node.create_subscription(cls, topic, lambda _m, t=topic: self._count(t), interfaces.MONITOR_QOS)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.running = True
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _count(self, topic: str) -> None:
+        self.heard[topic] += 1
+
+    def _spin(self) -> None:
+        while self.running:
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def close(self) -> None:
+        import rclpy
+
+        self.running = False
+        self.thread.join()
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+@pytest.mark.graph
+def test_a_flight_and_another_domain_hear_nothing_of_each_other(tmp_path):
+    listeners, storms = [], []
+
+    def intrude(view):
+        listeners.append(Listener(view.domain))  # on the flight's own domain: shows the listener works
+        storms.append(InputStorm(storm_domain, 200.0, 3.0, False).start())
+
+    with domain_lease() as storm_domain, domain_lease() as other:
+        elsewhere = Listener(other)
+        try:
+            f = fly(get_scenario('demo'), 'periodic', 6.0, workdir=tmp_path / 'run', actions=[(1.0, intrude)])
+            sent = storms[0].join(30)
+        finally:
+            for listener in (elsewhere, *listeners):
+                listener.close()
+    assert min(sent.values()) > 300, sent  # the other domain was busy on the same topic names
+    assert min(listeners[0].heard.values()) > 100, listeners[0].heard
+    assert elsewhere.heard == {interfaces.ODOM: 0, interfaces.CONTROL: 0}
+    plant, attitude = f.node_stats['plant'], f.node_stats['attitude_controller']
+    assert plant['dropped'] == {} and plant['second_publisher_episodes'] == 0, plant
+    assert attitude['second_publisher_episodes'] == 0
+    assert not any(n for k, n in attitude.items() if k.startswith('dropped_')), attitude
+    assert f.node_stats['position_controller']['dropped'] == {}
