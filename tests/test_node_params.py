@@ -46,6 +46,8 @@ def _run(node: str, *params: str, timeout: float = 30) -> subprocess.CompletedPr
         ('attitude_controller', 'mode:=sometimes', 'mode'),
         ('plant', 'vehicle:=nope', 'vehicle'),
         ('plant', 'noise.angle_std:=-0.1', 'noise.angle_std'),
+        ('plant', 'control_reliability:=sometimes', 'control_reliability'),
+        ('attitude_controller', 'envelope.max_tilt_rad:=3.0', 'envelope.max_tilt_rad'),
     ],
 )
 def test_bad_parameter_exits_nonzero_with_one_line(node, param, needle):
@@ -131,3 +133,10 @@ def test_every_installed_executable_starts_and_stops_cleanly(tmp_path):
                 if p.poll() is None:
                     os.kill(p.pid, signal.SIGKILL)
         assert p.returncode == 0 and 'Traceback' not in out, (exe, out)
+
+
+def test_a_best_effort_control_subscription_is_refused_on_synchronous_time():
+    out = _run('plant', 'control_reliability:=best_effort', 'sync:=true', 'use_sim_time:=true')
+    lines = [line for line in out.stderr.splitlines() if line.strip()]
+    assert out.returncode == 2 and len(lines) == 1 and 'control_reliability' in lines[0], out.stderr
+

@@ -1,15 +1,18 @@
 """Fault injection for the reliability campaign (docs/reliability.md): an input storm, an
-external publisher that sends every kind of bad message on the cascade's input topics."""
+external publisher that sends every kind of bad message on the cascade's input topics; a lossy
+network between the cascade's processes."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import os
+import re
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from quad_msgs_util import interfaces
@@ -198,3 +201,78 @@ def main() -> None:
 
 if __name__ == '__main__':
     main()
+
+
+class NetworkError(RuntimeError):
+    """The lossy network could not be built (needs root, ip and nft)."""
+
+
+class LossyNetwork:
+    """One network namespace per process group, joined by veth pairs on a bridge, with nftables
+    dropping loss_pct % of the UDP packets each namespace receives from the others (numgen
+    random; ``tc netem`` is not in every kernel). Discovery by multicast on the bridge. A
+    context manager: everything it built is removed on exit (docs/reliability.md, packet loss)."""
+
+    SUBNET = '10.77.0'
+
+    def __init__(self, names: Sequence[str], loss_pct: float) -> None:
+        tag = f'{os.getpid() % 10000}'
+        self.namespaces = {name: f'qc{tag}_{name}' for name in names}
+        self.bridge = f'qcbr{tag}'
+        self.loss_pct = loss_pct
+
+    def __enter__(self) -> LossyNetwork:
+        try:
+            self._build()
+        except BaseException:
+            self.__exit__()
+            raise
+        return self
+
+    def _build(self) -> None:
+        _run('ip', 'link', 'add', self.bridge, 'type', 'bridge', 'mcast_snooping', '0')
+        _run('ip', 'link', 'set', self.bridge, 'up')
+        for k, ns in enumerate(self.namespaces.values(), start=1):
+            outside, inside = f'{self.bridge}v{k}', f'{self.bridge}p{k}'
+            _run('ip', 'netns', 'add', ns)
+            _run('ip', 'link', 'add', outside, 'type', 'veth', 'peer', 'name', inside)
+            _run('ip', 'link', 'set', inside, 'netns', ns)
+            _run('ip', 'link', 'set', outside, 'master', self.bridge, 'up')
+            inns = ('ip', 'netns', 'exec', ns)
+            _run(*inns, 'ip', 'addr', 'add', f'{self.SUBNET}.{k}/24', 'dev', inside)
+            _run(*inns, 'ip', 'link', 'set', inside, 'up')
+            _run(*inns, 'ip', 'link', 'set', 'lo', 'up')
+            _run(*inns, 'ip', 'route', 'add', '224.0.0.0/4', 'dev', inside)
+            if self.loss_pct > 0:
+                per_mille = int(round(10 * self.loss_pct))
+                rules = (
+                    'table inet quad_loss {\n chain input {\n  type filter hook input priority 0;\n'
+                    f'  iifname != "lo" meta l4proto udp numgen random mod 1000 < {per_mille} counter drop\n }}\n}}\n'
+                )
+                subprocess.run([*inns, 'nft', '-f', '-'], input=rules, text=True, check=True, capture_output=True)
+
+    def __exit__(self, *exc: Any) -> None:
+        for ns in self.namespaces.values():
+            subprocess.run(['ip', 'netns', 'del', ns], capture_output=True)
+        subprocess.run(['ip', 'link', 'del', self.bridge], capture_output=True)
+
+    def command(self, name: str, argv: Sequence[str]) -> list[str]:
+        """argv run inside the namespace of name."""
+        return ['ip', 'netns', 'exec', self.namespaces[name], *argv]
+
+    def dropped_packets(self) -> dict[str, int]:
+        """Per namespace: packets its loss rule dropped so far."""
+        out = {}
+        for name, ns in self.namespaces.items():
+            listing = subprocess.run(
+                ['ip', 'netns', 'exec', ns, 'nft', 'list', 'table', 'inet', 'quad_loss'], capture_output=True, text=True
+            ).stdout
+            m = re.search(r'counter packets (\d+)', listing)
+            out[name] = int(m.group(1)) if m else 0
+        return out
+
+
+def _run(*argv: str) -> None:
+    out = subprocess.run(list(argv), capture_output=True, text=True)
+    if out.returncode != 0:
+        raise NetworkError(f'{" ".join(argv)}: {out.stderr.strip() or "failed"} (needs root, ip and nft)')

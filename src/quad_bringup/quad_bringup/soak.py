@@ -101,8 +101,10 @@ def _count(soak: Soak, stats: dict[str, Any], bag_dir: Path) -> None:
     """The bag's counts against the senders' counters; the plant's odometry count before the
     first command (published before the recorder may have matched the plant)."""
     bag = read_bag(bag_dir, allow_incomplete=False)
+    att = stats.get('attitude_controller') or {}
     sent = {
-        '/control': (stats.get('attitude_controller') or {}).get('sent'),
+        # The loop's own sends and the failsafe's fixed commands (level thrust, idle) both go out on control.
+        '/control': (att.get('sent') or 0) + (att.get('failsafe_sent') or 0),
         '/attitude_setpoint': (stats.get('position_controller') or {}).get('published'),
         '/odom': (stats.get('plant') or {}).get('odom_published'),
     }

@@ -83,6 +83,13 @@ MONITOR_QOS = _reliable(200)
 SYNC_HISTORY = 10000
 
 
+def best_effort(base: QoSProfile) -> QoSProfile:
+    """base, best effort: matches reliable publishers, which then do not resend to this reader."""
+    return QoSProfile(
+        reliability=ReliabilityPolicy.BEST_EFFORT, history=base.history, depth=base.depth, durability=base.durability
+    )
+
+
 def output_qos(base: QoSProfile, sync: bool) -> QoSProfile:
     """The QoS of a vehicle output, and of a loop's input: base, or on synchronous time base with
     SYNC_HISTORY samples (a flood from another publisher cannot push an instant's own message

@@ -329,7 +329,9 @@ def _program() -> str:
 DIAGNOSTICS_PERIOD_S = 1.0
 MISSED_WARN_SHARE = 0.01  # more missed samples than this is WARN (as ./quad fly warns)
 DROP_LOG_PERIOD_S = 5.0  # one log line per kind of dropped input at most this often
-CLOCK_JUMP_FORWARD_S = 1.0  # a forward step of the clock larger than this is a jump; any step back is
+# A forward step of the node clock larger than this is a jump (any step back is one): far above
+# what a starved node sees between two readings of a paced simulated clock.
+CLOCK_JUMP_FORWARD_S = 5.0
 
 
 class QuadNode(Node):
@@ -372,6 +374,8 @@ class QuadNode(Node):
 
     def _on_clock_jump(self, jump: Any) -> None:
         delta = jump.delta.nanoseconds * 1e-9
+        if delta > 0 and getattr(self, 'sync', False):
+            return  # synchronous time runs as fast as the loops: a loop that lagged reads it leap ahead
         for name in self.clock_fields:
             value = getattr(self, name)
             if value is not None:

@@ -91,6 +91,19 @@ class PlantNode(QuadNode):
         clock_qos = interfaces.output_qos(interfaces.STATE_QOS, sync) if sync else 10
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', clock_qos) if self.use_sim_time else None
         control_qos = interfaces.output_qos(interfaces.INPUT_QOS, sync)
+        reliability = declare(
+            self,
+            'control_reliability',
+            'reliable',
+            'QoS of the control subscription; best_effort: a command lost on the network is not resent',
+            choices=('reliable', 'best_effort'),
+        )
+        if reliability == 'best_effort':
+            if sync:
+                raise StartupError(
+                    'control_reliability:=best_effort cannot fly on sync (every instant waits for its command)'
+                )
+            control_qos = interfaces.best_effort(control_qos)
         self.create_subscription(WrenchStamped, interfaces.CONTROL, self.on_control, control_qos)
         self.single_publisher_topics = [interfaces.CONTROL]
         if self.schedule is not None:
