@@ -7,8 +7,9 @@ launch is not on PyPI, so the test suite checks the launch files by parsing them
         <launch_ros>/launch_ros          # Jazzy branches of ros2/launch and ros2/launch_ros
     PYTHONPATH=DEPS:$PYTHONPATH AMENT_PREFIX_PATH=DEPS:$AMENT_PREFIX_PATH ./quad python tools/check_launch_files.py
 
-(launch_ros imports composition_interfaces, which is not on PyPI either: a module with empty
-LoadNode, UnloadNode and ListNodes classes on the path stands in for it; nothing here composes.)
+(launch_ros imports composition_interfaces, which is not on PyPI either: a module with
+LoadNode, UnloadNode and ListNodes classes, each holding empty Request and Response classes, on
+the path stands in for it; nothing here composes.)
 Each case launches for a few seconds on its own ROS domain and reports which processes started,
 how they exited, and for a recording how many control messages the bag holds. Exit 1 if a case
 does not do what it should.
