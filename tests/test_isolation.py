@@ -69,7 +69,11 @@ def test_a_flight_and_another_domain_hear_nothing_of_each_other(tmp_path):
     assert min(listeners[0].heard.values()) > 100, listeners[0].heard
     assert elsewhere.heard == {interfaces.ODOM: 0, interfaces.CONTROL: 0}
     plant, attitude = f.node_stats['plant'], f.node_stats['attitude_controller']
-    assert plant['dropped'] == {} and plant['second_publisher_episodes'] == 0, plant
-    assert attitude['second_publisher_episodes'] == 0
-    assert not any(n for k, n in attitude.items() if k.startswith('dropped_')), attitude
-    assert f.node_stats['position_controller']['dropped'] == {}
+    assert plant['second_publisher_episodes'] == 0 and attitude['second_publisher_episodes'] == 0
+    # What the storm sends, none of the flight's own messages is: malformed, in another frame,
+    # ahead of the clock. (Stale ones are the flight's own on a loaded machine: a busy node's
+    # backlog of odometry.)
+    foreign = ('odom', 'odom_frame', 'odom_future', 'setpoint', 'setpoint_frame', 'setpoint_future')
+    assert not any(attitude.get(f'dropped_{k}') for k in foreign), attitude
+    assert not any(n for k, n in plant['dropped'].items() if k != 'control_stale'), plant
+    assert not any(n for k, n in f.node_stats['position_controller']['dropped'].items() if k != 'odom_stale')

@@ -139,4 +139,3 @@ def test_a_best_effort_control_subscription_is_refused_on_synchronous_time():
     out = _run('plant', 'control_reliability:=best_effort', 'sync:=true', 'use_sim_time:=true')
     lines = [line for line in out.stderr.splitlines() if line.strip()]
     assert out.returncode == 2 and len(lines) == 1 and 'control_reliability' in lines[0], out.stderr
-

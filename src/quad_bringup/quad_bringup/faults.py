@@ -9,8 +9,10 @@ import json
 import math
 import os
 import re
+import signal
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -121,8 +123,8 @@ STORM_TOPICS: dict[str, tuple[Callable[[str, float], Any], tuple[str, ...]]] = {
 class InputStorm:
     """A separate process on the flight's domain (a rogue participant, with its own interpreter)
     publishing bad messages on every input topic at rate_hz each for duration_s of wall time;
-    start(), then join() for what it sent per topic. Stamps are read from its own clock:
-    simulated when use_sim_time (it follows /clock)."""
+    start(), then join() (or stop(), to end it early) for what it sent per topic. Stamps are read
+    from its own clock: simulated when use_sim_time (it follows /clock)."""
 
     def __init__(self, domain: int, rate_hz: float, duration_s: float, use_sim_time: bool, namespace: str = '') -> None:
         self.args = [f'--rate={rate_hz}', f'--seconds={duration_s}', f'--namespace={namespace}']
@@ -138,6 +140,12 @@ class InputStorm:
         self._proc = subprocess.Popen(cmd, env=graph_env(self.domain), stdout=subprocess.PIPE, text=True)
         return self
 
+    def stop(self, timeout: float = 30.0) -> dict[str, int]:
+        """End the storm now (SIGTERM: it stops publishing and reports); what it sent."""
+        if self._proc.poll() is None:
+            self._proc.send_signal(signal.SIGTERM)
+        return self.join(timeout)
+
     def join(self, timeout: float | None = None) -> dict[str, int]:
         out, _ = self._proc.communicate(timeout=timeout)
         if self._proc.returncode != 0:
@@ -152,6 +160,8 @@ def storm(rate_hz: float, duration_s: float, use_sim_time: bool, namespace: str 
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
 
+    stopped = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stopped.set())
     rclpy.init()
     node = rclpy.create_node(
         'input_storm',
@@ -165,18 +175,20 @@ def storm(rate_hz: float, duration_s: float, use_sim_time: bool, namespace: str 
             topic: node.create_publisher(type(f(kinds[0], 0.0)), topic, 10)
             for topic, (f, kinds) in STORM_TOPICS.items()
         }
-        return _publish_for(node, executor, pubs, rate_hz, duration_s)
+        return _publish_for(node, executor, pubs, rate_hz, duration_s, stopped)
     finally:
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
 
 
-def _publish_for(node: Any, executor: Any, pubs: dict[str, Any], rate_hz: float, duration_s: float) -> dict[str, int]:
+def _publish_for(
+    node: Any, executor: Any, pubs: dict[str, Any], rate_hz: float, duration_s: float, stopped: threading.Event
+) -> dict[str, int]:
     sent = dict.fromkeys(pubs, 0)
     t0 = time.monotonic()
     k = 0
-    while time.monotonic() - t0 < duration_s:
+    while time.monotonic() - t0 < duration_s and not stopped.is_set():
         executor.spin_once(timeout_sec=0.0)  # /clock, when simulated
         now = node.get_clock().now().nanoseconds * 1e-9
         for topic, (factory, kinds) in STORM_TOPICS.items():

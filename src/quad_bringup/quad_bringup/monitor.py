@@ -43,7 +43,6 @@ class Monitor(Node):
             parameter_overrides=[Parameter('use_sim_time', Parameter.Type.BOOL, use_sim_time)],
         )
         self.lock = threading.Lock()
-        self.world_frame = ''
         self.rows: dict[str, list] = {t: [] for t in (*TOPICS, interfaces.GROUND_TRUTH)}
         self.transmissions: dict[str, int] = {}
         qos = interfaces.output_qos(interfaces.MONITOR_QOS, sync)
@@ -105,13 +104,11 @@ class Monitor(Node):
     def _plausible(self, topic: str, header: Any) -> bool:
         """What the nodes would drop is not flown (docs/reliability.md: a second publisher may
         send anything): commands outside the body frame, states and references outside the
-        odometry's frame, stamps far from the monitor's clock."""
+        plant's world frame, stamps far from the monitor's clock."""
         if topic in (interfaces.CONTROL, interfaces.ATTITUDE_SETPOINT):
             frame = interfaces.BODY_FRAME
         else:
-            frame = self.world_frame or header.frame_id
-            if topic == interfaces.ODOM and not self.world_frame:
-                self.world_frame = header.frame_id
+            frame = interfaces.WORLD_FRAME  # the plant's
         if header.frame_id != frame:
             return False
         max_age = None if self.sync else MAX_AGE_S  # on sync a monitor may lag its flight by any amount

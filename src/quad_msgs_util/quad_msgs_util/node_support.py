@@ -526,14 +526,19 @@ class QuadNode(Node):
 
     def subscribe_odometry(self, on_new: Callable[[], None] | None = None, sync: bool = False) -> None:
         """Keep the newest valid odometry in self.meas (a one-row Measurement); on_new() after each.
-        The first valid odometry names the world frame: later ones in another frame are dropped."""
+        Odometry in another frame than world_frame (a parameter, REP 105's odom by default) is
+        dropped and counted: no other participant can name the frame by speaking first."""
         from nav_msgs.msg import Odometry
 
         from . import interfaces
 
+        self.odom_frame = declare(
+            self, 'world_frame', interfaces.WORLD_FRAME, "the frame of odom's header (odometry in another is dropped)"
+        )
+
         def on_odom(msg: Odometry) -> None:
             # Frame and stamp first: they are cheaper than the conversion, and a flood is mostly drops.
-            if not self.admit('odom', msg.header, self.odom_frame or None, self.odom_max_age_s()):
+            if not self.admit('odom', msg.header, self.odom_frame, self.odom_max_age_s()):
                 return
             m = interfaces.odom_from_msg(msg)
             if m is None:
@@ -542,7 +547,6 @@ class QuadNode(Node):
                 self.take('odom')
                 self.meas = m
                 self.odom_rx = self.clock_s()
-                self.odom_frame = msg.header.frame_id
                 if on_new is not None:
                     on_new()
 
