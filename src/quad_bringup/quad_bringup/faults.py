@@ -159,10 +159,13 @@ def storm(rate_hz: float, duration_s: float, use_sim_time: bool, namespace: str 
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
+    from rclpy.signals import SignalHandlerOptions
 
     stopped = threading.Event()
+    # rclpy's own handlers would shut the context down under a publish in flight (seen in CI:
+    # 'publisher's context is invalid'); SIGTERM only ends the loop, which then reports.
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGTERM, lambda *_: stopped.set())
-    rclpy.init()
     node = rclpy.create_node(
         'input_storm',
         namespace=namespace or '',
