@@ -11,7 +11,7 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from test_graph_options import _framed, _publish_and_stop, _wait_matched
+from test_graph_options import _attitude_inputs, _framed, _hovering, _publish_and_stop
 
 from quad_msgs_util import interfaces
 
@@ -26,16 +26,9 @@ def test_the_attitude_loop_rides_out_clock_jumps_both_ways(tmp_path):
     got = []
 
     def publish(node, proc):
-        from rclpy.executors import SingleThreadedExecutor
-
         node.create_subscription(WrenchStamped, interfaces.CONTROL, got.append, interfaces.MONITOR_QOS)
         clock_pub = node.create_publisher(Clock, '/clock', 10)
-        odom_pub = node.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
-        sp_pub = node.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_QOS)
-        _wait_matched(odom_pub, proc)
-        _wait_matched(sp_pub, proc)
-        executor = SingleThreadedExecutor(context=node.context)
-        executor.add_node(node)
+        odom_pub, sp_pub, executor = _attitude_inputs(node, proc)
         t = 10.0
         for label, jump_to, steps in (('before', None, 150), ('forward', 40.0, 150), ('back', 5.0, 150)):
             if jump_to is not None:
@@ -47,10 +40,8 @@ def test_the_attitude_loop_rides_out_clock_jumps_both_ways(tmp_path):
                 c = Clock()
                 interfaces.sec_to_stamp(t, c.clock)
                 clock_pub.publish(c)
-                m = Odometry()
+                m = _hovering(Odometry())
                 m.header.frame_id = interfaces.WORLD_FRAME
-                m.pose.pose.position.z = 1.0
-                m.pose.pose.orientation.w = 1.0
                 odom_pub.publish(_stamped_at(m, t))
                 sp = JointState(name=['roll', 'pitch', 'yaw', 'thrust'], position=[0.05, 0.0, 0.0, 15.7])
                 sp.header.frame_id = interfaces.BODY_FRAME

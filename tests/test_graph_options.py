@@ -114,6 +114,27 @@ def _framed(msg, node, frame):
     return msg
 
 
+def _attitude_inputs(node, proc):
+    """Odometry and setpoint publishers into one attitude node, both matched, and an executor
+    spinning node (for what the test listens to)."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    odom_pub = node.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
+    sp_pub = node.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_QOS)
+    _wait_matched(odom_pub, proc)
+    _wait_matched(sp_pub, proc)
+    executor = SingleThreadedExecutor(context=node.context)
+    executor.add_node(node)
+    return odom_pub, sp_pub, executor
+
+
+def _hovering(msg):
+    """msg (Odometry) at 1 m, level and at rest."""
+    msg.pose.pose.position.z = 1.0
+    msg.pose.pose.orientation.w = 1.0
+    return msg
+
+
 def test_attitude_node_drops_and_counts_malformed_odometry_and_setpoints(tmp_path):
     def publish(node, proc):
         odom_pub = node.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
@@ -204,19 +225,9 @@ def test_rotor_output_sends_each_command_through_the_mixer_as_rotor_thrusts(tmp_
         # Reliable and deep: a loaded machine must not make this listener lose a message.
         node.create_subscription(WrenchStamped, interfaces.CONTROL, got['control'].append, interfaces.MONITOR_QOS)
         node.create_subscription(JointState, 'rotor_thrusts', got['rotors'].append, interfaces.MONITOR_QOS)
-        odom_pub = node.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
-        sp_pub = node.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_QOS)
-        _wait_matched(odom_pub, proc)
-        _wait_matched(sp_pub, proc)
-        from rclpy.executors import SingleThreadedExecutor
-
-        executor = SingleThreadedExecutor(context=node.context)
-        executor.add_node(node)
+        odom_pub, sp_pub, executor = _attitude_inputs(node, proc)
         for k in range(40):
-            m = Odometry()
-            m.pose.pose.position.z = 1.0
-            m.pose.pose.orientation.w = 1.0
-            odom_pub.publish(_framed(m, node, interfaces.WORLD_FRAME))
+            odom_pub.publish(_framed(_hovering(Odometry()), node, interfaces.WORLD_FRAME))
             roll = 0.05 * (k % 5)
             sp = JointState(name=['roll', 'pitch', 'yaw', 'thrust'], position=[roll, 0.0, 0.0, 15.0])
             sp_pub.publish(_framed(sp, node, interfaces.BODY_FRAME))
@@ -302,19 +313,9 @@ def test_setpoints_beyond_the_envelope_are_clamped_and_counted(tmp_path):
 
     def publish(node, proc):
         node.create_subscription(WrenchStamped, interfaces.CONTROL, got.append, interfaces.MONITOR_QOS)
-        odom_pub = node.create_publisher(Odometry, interfaces.ODOM, interfaces.STATE_QOS)
-        sp_pub = node.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, interfaces.COMMAND_QOS)
-        _wait_matched(odom_pub, proc)
-        _wait_matched(sp_pub, proc)
-        from rclpy.executors import SingleThreadedExecutor
-
-        executor = SingleThreadedExecutor(context=node.context)
-        executor.add_node(node)
+        odom_pub, sp_pub, executor = _attitude_inputs(node, proc)
         for _ in range(30):
-            m = Odometry()
-            m.pose.pose.position.z = 1.0
-            m.pose.pose.orientation.w = 1.0
-            odom_pub.publish(_framed(m, node, interfaces.WORLD_FRAME))
+            odom_pub.publish(_framed(_hovering(Odometry()), node, interfaces.WORLD_FRAME))
             sp = JointState(name=['roll', 'pitch', 'yaw', 'thrust'], position=[1.4, 0.0, 0.0, 30 * 15.7])
             sp_pub.publish(_framed(sp, node, interfaces.BODY_FRAME))
             executor.spin_once(timeout_sec=0.02)

@@ -410,6 +410,7 @@ def node_commands(
             'topics': [t for t, _ in RECORDED],
             'types': [ty for _, ty in RECORDED],
         }
+        rec['stats_path'] = str(workdir / 'recorder_stats.json')
         if simulated:
             rec['use_sim_time'] = True
         if sync:  # the flight does not wait for the recorder: it queues as much as the writers keep
@@ -489,10 +490,19 @@ class Launch:
     ) -> None:
         """Recorder (subscribed before anything moves), plant, attitude loop, then the position
         loop once the monitor hears the plant and the attitude loop's publisher: nothing moves
-        before the first setpoint, and the monitor must not miss the first commands."""
+        before the first setpoint, and the monitor must not miss the first commands. When
+        recording, the position loop also waits until the recorder has matched the plant's and
+        the attitude loop's publishers (its own /diagnostics): the writers match the recorder
+        first, and beside four CPU-bound processes the recorder matched them 2.3 s later, after
+        the first 229 commands."""
         for name, cmd in commands:
             if name == 'plant' and recording:
                 self.wait_for(lambda: monitor.recorder_ready([t for t, _ in RECORDED]), 'recorder not subscribed')
+            if name == 'position_controller' and recording:
+                self.wait_for(
+                    lambda: monitor.recorder_matched([interfaces.ODOM, interfaces.CONTROL]),
+                    'recorder not matched to the plant and the attitude loop',
+                )
             if name == 'position_controller' and not sync:  # on sync the plant waits for every loop
                 self.wait_for(
                     lambda: monitor.count(interfaces.ODOM) > 0 and monitor.count_publishers(interfaces.CONTROL) > 0,
@@ -639,12 +649,15 @@ def sync_instants(s: Scenario, duration_s: float) -> int:
 
 
 def read_node_stats(workdir: Path) -> dict[str, Any]:
-    """The JSON counters the nodes write at exit (None if a node wrote none)."""
+    """The JSON counters the nodes write at exit (None if a node wrote none); the recorder's
+    when the flight was recorded."""
     stats = {}
+    recorder = workdir / 'recorder_stats.json'
     for name, path in (
         ('plant', workdir / 'plant_stats.json'),
         ('attitude_controller', workdir / 'attitude_stats.json'),
         ('position_controller', workdir / 'position_stats.json'),
+        *((('recorder', recorder),) if recorder.exists() else ()),
     ):
         try:
             stats[name] = json.loads(path.read_text())

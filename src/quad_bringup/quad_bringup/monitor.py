@@ -10,7 +10,7 @@ import time
 from typing import Any
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -56,6 +56,9 @@ class Monitor(Node):
             )
         ]
         self.create_subscription(DiagnosticStatus, TRANSMISSIONS_TOPIC, lambda m: self._stats(m), qos)
+        self.recorder_name = self.get_namespace().rstrip('/') + '/recorder'
+        self.recorder_status: dict[str, str] = {}  # the recorder's latest /diagnostics values
+        self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
         self.odom_sub = None
         self.sync = sync
         self.published: dict[str, int] = {}  # on sync: what each loop said it published (sync/done)
@@ -125,6 +128,19 @@ class Monitor(Node):
             if not any(i.node_name == 'recorder' for i in self.get_subscriptions_info_by_topic(name)):
                 return False
         return True
+
+    def _on_diagnostics(self, msg: Any) -> None:
+        for status in msg.status:
+            if status.name == self.recorder_name:
+                with self.lock:
+                    self.recorder_status = {kv.key: kv.value for kv in status.values}
+
+    def recorder_matched(self, topics: list[str]) -> bool:
+        """Whether the recorder says its subscription to each of topics has matched a publisher:
+        a reader matches a new writer after the writer matched it, and gets nothing sent before."""
+        with self.lock:
+            status = dict(self.recorder_status)
+        return all(int(status.get(f'publishers {self.resolve_topic_name(t)}', '0')) > 0 for t in topics)
 
     def _on_sync_done(self, msg: Any) -> None:
         done = interfaces.sync_done_from_msg(msg)

@@ -36,7 +36,7 @@ class Soak:
     mode: str
     duration_s: float
     rss: dict[str, list[tuple[float, int]]] = field(default_factory=dict)  # name -> (flight time, bytes)
-    counts: dict[str, dict[str, int]] = field(default_factory=dict)  # topic -> {'bag', 'sent'}
+    counts: dict[str, dict[str, int]] = field(default_factory=dict)  # topic -> {'bag', 'sent', 'missed'}
     odom_idle: int | None = None
     exit_codes: dict[str, int] = field(default_factory=dict)
     report: dict[str, Any] = field(default_factory=dict)
@@ -98,8 +98,8 @@ def fly_soak(mode: str, duration_s: float, workdir: Path, sample_every_s: float 
 
 
 def _count(soak: Soak, stats: dict[str, Any], bag_dir: Path) -> None:
-    """The bag's counts against the senders' counters; the plant's odometry count before the
-    first command (published before the recorder may have matched the plant)."""
+    """The bag's counts against the senders' counters and what the recorder knows it missed
+    (from the senders' sequence numbers); the plant's odometry count before the first command."""
     bag = read_bag(bag_dir, allow_incomplete=False)
     att = stats.get('attitude_controller') or {}
     sent = {
@@ -108,5 +108,12 @@ def _count(soak: Soak, stats: dict[str, Any], bag_dir: Path) -> None:
         '/attitude_setpoint': (stats.get('position_controller') or {}).get('published'),
         '/odom': (stats.get('plant') or {}).get('odom_published'),
     }
-    soak.counts = {t: {'bag': bag.topics[t].count if t in bag.topics else 0, 'sent': n} for t, n in sent.items()}
+    rec = stats.get('recorder') or {}
+    missed = {
+        t: (rec.get('missed_before_first') or {}).get(t, 0) + (rec.get('missed_in_gaps') or {}).get(t, 0) for t in sent
+    }
+    soak.counts = {
+        t: {'bag': bag.topics[t].count if t in bag.topics else 0, 'sent': n, 'missed': missed[t]}
+        for t, n in sent.items()
+    }
     soak.odom_idle = (stats.get('plant') or {}).get('odom_published_idle')

@@ -8,10 +8,17 @@ Log time is the receive time on the node clock (with ``use_sim_time`` nothing is
 the first /clock); publish time is the sender's source timestamp. Chunks are flushed every
 ``flush_period_s``, so a killed recorder leaves every flushed chunk readable
 (``./quad bag repair`` finishes such a bag). SIGINT/SIGTERM finish the file and metadata.yaml.
+
+On /diagnostics the recorder reports, per topic, how many publishers its subscription has matched
+and how many messages it recorded and missed. A reader matches a new writer a moment after the
+writer matched the reader (seconds on a loaded machine), and a volatile reader gets nothing the
+writer sent before; the publishers' sequence numbers tell how many such messages the bag lacks
+(docs/bags.md, what a bag misses).
 """
 
 from __future__ import annotations
 
+import json
 import time
 from typing import Any
 
@@ -20,7 +27,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from .bag.qos import profile_dict
 from .bag.schema import SchemaError, message_class
 from .bag.store import BagError, BagWriter
-from .node_support import QuadNode, StartupError, declare, run_node, stop_requested
+from .node_support import DIAGNOSTICS_PERIOD_S, QuadNode, StartupError, declare, run_node, stop_requested
 
 # How long the drain loop sleeps when nothing was waiting (bounds the added receive delay).
 IDLE_SLEEP_S = 0.001
@@ -55,6 +62,7 @@ class RecorderNode(QuadNode):
             self, 'flush_period_s', 1.0, 'how often chunks are written to disk (s)', 0.01, 3600.0
         )
         self.depth = declare(self, 'queue_depth', 1000, 'subscription queue depth per topic', 1, 1000000)
+        self.stats_path = declare(self, 'stats_path', '', 'write what was recorded and missed as JSON here on exit')
         self.topics = [self.resolve_topic_name(t) for t in self.topics if t]
         self.exclude = {self.resolve_topic_name(t) for t in self.exclude if t}
         types = [t for t in types if t]
@@ -68,6 +76,12 @@ class RecorderNode(QuadNode):
             raise StartupError(str(e)) from None
         self.write_error = ''
         self.lost = 0  # messages taken after a write failed
+        self.matched: dict[str, int] = {}  # topic -> publishers its subscription has matched
+        self.sequence: dict[str, int] = {}  # topic -> the last publication sequence number taken
+        self.missed_before: dict[str, int] = {}  # topic -> sent before its first recorded message
+        self.missed_gaps: dict[str, int] = {}  # topic -> skipped sequence numbers after that
+        self.several_publishers: set[str] = set()  # topics whose sequence numbers cannot be told apart
+        self.diagnostics_timer.cancel()  # run() publishes them (its loop does not spin on wall time)
         self.exit_code = 0
         self.subs: dict[str, Any] = {}
         self.pending: dict[str, tuple[str, Any]] = {}
@@ -136,6 +150,8 @@ class RecorderNode(QuadNode):
                 self.subs[topic] = None
                 return
         publish_ns = int(info.get('source_timestamp', 0)) if isinstance(info, dict) else 0
+        if isinstance(info, dict):
+            self.count_missed(topic, info.get('publication_sequence_number'))
         if self.write_error:
             self.lost += 1
             return
@@ -143,6 +159,56 @@ class RecorderNode(QuadNode):
             self.writer.write(topic, data, log_ns, publish_ns or log_ns)
         except OSError as e:
             self.stop_writing(e)
+
+    def count_missed(self, topic: str, sequence: int | None) -> None:
+        """Account for what the publisher sent and this recorder never got, from the writer's
+        sequence numbers (1, 2, ...): before the first message taken, and gaps after it. Only on
+        topics that never had more than one publisher: several writers' numbers interleave."""
+        if not sequence or topic in self.several_publishers:
+            return
+        last = self.sequence.get(topic)
+        if last is None:
+            self.missed_before[topic] = sequence - 1
+        elif sequence > last + 1:
+            self.missed_gaps[topic] = self.missed_gaps.get(topic, 0) + sequence - last - 1
+        self.sequence[topic] = sequence  # lower than last: a restarted publisher counts from 1 again
+
+    def refresh_matched(self) -> bool:
+        """The publishers each subscription has matched now; whether any count changed."""
+        changed = False
+        for topic, sub in self.subs.items():
+            n = sub.get_publisher_count() if sub is not None else 0
+            if self.matched.get(topic) != n:
+                self.matched[topic] = n
+                changed = True
+            if n > 1 and topic not in self.several_publishers:
+                self.several_publishers.add(topic)
+                for counts in (self.sequence, self.missed_before, self.missed_gaps):
+                    counts.pop(topic, None)
+        return changed
+
+    def recorded(self) -> dict[str, int]:
+        return {t.name: t.count for t in self.writer.topics.values()}
+
+    def diagnostic_values(self) -> dict[str, Any]:
+        recorded = self.recorded()
+        values: dict[str, Any] = {}
+        for topic in sorted(t for t, sub in self.subs.items() if sub is not None):
+            values[f'publishers {topic}'] = self.matched.get(topic, 0)
+            values[f'recorded {topic}'] = recorded.get(topic, 0)
+            missed = self.missed_before.get(topic, 0) + self.missed_gaps.get(topic, 0)
+            if missed:
+                values[f'missed {topic}'] = missed
+        if self.write_error:
+            values['not recorded after the write error'] = self.lost
+        return values
+
+    def health(self) -> tuple[int, str]:
+        from diagnostic_msgs.msg import DiagnosticStatus
+
+        if self.write_error:
+            return DiagnosticStatus.ERROR, f'cannot write: {self.write_error}'
+        return DiagnosticStatus.OK, 'recording'
 
     def flush(self) -> None:
         if self.writer.closed or self.write_error:
@@ -190,12 +256,18 @@ class RecorderNode(QuadNode):
         stop is requested. The executor only runs for /clock on simulated time."""
         now = time.monotonic()
         next_discovery, next_flush = now + self.discovery_period, now + self.flush_period
+        next_diagnostics = now
         while not stop_requested():
             n = self.drain()
             now = time.monotonic()
             if now >= next_discovery:
                 self.discover()
+                if self.refresh_matched():
+                    next_diagnostics = now  # a new match is news: who waits for it need not wait 1 s
                 next_discovery = now + self.discovery_period
+            if now >= next_diagnostics:
+                self.publish_diagnostics()
+                next_diagnostics = now + DIAGNOSTICS_PERIOD_S
             if now >= next_flush:
                 self.flush()
                 next_flush = now + self.flush_period
@@ -206,7 +278,8 @@ class RecorderNode(QuadNode):
         self.drain()
 
     def close(self) -> None:
-        counts = {t.name: t.count for t in self.writer.topics.values()}
+        counts = self.recorded()
+        self.write_stats(counts)
         if self.write_error:
             self.writer.abandon()
             self.get_logger().error(
@@ -215,7 +288,29 @@ class RecorderNode(QuadNode):
             )
             return
         self.writer.close()
-        self.get_logger().info(f'bag {self.writer.folder} finished: {sum(counts.values())} messages {counts}')
+        missed = {t: self.missed_before.get(t, 0) + self.missed_gaps.get(t, 0) for t in counts}
+        missed = {t: n for t, n in missed.items() if n}
+        self.get_logger().info(
+            f'bag {self.writer.folder} finished: {sum(counts.values())} messages {counts}'
+            + (f'; sent but never received: {missed}' if missed else '')
+        )
+
+    def write_stats(self, counts: dict[str, int]) -> None:
+        if not self.stats_path:
+            return
+        stats = {
+            'recorded': counts,
+            'missed_before_first': self.missed_before,
+            'missed_in_gaps': self.missed_gaps,
+            'not_accounted': sorted(self.several_publishers),  # more than one publisher
+            'not_recorded_after_write_error': self.lost,
+            'write_error': self.write_error or None,
+        }
+        try:
+            with open(self.stats_path, 'w') as fh:
+                json.dump(stats, fh)
+        except OSError as e:
+            self.get_logger().error(f'cannot write stats_path {self.stats_path}: {e.strerror or e}')
 
 
 def main(args: list[str] | None = None) -> None:

@@ -46,7 +46,7 @@ class PlannerInputs:
         self.follower.p = limits
 
     def in_odom_frame(self, msg: Any, what: str) -> bool:
-        frame = self.odom_frame or interfaces.WORLD_FRAME
+        frame = self.odom_frame
         if msg.header.frame_id == frame:
             return True
         self.drop(f'{what}_frame', f'{what} in frame {msg.header.frame_id!r}, not the odometry frame {frame!r}:')

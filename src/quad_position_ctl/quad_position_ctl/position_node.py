@@ -156,7 +156,7 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
     def on_reference(self, msg: MultiDOFJointTrajectory) -> None:
         # A trajectory's stamp may be its start (time_from_start counts from it): no age limit here,
         # its arrival is what reference_timeout_s watches.
-        if not self.admit('reference', msg.header, self.odom_frame or interfaces.WORLD_FRAME, None):
+        if not self.admit('reference', msg.header, self.odom_frame, None):
             return
         r = interfaces.reference_from_msg(msg)
         if r is None:

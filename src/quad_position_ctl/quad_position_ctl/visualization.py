@@ -51,7 +51,7 @@ class FlightVisuals:
         if self.viz_rate <= 0 or now < self.next_pose_t:
             return
         self.next_pose_t = now + 1.0 / POSE_RATE_HZ
-        frame = self.odom_frame or interfaces.WORLD_FRAME
+        frame = self.odom_frame
         self.flown.append(_pose(frame, meas.t, meas.position[0], meas.quat[0]))
         self.planned.append(_pose(frame, now, ref.position, _yaw_quat(ref.yaw)))
 
