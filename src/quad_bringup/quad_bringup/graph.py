@@ -493,8 +493,8 @@ class Launch:
         before the first setpoint, and the monitor must not miss the first commands. When
         recording, the position loop also waits until the recorder has matched the plant's and
         the attitude loop's publishers (its own /diagnostics): the writers match the recorder
-        first, and beside four CPU-bound processes the recorder matched them 2.3 s later, after
-        the first 229 commands."""
+        first, and beside four CPU-bound processes the recorder once matched them 2.3 s later,
+        after the first 229 commands."""
         for name, cmd in commands:
             if name == 'plant' and recording:
                 self.wait_for(lambda: monitor.recorder_ready([t for t, _ in RECORDED]), 'recorder not subscribed')

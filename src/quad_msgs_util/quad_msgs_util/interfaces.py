@@ -62,11 +62,11 @@ def _reliable(depth: int, durability: DurabilityPolicy = DurabilityPolicy.VOLATI
 
 # What an adapter subscribes commands with: reliable, the newest sample (docs/adapter.md).
 COMMAND_QOS = _reliable(1)
-# The command publishers keep 10 s at 100 Hz. A reliable writer replaces a sample a reader has not
-# yet acknowledged, and a reader that matched the writer late gets only what is still kept: beside
-# four CPU-bound processes a recorder matched the attitude loop's publisher up to seconds after
-# the publisher matched it, and with 20 (and with 200) kept the bag lost its first commands.
-COMMAND_PUB_QOS = _reliable(1000)
+# The command publishers keep a few more: a reliable writer that keeps one sample replaces it
+# before a slow reader (a recorder on a busy machine) acknowledged it, and that reader loses it.
+# Keeping more does not help a reader that matched late: it gets nothing sent before its match
+# (docs/bags.md, what a bag misses). More would also hold back a lossy link's repairs longer.
+COMMAND_PUB_QOS = _reliable(20)
 # The cascade's own input queues (control, attitude_setpoint, odom, reference): deep enough that
 # a flood from another publisher on the topic (a rogue controller, an input storm at 1 kHz)
 # cannot push the cascade's own message out before the node takes it; taking a backlog in
