@@ -283,6 +283,7 @@ def fly(
     one_process: bool = False,
     actions: Sequence[tuple[float, Callable[[FlightView], Any]]] = (),
     progress: Callable[[float], None] | None = None,
+    companions: Sequence[tuple[str, list[str]]] = (),
 ) -> Flight:
     """Fly scenario s over the ROS graph for duration_s seconds of flight (after connection).
 
@@ -297,7 +298,10 @@ def fly(
     one_process: the three nodes in one process, spun by one executor (quad_bringup vehicle).
     actions: (t, fn) pairs: fn(FlightView) is called once the flight's clock passes t seconds
     after the window opened (e.g. a ros2 param set, or killing a node); Flight.actions holds
-    (when it ran, what it returned). progress(share of the flight flown) while it flies."""
+    (when it ran, what it returned). progress(share of the flight flown) while it flies.
+    companions: (name, argv) of other processes on the flight's domain (a planner, a player),
+    started once the vehicle's nodes run, before the window opens, and stopped before them; an
+    action may kill and restart them by name (FlightView.launch)."""
     if sync:
         rtf = None
     workdir = Path(workdir or tempfile.mkdtemp(prefix=f'quad-fly-{mode}-'))
@@ -313,6 +317,9 @@ def fly(
         setter = GraphClient(dom, namespace) if actions else None
         try:
             launch.start_in_order(commands, monitor, record is not None, sync)
+            for name, cmd in companions:
+                launch.spawn(name, cmd)
+                launch.companions.append(name)
             t_start = launch.wait_for_window(monitor)
             if sync:  # the plant's clock starts at 0 once every loop and observer listens
                 t_start = 0.0
@@ -468,6 +475,7 @@ class Launch:
         self.procs: list[Proc] = []
         self.commands: dict[str, list[str]] = {}
         self.killed: dict[str, int] = {}  # name -> how many times an action killed it
+        self.companions: list[str] = []  # fly(companions=...): a planner or player may end first
         self.codes: dict[str, int] = {}
         self.timings: dict[str, Any] = {}
         self.t_launch = time.monotonic()
@@ -475,7 +483,9 @@ class Launch:
 
     def check_alive(self, when: str) -> None:
         for p in self.procs:
-            if p.popen.poll() is not None and p.name not in self.killed:
+            if p.popen.poll() is None or p.name in self.killed:
+                continue
+            if not (p.name in self.companions and p.popen.returncode == 0):
                 raise GraphError(f'{p.name} exited with code {p.popen.returncode} {when}:\n{p.log_tail()}')
 
     def wait_for(self, done: Any, what: str) -> None:
@@ -602,10 +612,11 @@ class Launch:
         by its timeout), then the recorder."""
         by_name = {p.name: p for p in self.procs}
         t_stop = time.monotonic()
+        self.codes = stop([by_name[n] for n in self.companions if n in by_name])
         if VEHICLE_PROCESS in by_name:
-            self.codes = stop([by_name[VEHICLE_PROCESS]])
+            self.codes |= stop([by_name[VEHICLE_PROCESS]])
         else:
-            self.codes = stop([by_name['attitude_controller']])
+            self.codes |= stop([by_name['attitude_controller']])
             self.codes |= stop([by_name['position_controller'], by_name['plant']], together=True)
         if recording:
             self.codes |= stop([by_name['recorder']])

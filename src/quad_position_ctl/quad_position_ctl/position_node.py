@@ -182,8 +182,11 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
             if stale != self.reference_held:
                 self.reference_held = stale
                 self.failsafe_counts['reference_held'] += stale
-                log = self.get_logger().warning if stale else self.get_logger().info
-                log('reference lost: holding its last position' if stale else 'reference back')
+                # One severity per call site: rclpy refuses a logging call that changes it.
+                if stale:
+                    self.get_logger().warning('reference lost: holding its last position')
+                else:
+                    self.get_logger().info('reference back')
             if stale:
                 z = np.zeros(3)
                 return RefSample(t, self.topic_ref.position.copy(), z, z.copy(), self.topic_ref.yaw)
