@@ -57,7 +57,8 @@ def test_a_killed_player_holds_the_vehicle_and_its_restart_hands_the_reference_b
     planner = tmp_path / 'planner'
     _planner_bag(planner, 40.0)
     # The position loop, the flight's monitor and the recorder subscribe to the reference.
-    player = [executable('quad_msgs_util', 'player'), '--ros-args', '-p', f'bag:={planner}', '-p', 'wait_subscribers:=3']
+    player = [executable('quad_msgs_util', 'player'), '--ros-args', '-p', f'bag:={planner}']
+    player += ['-p', 'wait_subscribers:=3']
     first_heard = {}
 
     def kill(view):
