@@ -45,6 +45,22 @@ class BagMessage:
     data: bytes
 
 
+class _SerializedRecord:
+    """An MCAP record kept as the bytes the summary will write (what ChunkIndex.write gives)."""
+
+    __slots__ = ('data',)
+
+    def __init__(self, record: object) -> None:
+        from mcap.data_stream import RecordBuilder
+
+        builder = RecordBuilder()
+        record.write(builder)
+        self.data = builder.end()
+
+    def write(self, builder: object) -> None:
+        builder.write(self.data)
+
+
 class BagWriter:
     """Append serialized messages to a new bag folder; close() writes summary and metadata.yaml.
 
@@ -64,6 +80,8 @@ class BagWriter:
         self._fh = open(self.folder / self.file_name, 'wb')  # noqa: SIM115 -- open until close()
         self._writer = Writer(self._fh, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         self._writer.start(profile='ros2', library='quad-cascade')
+        self.compact_index = True
+        self._compacted = 0  # chunk indices kept as bytes so far
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
         self.topics: dict[str, TopicInfo] = {}
@@ -116,7 +134,22 @@ class BagWriter:
 
     def flush(self) -> None:
         self._writer.flush()
+        if self.compact_index:
+            self._compact_chunk_indices()
         self._sync_wanted.set()
+
+    def _compact_chunk_indices(self) -> None:
+        """The MCAP writer keeps a ChunkIndex per chunk until close() writes the summary: a
+        dataclass with a dict of offsets per channel, about 1.4 KB each, which made a recorder
+        flushing every second grow 5.2 MB an hour. Each is kept as its serialized record instead
+        (the same bytes in the file; bench/bag_index_memory.py). The list is the writer's own
+        (mcap 1.6, pinned); another version without it keeps its objects."""
+        indices = getattr(self._writer, '_Writer__chunk_indices', None)
+        if not isinstance(indices, list):
+            return
+        for k in range(self._compacted, len(indices)):
+            indices[k] = _SerializedRecord(indices[k])
+        self._compacted = len(indices)
 
     def abandon(self) -> None:
         """Stop without finishing the file (the disk refused a write): what is on disk stays, for
