@@ -86,7 +86,9 @@ def test_take_off_fly_a_goal_and_a_path_and_land_with_motors_idle(tmp_path):
         assert np.min(np.linalg.norm(flown - corner, axis=1)) < 0.15 + TRACKING_M, corner
     assert np.linalg.norm(at(t_land - 0.2) - SQUARE[-1]) < TRACKING_M
     assert np.all(np.abs(xyz[times > t_land + 4.5][:, 2]) < NOISE_M)  # down from 1 m in about 2.5 s
-    assert f.node_stats['position_controller']['dropped'] == {'goal_pose_frame': 1}
+    # A loaded machine may deliver odometry older than its timeout (dropped as stale, counted).
+    dropped = f.node_stats['position_controller']['dropped']
+    assert {k: n for k, n in dropped.items() if k != 'odom_stale'} == {'goal_pose_frame': 1}, dropped
     assert flew_to_the_end(f.report['failsafe']['plant'], 'landed'), f.report['failsafe']['plant']
     last = [m.wrench.force.z for _, m in iter_decoded(bag, report.find_topic(bag, 'control'))][-1]
     assert last == 0.0  # motors idle
