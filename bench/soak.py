@@ -3,9 +3,9 @@
     ./quad python bench/soak.py [--minutes 10] [--mode periodic] [--out bench/soak.json]
 
 Resident memory (VmRSS) of the recorder, plant and both controllers every 5 s; the growth after
-the first minute (target: under 5 MB each); the bag's counts of /control and /attitude_setpoint
-against the senders' counters (equal), and of /odom against the plant's (short by at most what
-the plant published before its first command). The 2-minute version runs in make test
+the first minute (target: under 5 MB each); the bag's counts of /control, /attitude_setpoint and
+/odom, with what the recorder counted as sent but never received, against the senders' counters
+(equal). The 2-minute version runs in make test
 (tests/test_soak.py). Results: docs/reliability.md.
 """
 

@@ -171,7 +171,9 @@ class RecorderNode(QuadNode):
             self.missed_before[topic] = sequence - 1
         elif sequence > last + 1:
             self.missed_gaps[topic] = self.missed_gaps.get(topic, 0) + sequence - last - 1
-        self.sequence[topic] = sequence  # lower than last: a restarted publisher counts from 1 again
+        elif sequence <= last:  # a restarted publisher, counting from 1 again
+            self.missed_gaps[topic] = self.missed_gaps.get(topic, 0) + sequence - 1
+        self.sequence[topic] = sequence
 
     def refresh_matched(self) -> bool:
         """The publishers each subscription has matched now; whether any count changed."""

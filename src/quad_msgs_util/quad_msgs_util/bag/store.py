@@ -140,9 +140,9 @@ class BagWriter:
 
     def _compact_chunk_indices(self) -> None:
         """The MCAP writer keeps a ChunkIndex per chunk until close() writes the summary: a
-        dataclass with a dict of offsets per channel, about 1.4 KB each, which made a recorder
-        flushing every second grow 5.2 MB an hour. Each is kept as its serialized record instead
-        (the same bytes in the file; bench/bag_index_memory.py). The list is the writer's own
+        dataclass with a dict of offsets per channel, 956 B each with nine topics, which made a
+        recorder flushing every second grow by megabytes an hour. Each is kept as its serialized
+        record instead, 248 B (the same bytes in the file; bench/bag_index_memory.py). The list is the writer's own
         (mcap 1.6, pinned); another version without it keeps its objects."""
         indices = getattr(self._writer, '_Writer__chunk_indices', None)
         if not isinstance(indices, list):
