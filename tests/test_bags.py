@@ -4,6 +4,7 @@ read completely; the player publishes them with their timing; unfinished bags ar
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 import signal
 import time
@@ -367,3 +368,44 @@ def test_recorder_on_simulated_time_logs_the_sim_clock_and_honours_exclude(tmp_p
     assert all(100 * 10**9 <= t < 101 * 10**9 for t in logged[:10]), logged
     assert all(101 * 10**9 <= t < 102 * 10**9 for t in logged[10:]), logged
     assert '/odom' not in bag.topics
+
+
+def test_the_recorder_counts_what_was_sent_before_it_matched_and_reports_its_publishers(tmp_path):
+    """docs/bags.md, what a bag misses: 50 messages published before the recorder exists are
+    counted as missed (publication sequence numbers), the 30 after it matched are recorded, and
+    its /diagnostics name the publishers its subscription matched."""
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    out, stats_path = tmp_path / 'late', tmp_path / 'recorder_stats.json'
+    seen = {}
+
+    def on_diagnostics(msg):
+        for status in msg.status:
+            if status.name == '/recorder':
+                seen.update({kv.key: kv.value for kv in status.values})
+
+    with ros_domain() as (dom, node):
+        node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 10)
+        pub = node.create_publisher(WrenchStamped, '/late', interfaces.COMMAND_PUB_QOS)
+        for k in range(50):
+            pub.publish(_wrench(k))
+        params = {'output': str(out), 'topics': ['/late'], 'types': ['geometry_msgs/msg/WrenchStamped']}
+        rec = start(dom, 'quad_msgs_util', 'recorder', {**params, 'stats_path': str(stats_path)})
+        from rclpy.executors import SingleThreadedExecutor
+
+        ex = SingleThreadedExecutor(context=node.context)
+        ex.add_node(node)
+        deadline = time.monotonic() + 20.0
+        while seen.get('publishers /late') != '1':  # the recorder's own word that it matched
+            assert rec.poll() is None and time.monotonic() < deadline, (seen, rec.poll())
+            ex.spin_once(timeout_sec=0.05)
+        for k in range(50, 80):
+            pub.publish(_wrench(k))
+            ex.spin_once(timeout_sec=0.01)
+        time.sleep(1.0)
+        log = stop(rec)
+    assert rec.returncode == 0, log
+    assert len(list(read_bag(out).of('/late'))) == 30, log
+    stats = json.loads(stats_path.read_text())
+    assert stats['recorded'] == {'/late': 30} and stats['missed_before_first'] == {'/late': 50}, stats
+    assert stats['missed_in_gaps'] == {} and "sent but never received: {'/late': 50}" in log, log
