@@ -15,6 +15,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 from quad_msgs_util import interfaces
@@ -285,6 +286,90 @@ class LossyNetwork:
             m = re.search(r'counter packets (\d+)', listing)
             out[name] = int(m.group(1)) if m else 0
         return out
+
+
+# Which namespace each process of a lossy flight runs in (the recorder beside the plant).
+LOSSY_NAMESPACE_OF = {
+    'recorder': 'plant',
+    'plant': 'plant',
+    'attitude_controller': 'attitude',
+    'position_controller': 'position',
+}
+
+
+def _wait_for_text(path: Path, text: str, timeout_s: float) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if path.exists() and text in path.read_text(errors='replace'):
+            return
+        time.sleep(0.1)
+    raise RuntimeError(f'{path.name} never said {text!r} within {timeout_s:g} s')
+
+
+def fly_over_lossy_network(mode: str, loss_pct: float, reliability: str, seconds: float, workdir: Path) -> dict:
+    """The demo for `seconds` after its first command, each node in its own namespace of a
+    LossyNetwork losing loss_pct % of UDP packets, the plant's control subscription `reliability`
+    (reliable or best_effort); recorded. What was sent, taken, how late, the failsafes, the
+    tracking RMS from the bag (docs/reliability.md, packet loss). Raises NetworkError when the
+    namespaces cannot be built."""
+    from quad_msgs_util.bag import report
+    from quad_msgs_util.bag.store import read_bag
+
+    from .core.scenarios import get_scenario
+    from .graph import Launch, domain_lease, graph_env, node_commands, read_node_stats, write_parameters
+
+    workdir.mkdir(parents=True, exist_ok=True)
+    s = get_scenario('demo')
+    # No runner's monitor here: each loop's first sample waits for its next stage and the recorder.
+    extra = {
+        'attitude_controller': {'wait_readers': 2},
+        'position_controller': {'wait_readers': 2},
+    }
+    if reliability != 'reliable':
+        extra['plant'] = {'control_reliability': reliability}
+    params = write_parameters(s, mode, workdir, '', None, extra, False, True, seconds)
+    commands = dict(node_commands(params, workdir, '', False, workdir / 'bag'))
+    with domain_lease() as dom, LossyNetwork(('plant', 'position', 'attitude'), loss_pct) as net:
+        env = {**graph_env(dom), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET', 'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
+        launch = Launch(env, workdir, 60.0)
+        try:
+            for name in ('recorder', 'plant', 'attitude_controller', 'position_controller'):
+                launch.spawn(name, net.command(LOSSY_NAMESPACE_OF[name], commands[name]))
+                time.sleep(1.0)
+            # Not 'first control command' alone: the plant's start line ('holding until the first
+            # control command') has it too, and the flights were cut short by the wait before.
+            _wait_for_text(workdir / 'plant.log', 'first control command: integrating', 60.0)
+            time.sleep(seconds)
+            dropped = net.dropped_packets()
+            launch.stop_in_order(recording=True)
+        finally:
+            launch.stop_all()
+    stats = read_node_stats(workdir)
+    att, pos, plant = (stats[k] or {} for k in ('attitude_controller', 'position_controller', 'plant'))
+    rms = report.flight(read_bag(workdir / 'bag'))['tracking'].get('rms_m')
+    return {
+        'mode': mode,
+        'loss_pct': loss_pct,
+        'control_reliability': reliability,
+        'packets_dropped': dropped,
+        'commands_sent': att.get('sent'),
+        'commands_taken': plant.get('control_received'),
+        'commands_lost': (att.get('sent') or 0) - (plant.get('control_received') or 0),
+        'latency_p50_ms': 1e3 * (plant.get('latency_p50_s') or 0.0),
+        'latency_p99_ms': 1e3 * (plant.get('latency_p99_s') or 0.0),
+        'heartbeats': att.get('heartbeats'),
+        'failsafe': {
+            k: v
+            for k, v in att.items()
+            if k.startswith('failsafe_') and isinstance(v, int) and k != 'failsafe_sent' and v
+        },
+        'position_failsafe': {k: v for k, v in (pos.get('failsafe') or {}).items() if v},
+        'motors_off': plant.get('motors_off'),
+        'crashed': plant.get('crashed'),
+        'attitude_missed_share': (att.get('loop') or {}).get('missed_share'),
+        'rms_m': rms,
+        'exit_codes': launch.codes,
+    }
 
 
 def _run(*argv: str) -> None:

@@ -1,0 +1,35 @@
+"""Packet loss between the cascade's processes (docs/reliability.md, packet loss): each node in
+its own network namespace, nftables dropping 20 % of the UDP packets each namespace receives.
+Reliable commands are held back until the lost ones are repaired; with the plant's control
+subscription best effort some are lost (counted) but none arrives late, and the flight tracks as
+without loss. Needs root, ip and nft (apt install nftables; .ci/run installs it): without them
+this test fails and says so (the full table: bench/packet_loss.py)."""
+
+import pytest
+
+from quad_bringup.faults import NetworkError, fly_over_lossy_network
+
+pytestmark = pytest.mark.graph
+
+LOSS_PCT = 20.0
+
+
+def _fly(reliability, workdir):
+    try:
+        return fly_over_lossy_network('periodic', LOSS_PCT, reliability, 6.0, workdir)
+    except NetworkError as e:
+        pytest.fail(f'cannot build the lossy network (root, ip and nft: apt install nftables): {e}')
+
+
+def test_over_a_lossy_link_best_effort_commands_stay_fresh_and_reliable_ones_wait(tmp_path):
+    best_effort = _fly('best_effort', tmp_path / 'best_effort')
+    reliable = _fly('reliable', tmp_path / 'reliable')
+    for r in (best_effort, reliable):
+        assert set(r['exit_codes'].values()) == {0}, r
+        assert min(r['packets_dropped'].values()) > 20, r  # the loss is real, in every namespace
+        assert not r['crashed'] and r['commands_sent'] > 400, r
+    assert best_effort['commands_lost'] > 0, best_effort  # a lost command is gone...
+    assert best_effort['latency_p99_ms'] < 50.0, best_effort  # ...and none waits (8.3 ms in the bench)
+    assert best_effort['rms_m'] < 0.05, best_effort  # as without loss (0.012-0.015 m in the bench)
+    # A reliable reader takes commands in order: a lost one holds the later ones back.
+    assert reliable['latency_p99_ms'] > 2 * best_effort['latency_p99_ms'], (reliable, best_effort)
