@@ -508,7 +508,7 @@ class Launch:
         for name, cmd in commands:
             if name == 'plant' and recording:
                 self.wait_for(lambda: monitor.recorder_ready([t for t, _ in RECORDED]), 'recorder not subscribed')
-            if name == 'position_controller' and recording:
+            if name == 'position_controller' and recording and {'plant', 'attitude_controller'} <= set(self.commands):
                 self.wait_for(
                     lambda: monitor.recorder_matched([interfaces.ODOM, interfaces.CONTROL]),
                     'recorder not matched to the plant and the attitude loop',
