@@ -24,6 +24,27 @@ def run_quad(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
     return subprocess.run([str(ROOT / 'quad'), *args], capture_output=True, text=True, timeout=timeout, env=env)
 
 
+def kill_node(name: str):
+    """A fly() action: SIGKILL the flight's process name; returns when (the flight's clock)."""
+
+    def action(view):
+        view.launch.kill(name)
+        return view.now()
+
+    return action
+
+
+def restart_node(name: str, extra_args=None):
+    """A fly() action: start the killed process name again, with extra_args(view) appended
+    (its arguments as they are at the restart) when given; returns when."""
+
+    def action(view):
+        view.launch.restart(name, extra_args(view) if extra_args else [])
+        return view.now()
+
+    return action
+
+
 def flew_to_the_end(plant: dict, state: str = 'flying') -> bool:
     """The plant's stats at exit say it was in state until the attitude loop stopped: the loop
     stops first, so on a loaded machine the plant may outlive its last command by the motor

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import flew_to_the_end, run_quad
+from conftest import flew_to_the_end, kill_node, restart_node, run_quad
 
 from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.graph import fly
@@ -18,22 +18,6 @@ from quad_msgs_util.bag import report
 from quad_msgs_util.bag.store import iter_decoded, read_bag
 
 SLACK_S = 0.5  # a loaded machine's scheduling delay on top of a timeout
-
-
-def _kill(name):
-    def action(view):
-        view.launch.kill(name)
-        return view.now()
-
-    return action
-
-
-def _restart(name):
-    def action(view):
-        view.launch.restart(name)
-        return view.now()
-
-    return action
 
 
 def _failsafe_timeline(bag) -> list[tuple[float, str]]:
@@ -75,7 +59,7 @@ def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_ag
         16.0,
         workdir=tmp_path / 'run',
         record=bag_dir,
-        actions=[(3.0, _kill('position_controller')), (8.0, _restart('position_controller'))],
+        actions=[(3.0, kill_node('position_controller')), (8.0, restart_node('position_controller'))],
     )
     (_, t_kill), (_, t_back) = f.actions
     assert set(f.exit_codes.values()) == {0}, f.exit_codes
@@ -99,7 +83,7 @@ def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_ag
 
 @pytest.mark.graph
 def test_a_killed_attitude_controller_turns_the_motors_off_after_the_plant_timeout(tmp_path):
-    f = fly(get_scenario('demo'), 'event', 6.0, workdir=tmp_path, actions=[(2.0, _kill('attitude_controller'))])
+    f = fly(get_scenario('demo'), 'event', 6.0, workdir=tmp_path, actions=[(2.0, kill_node('attitude_controller'))])
     ((_, t_kill),) = f.actions
     assert f.exit_codes['attitude_controller'] == -9 and f.exit_codes['plant'] == 0
     log = (Path(tmp_path) / 'plant.log').read_text()
@@ -142,7 +126,7 @@ def test_a_killed_plant_is_lost_odometry_and_its_restart_hands_control_back(tmp_
         12.0,
         workdir=tmp_path / 'run',
         record=bag_dir,
-        actions=[(3.0, _kill('plant')), (6.0, _restart('plant'))],
+        actions=[(3.0, kill_node('plant')), (6.0, restart_node('plant'))],
     )
     (_, t_kill), (_, t_back) = f.actions
     assert set(f.exit_codes.values()) == {0}, f.exit_codes

@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 import pytest
+from conftest import kill_node, restart_node
 from rclpy.serialization import serialize_message
 
 from quad_bringup.core.scenarios import get_scenario
@@ -59,17 +60,10 @@ def test_a_killed_player_holds_the_vehicle_and_its_restart_hands_the_reference_b
     # The position loop, the flight's monitor and the recorder subscribe to the reference.
     player = [executable('quad_msgs_util', 'player'), '--ros-args', '-p', f'bag:={planner}']
     player += ['-p', 'wait_subscribers:=3']
-    first_heard = {}
 
-    def kill(view):
-        first_heard['t'] = view.monitor.snapshot()[interfaces.REFERENCE][0][0]
-        view.launch.kill('player')
-        return view.now()
-
-    def restart(view):
-        played_for = view.now() - first_heard['t']  # where the planner would be by now
-        view.launch.restart('player', ['-p', f'start_offset_s:={played_for:.3f}'])
-        return view.now()
+    def where_the_planner_is(view):
+        played_for = view.now() - view.monitor.snapshot()[interfaces.REFERENCE][0][0]  # since its first message
+        return ['-p', f'start_offset_s:={played_for:.3f}']
 
     f = fly(
         get_scenario('demo'),
@@ -79,7 +73,7 @@ def test_a_killed_player_holds_the_vehicle_and_its_restart_hands_the_reference_b
         record=tmp_path / 'bag',
         extra_params={'position_controller': {'reference': 'topic'}},
         companions=[('player', player)],
-        actions=[(4.0, kill), (7.0, restart)],
+        actions=[(4.0, kill_node('player')), (7.0, restart_node('player', where_the_planner_is))],
     )
     assert set(f.exit_codes.values()) == {0}, f.exit_codes
     assert f.node_stats['plant']['crashed'] is None

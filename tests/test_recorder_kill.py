@@ -5,6 +5,7 @@ flush_period_s lost), and the restarted recorder writes a new bag, never over th
 import itertools
 
 import pytest
+from conftest import kill_node, restart_node
 
 from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.graph import fly
@@ -18,21 +19,13 @@ SLACK_S = 0.5  # a loaded machine's scheduling delay
 def test_a_killed_recorder_loses_at_most_its_last_flush_and_a_restart_writes_a_new_bag(tmp_path):
     first, second = tmp_path / 'bag', tmp_path / 'bag_after_restart'
 
-    def kill(view):
-        view.launch.kill('recorder')
-        return view.now()
-
-    def restart(view):
-        view.launch.restart('recorder', ['-p', f'output:={second}'])
-        return view.now()
-
     f = fly(
         get_scenario('demo'),
         'periodic',
         10.0,
         workdir=tmp_path / 'run',
         record=first,
-        actions=[(4.0, kill), (5.0, restart)],
+        actions=[(4.0, kill_node('recorder')), (5.0, restart_node('recorder', lambda _: ['-p', f'output:={second}']))],
     )
     (_, t_kill), (_, t_restart) = f.actions  # wall clock (s), as the bags' log times
     assert f.node_stats['plant']['crashed'] is None and f.exit_codes['recorder'] == 0, f.exit_codes
