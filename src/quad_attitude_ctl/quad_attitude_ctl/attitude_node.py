@@ -218,6 +218,7 @@ class AttitudeNode(QuadNode):
             'dropped_setpoint': self.dropped.get('setpoint', 0),
             **{f'dropped_{k}': n for k, n in self.dropped.items()},
             'second_publisher_episodes': sum(self.publisher_conflicts.values()),
+            'control_publish_refused': self.publish_failed.get(self.control_pub.topic_name, 0),
             'failsafe_sent': self.failsafe_sent,
             **{f'failsafe_{s}': n for s, n in self.failsafe.transitions.items()},
         }
@@ -257,10 +258,10 @@ class AttitudeNode(QuadNode):
 
     def publish_command(self, u: np.ndarray, now: float) -> None:
         stamp = self.meas.t if self.command_stamp == 'odom' else now
-        self.control_pub.publish(interfaces.wrench_to_msg(u, stamp))
+        if self.publish_counted(self.control_pub, interfaces.wrench_to_msg(u, stamp)):
+            self.sent += 1  # what sync/done reports: a refused command never arrives
         if self.mixer is not None:
-            self.rotor_pub.publish(interfaces.rotor_thrusts_to_msg(self.mixer.rotor_thrusts(u)[0], stamp))
-        self.sent += 1
+            self.publish_counted(self.rotor_pub, interfaces.rotor_thrusts_to_msg(self.mixer.rotor_thrusts(u)[0], stamp))
 
     def on_failsafe(self, state: str, now: float) -> None:
         """One log line per transition; back to nominal re-initialises controller and trigger."""
@@ -285,7 +286,7 @@ class AttitudeNode(QuadNode):
 
     def publish_stats(self) -> None:
         counters = {**self.all_counters(), 'mode': self.mode, 'failsafe': self.failsafe.state}
-        self.stats_pub.publish(interfaces.transmissions_to_msg(self.get_fully_qualified_name(), counters))
+        self.publish_counted(self.stats_pub, interfaces.transmissions_to_msg(self.get_fully_qualified_name(), counters))
 
     def close(self) -> None:
         self.publish_stats()

@@ -345,6 +345,8 @@ class QuadNode(Node):
         self.dropped: dict[str, int] = {}
         self._drop_logged: dict[str, float] = {}  # kind -> steady time of its last log line
         self.taken: dict[str, int] = {}
+        self.publish_failed: dict[str, int] = {}  # topic -> publishes the middleware refused
+        self._publish_fail_logged: dict[str, float] = {}
         self.meas = None
         self.odom_rx = -float('inf')  # node clock (s) at the last valid odometry
         self.odom_frame = ''
@@ -425,6 +427,8 @@ class QuadNode(Node):
             values[f'{what} rate (Hz)'] = f'{(n - last_taken.get(what, 0)) / span:.1f}' if span > 0 else 'n/a'
         for what, n in sorted(self.dropped.items()):
             values[f'{what} dropped'] = n
+        for topic, n in sorted(self.publish_failed.items()):
+            values[f'publish refused on {topic}'] = n
         values.update(self.diagnostic_values())
         level, message = self.health()
         fresh_drops = any(n > last_dropped.get(k, 0) for k, n in self.dropped.items())
@@ -443,7 +447,7 @@ class QuadNode(Node):
         status.hardware_id = self.get_namespace()
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         msg.status = [status]
-        self._diag_pub.publish(msg)
+        self.publish_counted(self._diag_pub, msg)
 
     def check_publishers(self) -> dict[str, list[str]]:
         """Command topics with more than one publisher now (a rogue or a duplicated controller):
@@ -503,6 +507,28 @@ class QuadNode(Node):
         self._drop_logged[what] = now
         said = f'{why} dropped' if why else f'dropped malformed {what} message'
         self.get_logger().warning(f'{said} ({self.dropped[what]} so far)')
+
+    def publish_counted(self, pub: Any, msg: Any) -> bool:
+        """Publish msg on pub; a publish the middleware refuses (rclpy raises RCLError, e.g.
+        Fast DDS giving up on the writer's lock after its max_blocking_time on a starved
+        machine) is counted per topic, logged at most every DROP_LOG_PERIOD_S and shown on
+        /diagnostics: one lost message, like a lost packet, never a node that dies
+        (docs/reliability.md, publish refused)."""
+        import time
+
+        from rclpy.impl.implementation_singleton import rclpy_implementation
+
+        try:
+            pub.publish(msg)
+            return True
+        except rclpy_implementation.RCLError as e:
+            topic = pub.topic_name
+            n = self.publish_failed[topic] = self.publish_failed.get(topic, 0) + 1
+            now = time.monotonic()
+            if now - self._publish_fail_logged.get(topic, -float('inf')) >= DROP_LOG_PERIOD_S:
+                self._publish_fail_logged[topic] = now
+                self.get_logger().error(f'publish on {topic} refused ({n} so far): {_one_line(e)}')
+            return False
 
     def odom_max_age_s(self) -> float | None:
         """Odometry stamped older than this is dropped (nodes with an odometry timeout override)."""
@@ -605,7 +631,7 @@ class QuadNode(Node):
     def sync_done(self, t: float, published: int) -> None:
         from . import interfaces
 
-        self.sync_pub.publish(interfaces.sync_done_to_msg(t, self.get_name(), published))
+        self.publish_counted(self.sync_pub, interfaces.sync_done_to_msg(t, self.get_name(), published))
 
     def close(self) -> None:
         """Called once after spinning stops, before destroy_node: flush counters and files."""

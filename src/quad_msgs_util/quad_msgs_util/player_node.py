@@ -108,7 +108,7 @@ class PlayerNode(QuadNode):
                         if time.monotonic() >= clock_due:
                             c = Clock()
                             c.clock.sec, c.clock.nanosec = divmod(next_clock, 1_000_000_000)
-                            self.clock_pub.publish(c)
+                            self.publish_counted(self.clock_pub, c)
                             next_clock += clock_step
                             continue
                         wait_until = min(due, clock_due)
@@ -119,7 +119,7 @@ class PlayerNode(QuadNode):
                         break
                     if delay > 0:
                         time.sleep(min(delay, 0.05))
-                self.pubs[m.topic].publish(m.data)
+                self.publish_counted(self.pubs[m.topic], m.data)
                 self.published += 1
             if not self.loop:
                 time.sleep(0.2)  # let reliable transports deliver the tail before exit

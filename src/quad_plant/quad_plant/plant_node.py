@@ -215,7 +215,7 @@ class PlantNode(QuadNode):
         self.digest.instant(self.plant.true_state().position[0])
         c = ClockMsg()
         interfaces.sec_to_stamp(self.plant.t, c.clock)
-        self.clock_pub.publish(c)
+        self.publish_counted(self.clock_pub, c)
         self.publish_state(self.plant.t)
 
     def finish_sync(self) -> None:
@@ -233,7 +233,7 @@ class PlantNode(QuadNode):
     def publish_final_clock(self) -> None:
         c = ClockMsg()
         interfaces.sec_to_stamp(self.plant.t + self.dt, c.clock)
-        self.clock_pub.publish(c)
+        self.publish_counted(self.clock_pub, c)
 
     def on_sync_done(self, msg) -> None:
         done = interfaces.sync_done_from_msg(msg)
@@ -319,7 +319,7 @@ class PlantNode(QuadNode):
         if self.clock_pub is not None:
             c = ClockMsg()
             interfaces.sec_to_stamp(self.plant.t, c.clock)
-            self.clock_pub.publish(c)
+            self.publish_counted(self.clock_pub, c)
         if self.started:
             due = self.plant.t + 1e-9 >= self.next_odom
             if due:
@@ -346,8 +346,8 @@ class PlantNode(QuadNode):
         the same instant. The truth costs a conversion: on wall and paced time only while
         someone listens (on sync always, as a reader that matched late would miss instants)."""
         if self.schedule is not None or self.truth_pub.get_subscription_count():
-            self.truth_pub.publish(interfaces.odom_to_msg(self.plant.true_state(), stamp))
-        self.odom_pub.publish(interfaces.odom_to_msg(self.plant.measure(), stamp))
+            self.publish_counted(self.truth_pub, interfaces.odom_to_msg(self.plant.true_state(), stamp))
+        self.publish_counted(self.odom_pub, interfaces.odom_to_msg(self.plant.measure(), stamp))
         self.odom_published += 1
 
     def watch(self) -> None:

@@ -64,13 +64,13 @@ class FlightVisuals:
             path.header = poses[-1].header
             path.header.frame_id = frame
             path.poses = list(poses)
-            pub.publish(path)
+            self.publish_counted(pub, path)
         last = self.flown[-1]
         marker = Marker(header=last.header, ns=self.get_namespace(), id=0, type=Marker.ARROW, action=Marker.ADD)
         marker.pose = last.pose
         marker.scale.x, marker.scale.y, marker.scale.z = 0.4, 0.08, 0.08
         marker.color.r, marker.color.g, marker.color.b, marker.color.a = 0.1, 0.5, 1.0, 1.0
-        self.marker_pub.publish(marker)
+        self.publish_counted(self.marker_pub, marker)
 
 
 def _yaw_quat(yaw: float) -> tuple[float, float, float, float]:

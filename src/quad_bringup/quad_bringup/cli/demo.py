@@ -50,6 +50,20 @@ def demo_table(periodic: dict[str, Any], event: dict[str, Any]) -> str:
     return '\n'.join(rows)
 
 
+def report_failed_nodes(mode: str, flight: Any) -> bool:
+    """True if every node of the flight exited 0; otherwise each failed one, its code and the
+    end of its log, on stderr (the bag may still be whole: the table is printed regardless)."""
+    failed = {name: code for name, code in flight.exit_codes.items() if code != 0}
+    for name, code in failed.items():
+        log = flight.workdir / f'{name}.log'
+        try:
+            tail = '\n'.join(log.read_text(errors='replace').strip().splitlines()[-12:])
+        except OSError:
+            tail = '(no log)'
+        print(f'quad demo: {mode} flight: {name} exited with code {code}; end of {log}:\n{tail}', file=sys.stderr)
+    return not failed
+
+
 def run(args: argparse.Namespace) -> int:
     import time
     from pathlib import Path
@@ -75,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
             )
         with RunsProgress(duration, 's', f'{mode} flight', False if args.json else None) as bar:
             flight = fly(s, mode, duration, record=out / mode, progress=bar.fraction)
-        codes_ok &= all(c == 0 for c in flight.exit_codes.values())
+        codes_ok &= report_failed_nodes(mode, flight)
         results[mode] = bag_flight(read_bag(out / mode, allow_incomplete=False), s.transient_s)
         results[mode].update(scenario=s.name, mode=mode)
     if args.json:
