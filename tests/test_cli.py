@@ -65,14 +65,13 @@ def test_bad_arguments_fail_before_anything_runs_with_the_culprit_named(args, na
 
 
 def test_demo_names_a_node_that_failed_and_shows_the_end_of_its_log(tmp_path, capsys):
-    from types import SimpleNamespace
-
     from quad_bringup.cli.demo import report_failed_nodes
+    from quad_bringup.graph import Flight
 
     (tmp_path / 'plant.log').write_text('started\nTraceback (most recent call last):\nRCLError: refused\n')
-    flight = SimpleNamespace(exit_codes={'attitude_controller': 0, 'plant': 1}, workdir=tmp_path)
+    flight = Flight({}, {'attitude_controller': 0, 'plant': 1}, {}, tmp_path)
     assert not report_failed_nodes('event', flight)
     err = capsys.readouterr().err
     assert 'event flight: plant exited with code 1' in err and 'RCLError: refused' in err
     assert 'attitude_controller' not in err
-    assert report_failed_nodes('periodic', SimpleNamespace(exit_codes={'plant': 0}, workdir=tmp_path))
+    assert report_failed_nodes('periodic', Flight({}, {'plant': 0}, {}, tmp_path))

@@ -15,7 +15,7 @@ pytestmark = pytest.mark.graph
 def test_every_node_reports_on_diagnostics_with_the_namespace_as_hardware_id(tmp_path):
     bag_dir = tmp_path / 'bag'
     f = fly(get_scenario('demo'), 'event', 5.0, workdir=tmp_path / 'run', namespace='/uav3', record=bag_dir)
-    assert set(f.exit_codes.values()) == {0}, f.exit_codes
+    assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
     bag = read_bag(bag_dir)
     assert '/diagnostics' in bag.topics
     # The statuses of the flight itself: the runner stops the attitude loop first, after which the

@@ -62,7 +62,7 @@ def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_ag
         actions=[(3.0, kill_node('position_controller')), (8.0, restart_node('position_controller'))],
     )
     (_, t_kill), (_, t_back) = f.actions
-    assert set(f.exit_codes.values()) == {0}, f.exit_codes
+    assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
     bag = read_bag(bag_dir)
     timeline = _without_odom_blips(_failsafe_timeline(bag))
     states = [s for _, s in timeline]
@@ -129,7 +129,7 @@ def test_a_killed_plant_is_lost_odometry_and_its_restart_hands_control_back(tmp_
         actions=[(3.0, kill_node('plant')), (6.0, restart_node('plant'))],
     )
     (_, t_kill), (_, t_back) = f.actions
-    assert set(f.exit_codes.values()) == {0}, f.exit_codes
+    assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
     timeline = _without_odom_blips(_failsafe_timeline(read_bag(bag_dir)))
     states = [s for _, s in timeline]
     assert states[:2] == ['nominal', 'odom_lost'] and states[-1] == 'nominal', timeline

@@ -17,7 +17,7 @@ pytestmark = pytest.mark.graph
 def test_three_vehicles_fly_apart_and_record_into_one_bag(tmp_path):
     bag_dir = tmp_path / 'bag'
     f = fly_fleet(get_scenario('demo'), 'event', 6.0, 3, workdir=tmp_path / 'run', record=bag_dir)
-    assert len(f.exit_codes) == 10 and set(f.exit_codes.values()) == {0}, f.exit_codes
+    assert len(f.exit_codes) == 10 and set(f.exit_codes.values()) == {0}, f.failed_nodes()
     bag = read_bag(bag_dir)
     assert report.vehicles(bag) == ['/uav1', '/uav2', '/uav3']
     starts = {}

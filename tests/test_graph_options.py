@@ -25,7 +25,7 @@ pytestmark = pytest.mark.graph
 def test_simulated_time_runs_at_the_requested_real_time_factor(tmp_path):
     f = fly(get_scenario('demo'), 'event', 4.0, workdir=tmp_path, rtf=0.5)
     r = f.report
-    assert set(f.exit_codes.values()) == {0}
+    assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
     assert r['rtf'] == pytest.approx(0.5, abs=0.05)
     # 4 simulated seconds of 100 Hz odometry, counted by the monitor (not the window it was given).
     assert r['topics']['odom']['count'] == pytest.approx(400, rel=0.1)
@@ -35,7 +35,7 @@ def test_simulated_time_runs_at_the_requested_real_time_factor(tmp_path):
 
 def test_a_namespace_moves_the_whole_vehicle(tmp_path):
     f = fly(get_scenario('demo'), 'periodic', 4.0, workdir=tmp_path, namespace='/uav7')
-    assert set(f.exit_codes.values()) == {0}
+    assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
     assert f.report['topics']['control']['count'] > 300
     assert f.report['tracking']['rms_m'] < 0.05
     assert 'uav7.plant' in (tmp_path / 'plant.log').read_text()

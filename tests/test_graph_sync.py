@@ -53,7 +53,7 @@ def headless_digest(s, mode: str, duration_s: float) -> dict:
 def assert_same_flight(f, h: dict) -> None:
     g = f.report['sync']
     why = (g, {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in h.items() if k != 'sends'})
-    assert set(f.exit_codes.values()) == {0}, f.exit_codes
+    assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
     assert g['instants'] == h['instants'] and g['commands'] == h['commands'], why
     assert g['stamp_sum'] == pytest.approx(h['stamp_sum'], rel=1e-12, abs=1e-6), why
     assert np.allclose(g['position_sum'], h['position_sum'], rtol=1e-9, atol=1e-9), why

@@ -53,7 +53,7 @@ def test_param_set_changes_thresholds_and_mode_mid_flight_and_refuses_bad_values
         record=bag_dir,
         actions=[(1.0, _refuse_all), (3.0, _tighten), (6.5, _periodic)],
     )
-    assert set(f.exit_codes.values()) == {0}, f.exit_codes
+    assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
     (_, refused), (_, (t_tight, tight_ok)), (_, (t_periodic, periodic_ok)) = f.actions
     for (values, needle), results in zip(REFUSED, refused):
         assert not any(ok for ok, _ in results), (values, results)

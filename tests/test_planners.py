@@ -67,7 +67,7 @@ def test_take_off_fly_a_goal_and_a_path_and_land_with_motors_idle(tmp_path):
         record=bag_dir,
         actions=[(1.0, _service('takeoff')), (5.0, _goal), (12.0, _path), (20.0, _service('land'))],
     )
-    assert set(f.exit_codes.values()) == {0}, f.exit_codes
+    assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
     (_, (t_up, up_ok, up_msg)), (_, t_goal), (_, t_path), (_, (t_land, land_ok, _)) = f.actions
     assert up_ok and '1 m' in up_msg and land_ok
     bag = read_bag(bag_dir)

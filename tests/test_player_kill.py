@@ -75,7 +75,7 @@ def test_a_killed_player_holds_the_vehicle_and_its_restart_hands_the_reference_b
         companions=[('player', player)],
         actions=[(4.0, kill_node('player')), (7.0, restart_node('player', where_the_planner_is))],
     )
-    assert set(f.exit_codes.values()) == {0}, f.exit_codes
+    assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
     assert f.node_stats['plant']['crashed'] is None
     assert f.node_stats['position_controller']['failsafe']['reference_held'] == 1, f.node_stats
     (_, t_kill), (_, t_restart) = f.actions

@@ -159,6 +159,21 @@ class Flight:
     workdir: Path
     actions: list[tuple[float, Any]] = field(default_factory=list)  # (flight time, what each returned)
 
+    def failed_nodes(self, lines: int = 12) -> str:
+        """Each process that exited non-zero, its code and the end of its log ('' if none did):
+        what a test's assertion or make demo shows, since the workdir is gone after a CI run."""
+        said = []
+        for name, code in self.exit_codes.items():
+            if code == 0:
+                continue
+            log = self.workdir / f'{name}.log'
+            try:
+                tail = '\n'.join(log.read_text(errors='replace').strip().splitlines()[-lines:])
+            except OSError:
+                tail = '(no log)'
+            said.append(f'{name} exited with code {code}; end of {log}:\n{tail}')
+        return '\n'.join(said)
+
 
 class GraphClient:
     """What a user does to a running flight from outside: set parameters through the nodes'

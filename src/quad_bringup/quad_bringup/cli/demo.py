@@ -52,15 +52,10 @@ def demo_table(periodic: dict[str, Any], event: dict[str, Any]) -> str:
 
 def report_failed_nodes(mode: str, flight: Any) -> bool:
     """True if every node of the flight exited 0; otherwise each failed one, its code and the
-    end of its log, on stderr (the bag may still be whole: the table is printed regardless)."""
-    failed = {name: code for name, code in flight.exit_codes.items() if code != 0}
-    for name, code in failed.items():
-        log = flight.workdir / f'{name}.log'
-        try:
-            tail = '\n'.join(log.read_text(errors='replace').strip().splitlines()[-12:])
-        except OSError:
-            tail = '(no log)'
-        print(f'quad demo: {mode} flight: {name} exited with code {code}; end of {log}:\n{tail}', file=sys.stderr)
+    end of its log, on stderr (the bags are still read: the table is printed regardless)."""
+    failed = flight.failed_nodes()
+    if failed:
+        print(f'quad demo: {mode} flight: {failed}', file=sys.stderr)
     return not failed
 
 
