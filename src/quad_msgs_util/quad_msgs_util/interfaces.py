@@ -32,8 +32,10 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
-from quad_core.rotations import euler_to_quat, quat_to_rotmat
+from quad_core.rotations import euler_to_quat
 from quad_core.state import Measurement, RefSample
+
+from .odometry_cdr import OdometryEncoder, split_stamp
 
 ODOM = 'odom'
 # The simulated plant's true state, without sensor noise (what a flight is scored on).
@@ -106,9 +108,7 @@ def stamp_to_sec(stamp) -> float:
 
 
 def sec_to_stamp(t: float, stamp) -> None:
-    sec = math.floor(t)
-    stamp.sec = int(sec)
-    stamp.nanosec = min(int(round((t - sec) * 1e9)), 999_999_999)
+    stamp.sec, stamp.nanosec = split_stamp(t)
 
 
 # No quantity of a quadrotor in SI units comes near this: a larger value is a corrupt message,
@@ -142,38 +142,65 @@ def odom_to_msg(
     sec_to_stamp(t, msg.header.stamp)
     msg.header.frame_id = world_frame
     msg.child_frame_id = body_frame
-    p, q = m.position[row], m.quat[row]
+    pose, twist = odom_pose_twist(m, row)
     pos, ori = msg.pose.pose.position, msg.pose.pose.orientation
-    pos.x, pos.y, pos.z = float(p[0]), float(p[1]), float(p[2])
-    ori.x, ori.y, ori.z, ori.w = float(q[0]), float(q[1]), float(q[2]), float(q[3])
-    v_body = m.rotmat[row].T @ m.velocity[row]
+    pos.x, pos.y, pos.z, ori.x, ori.y, ori.z, ori.w = (float(v) for v in pose)
     lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-    lin.x, lin.y, lin.z = float(v_body[0]), float(v_body[1]), float(v_body[2])
-    w = m.omega[row]
-    ang.x, ang.y, ang.z = float(w[0]), float(w[1]), float(w[2])
+    lin.x, lin.y, lin.z, ang.x, ang.y, ang.z = (float(v) for v in twist)
     return msg
+
+
+def odom_to_cdr(m: Measurement, t: float, encoder: OdometryEncoder, row: int = 0) -> bytes:
+    """odom_to_msg, serialized by encoder (its frames): what rclpy publishes as it is."""
+    pose, twist = odom_pose_twist(m, row)
+    return encoder.encode(t, pose, twist)
+
+
+def odom_pose_twist(m: Measurement, row: int = 0) -> tuple[list[float], list[float]]:
+    """An Odometry's pose (position, quaternion x y z w) and twist (body linear, angular)."""
+    x, y, z, w = m.quat[row].tolist()
+    v_body = _rotate((-x, -y, -z, w), *m.velocity[row].tolist())  # the conjugate: R transposed
+    return m.position[row].tolist() + [x, y, z, w], v_body + m.omega[row].tolist()
 
 
 def odom_from_msg(msg: Odometry) -> Measurement | None:
     """A one-row Measurement (world velocity) from Odometry, or None if it is malformed."""
     p, o = msg.pose.pose.position, msg.pose.pose.orientation
     lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-    values = (p.x, p.y, p.z, o.x, o.y, o.z, o.w, lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+    return measurement_of(
+        stamp_to_sec(msg.header.stamp),
+        np.array([p.x, p.y, p.z, o.x, o.y, o.z, o.w]),
+        np.array([lin.x, lin.y, lin.z, ang.x, ang.y, ang.z]),
+    )
+
+
+def measurement_of(stamp_s: float, pose: np.ndarray, twist: np.ndarray) -> Measurement | None:
+    """A one-row Measurement from an Odometry's pose (7,: position, quaternion x y z w) and twist
+    (6,: body linear, angular), or None if a value is not finite and plausible or the
+    quaternion is not of unit norm (within 1e-3). In Python floats: numpy's per-call cost on
+    13 numbers was most of a 1 kHz loop's receive time (docs/results.md)."""
+    values = pose.tolist() + twist.tolist()
     if not _finite(*values):
         return None
-    q = np.array([[o.x, o.y, o.z, o.w]])
-    n = float(np.linalg.norm(q))
+    px, py, pz, qx, qy, qz, qw, vx, vy, vz, wx, wy, wz = values
+    n = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
     if abs(n - 1.0) > 1e-3:
         return None
-    q /= n
-    v_world = quat_to_rotmat(q)[0] @ np.array([lin.x, lin.y, lin.z])
+    q = (qx / n, qy / n, qz / n, qw / n)
     return Measurement(
-        stamp_to_sec(msg.header.stamp),
-        np.array([[p.x, p.y, p.z]]),
-        v_world[None, :],
-        q,
-        np.array([[ang.x, ang.y, ang.z]]),
+        stamp_s, np.array([[px, py, pz]]), np.array([_rotate(q, vx, vy, vz)]), np.array([q]), np.array([[wx, wy, wz]])
     )
+
+
+def _rotate(q: tuple[float, float, float, float], vx: float, vy: float, vz: float) -> list[float]:
+    """The body vector v in the world frame: quat_to_rotmat(q) @ v, entry by entry."""
+    x, y, z, w = q
+    xx, yy, zz, xy, xz, yz, wx, wy, wz = x * x, y * y, z * z, x * y, x * z, y * z, w * x, w * y, w * z
+    return [
+        (1 - 2 * (yy + zz)) * vx + 2 * (xy - wz) * vy + 2 * (xz + wy) * vz,
+        2 * (xy + wz) * vx + (1 - 2 * (xx + zz)) * vy + 2 * (yz - wx) * vz,
+        2 * (xz - wy) * vx + 2 * (yz + wx) * vy + (1 - 2 * (xx + yy)) * vz,
+    ]
 
 
 def setpoint_to_msg(sp: np.ndarray, t: float, row: int = 0) -> JointState:

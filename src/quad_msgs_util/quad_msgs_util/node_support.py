@@ -334,6 +334,30 @@ DROP_LOG_PERIOD_S = 5.0  # one log line per kind of dropped input at most this o
 CLOCK_JUMP_FORWARD_S = 5.0
 
 
+def odometry_fields_of(raw: bytes) -> Any:
+    """OdometryFields of serialized Odometry in any encoding rclpy reads; None if it cannot."""
+    import numpy as np
+    from nav_msgs.msg import Odometry
+    from rclpy.serialization import deserialize_message
+
+    from . import interfaces
+    from .odometry_cdr import OdometryFields
+
+    try:
+        msg = deserialize_message(raw, Odometry)
+    except Exception:  # whatever the deserializer raises for bytes that are not an Odometry
+        return None
+    p, o = msg.pose.pose.position, msg.pose.pose.orientation
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    return OdometryFields(
+        interfaces.stamp_to_sec(msg.header.stamp),
+        msg.header.frame_id,
+        msg.child_frame_id,
+        np.array([p.x, p.y, p.z, o.x, o.y, o.z, o.w]),
+        np.array([lin.x, lin.y, lin.z, ang.x, ang.y, ang.z]),
+    )
+
+
 class QuadNode(Node):
     """Base of the suite's nodes: counts input taken and dropped, keeps the latest odometry,
     publishes its status on /diagnostics, and has a close() hook that run_node calls once after
@@ -540,10 +564,15 @@ class QuadNode(Node):
         dropped and counted as <what>_frame, <what>_stale or <what>_future (docs/reliability.md)."""
         from . import interfaces
 
-        if frame is not None and header.frame_id != frame:
-            self.drop(f'{what}_frame', f'{what} in frame {header.frame_id!r}, not {frame!r}:')
+        return self.admit_stamped(what, header.frame_id, interfaces.stamp_to_sec(header.stamp), frame, max_age_s)
+
+    def admit_stamped(self, what: str, frame_id: str, stamp: float, frame: str | None, max_age_s: float | None) -> bool:
+        """admit() for a message read without its Python class (frame_id and stamp in s)."""
+        from . import interfaces
+
+        if frame is not None and frame_id != frame:
+            self.drop(f'{what}_frame', f'{what} in frame {frame_id!r}, not {frame!r}:')
             return False
-        stamp = interfaces.stamp_to_sec(header.stamp)
         problem = interfaces.stamp_problem(stamp, self.clock_s(), max_age_s)
         if problem is not None:
             self.drop(f'{what}_{problem}', f'{what} stamped {stamp - self.clock_s():+.3f} s from now ({problem}):')
@@ -556,17 +585,24 @@ class QuadNode(Node):
         dropped and counted: no other participant can name the frame by speaking first."""
         from nav_msgs.msg import Odometry
 
-        from . import interfaces
+        from . import interfaces, odometry_cdr
 
         self.odom_frame = declare(
             self, 'world_frame', interfaces.WORLD_FRAME, "the frame of odom's header (odometry in another is dropped)"
         )
 
-        def on_odom(msg: Odometry) -> None:
-            # Frame and stamp first: they are cheaper than the conversion, and a flood is mostly drops.
-            if not self.admit('odom', msg.header, self.odom_frame, self.odom_max_age_s()):
+        def on_odom(raw: bytes) -> None:
+            # Read from the serialized bytes (odometry_cdr): at 1 kHz the message class costs more
+            # than the control law. Frame and stamp first: a flood is mostly drops.
+            fields = odometry_cdr.parse_odometry(raw)
+            if fields is None:
+                fields = odometry_fields_of(raw)  # another encoding: the slow, general path
+            if fields is None:
+                self.drop('odom')
                 return
-            m = interfaces.odom_from_msg(msg)
+            if not self.admit_stamped('odom', fields.frame_id, fields.stamp_s, self.odom_frame, self.odom_max_age_s()):
+                return
+            m = interfaces.measurement_of(fields.stamp_s, fields.pose, fields.twist)
             if m is None:
                 self.drop('odom')
             else:
@@ -576,7 +612,8 @@ class QuadNode(Node):
                 if on_new is not None:
                     on_new()
 
-        self.create_subscription(Odometry, interfaces.ODOM, on_odom, interfaces.output_qos(interfaces.INPUT_QOS, sync))
+        qos = interfaces.output_qos(interfaces.INPUT_QOS, sync)
+        self.create_subscription(Odometry, interfaces.ODOM, on_odom, qos, raw=True)
 
     def declare_sync(self, period: float) -> bool:
         """The ``sync`` parameter: on synchronous simulated time the loop samples on each odometry

@@ -28,6 +28,7 @@ from quad_core.timing import DurationHistogram
 from quad_core.vehicles import PER_AXIS_SCALES, SCALABLE, VEHICLES, get_vehicle
 from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
+from quad_msgs_util.odometry_cdr import OdometryEncoder
 
 from .core.disturbances import DisturbanceParams, NoiseParams
 from .core.dynamics import QuadrotorPlant
@@ -82,6 +83,8 @@ class PlantNode(QuadNode):
         self.vehicle = vehicle
 
         sync = self.schedule is not None
+        # Serialized directly (odometry_cdr): at 1 kHz building the Python message costs more than the physics.
+        self.odom_cdr = OdometryEncoder(interfaces.WORLD_FRAME, interfaces.BODY_FRAME)
         self.odom_pub = self.create_publisher(
             Odometry, interfaces.ODOM, interfaces.output_qos(interfaces.STATE_QOS, sync)
         )
@@ -346,8 +349,8 @@ class PlantNode(QuadNode):
         the same instant. The truth costs a conversion: on wall and paced time only while
         someone listens (on sync always, as a reader that matched late would miss instants)."""
         if self.schedule is not None or self.truth_pub.get_subscription_count():
-            self.publish_counted(self.truth_pub, interfaces.odom_to_msg(self.plant.true_state(), stamp))
-        self.publish_counted(self.odom_pub, interfaces.odom_to_msg(self.plant.measure(), stamp))
+            self.publish_counted(self.truth_pub, interfaces.odom_to_cdr(self.plant.true_state(), stamp, self.odom_cdr))
+        self.publish_counted(self.odom_pub, interfaces.odom_to_cdr(self.plant.measure(), stamp, self.odom_cdr))
         self.odom_published += 1
 
     def watch(self) -> None:
