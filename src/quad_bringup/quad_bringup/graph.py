@@ -146,6 +146,8 @@ def stop(procs: list[Proc], timeout: float = 10.0, together: bool = False) -> di
         try:
             codes[p.name] = p.popen.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
+            p.popen.send_signal(signal.SIGUSR1)  # the node's stacks into its log (run_node), then kill it
+            time.sleep(0.5)
             p.popen.kill()
             codes[p.name] = p.popen.wait()
     return codes
@@ -159,7 +161,7 @@ class Flight:
     workdir: Path
     actions: list[tuple[float, Any]] = field(default_factory=list)  # (flight time, what each returned)
 
-    def failed_nodes(self, lines: int = 12) -> str:
+    def failed_nodes(self, lines: int = 40) -> str:
         """Each process that exited non-zero, its code and the end of its log ('' if none did):
         what a test's assertion or make demo shows, since the workdir is gone after a CI run."""
         said = []

@@ -268,6 +268,11 @@ def run_node(
 
         profiler = cProfile.Profile()
         profiler.enable()
+    import faulthandler
+
+    # A process that does not stop can be asked where it is: SIGUSR1 prints every thread's stack
+    # (the runner sends it before it kills a node that outlived its stop timeout).
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     _StopRequest.requested = False
     signal.signal(signal.SIGINT, _StopRequest.handler)
@@ -293,31 +298,65 @@ def run_node(
         print(f'{name}: {_one_line(e)}', file=sys.stderr)
         code = 2
     finally:
-        _close(nodes, executor)
+        errors = _finish(nodes)
         # A node that failed at its job but kept running (a recorder whose disk filled) says so here.
-        code = code or max((getattr(n, 'exit_code', 0) for n in nodes), default=0)
+        code = code or (1 if errors else 0) or max((getattr(n, 'exit_code', 0) for n in nodes), default=0)
+        _teardown_deadline(name, code)
+        _destroy(nodes, executor)
         executor.shutdown()
         rclpy.try_shutdown()
         if profiler is not None:
             profiler.disable()
             profiler.dump_stats(os.path.join(profile_dir, f'{name}.prof'))
+        if errors:
+            raise errors[0]
     return code
 
 
-def _close(nodes: list[Node], executor: Any) -> None:
-    """close() then destroy every node; one that fails to close does not keep the others from
-    closing (its error is raised after)."""
+TEARDOWN_DEADLINE_S = 4.0
+
+
+def _teardown_deadline(name: str, code: int) -> None:
+    """Once the nodes' work is done (final counters, stats, a closed bag), the middleware's
+    teardown gets TEARDOWN_DEADLINE_S: a node that hangs in it (seen once in three CI-length
+    runs: the plant, after its stats, killed by the runner 10 s later) prints its stacks and
+    exits with the code of its work (docs/reliability.md, a node that does not exit). If the
+    hang holds the interpreter, faulthandler's own thread still dumps and exits 1, 3 s later."""
+    import faulthandler
+    import os
+    import threading
+
+    def expire() -> None:
+        print(
+            f'{name}: teardown did not finish in {TEARDOWN_DEADLINE_S:g} s; stacks follow, exit {code}', file=sys.stderr
+        )
+        faulthandler.dump_traceback(all_threads=True)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+
+    timer = threading.Timer(TEARDOWN_DEADLINE_S, expire)
+    timer.daemon = True
+    timer.start()
+    faulthandler.dump_traceback_later(TEARDOWN_DEADLINE_S + 3.0, exit=True)
+
+
+def _finish(nodes: list[Node]) -> list[Exception]:
+    """close() every node (final counters, stats files); one that fails does not keep the
+    others from closing. Returns the errors, raised once the process is torn down."""
     errors = []
     for node in nodes:
         try:
             node.close()
-        except Exception as e:  # re-raised below, once every node is closed
+        except Exception as e:  # raised by run_node after the teardown
             errors.append(e)
-        finally:
-            executor.remove_node(node)
-            node.destroy_node()
-    if errors:
-        raise errors[0]
+    return errors
+
+
+def _destroy(nodes: list[Node], executor: Any) -> None:
+    for node in nodes:
+        executor.remove_node(node)
+        node.destroy_node()
 
 
 def _program() -> str:
