@@ -186,18 +186,20 @@ def test_player_publishes_every_message_in_order_with_the_recorded_timing(record
     assert [m.wrench.torque.z for _, m in got] == [m.wrench.torque.z for m in sent['/control']]
     # Timing: each arrival's offset matches the recorded offset, up to one common shift; the
     # median within 5 ms. A descheduled player or receiver delays some messages (seen: one 80 ms
-    # late on an idle CI box; 9 of 100 by 20 ms or more beside a soak), but the player schedules
-    # on absolute times, so it catches up: within 0.3 s (recorded) after any arrival late by
-    # 20 ms or more, one is on time again.
+    # late on an idle CI box; 9 of 100 by 20 ms or more beside a soak; a 0.32 s stall the
+    # receiver took 0.35 s to work off, in a whole-suite run), but the player schedules on
+    # absolute times: no message comes early, and after any arrival late by 20 ms or more one is
+    # on time again (unless the late one is among the last ten). A player that scheduled each
+    # message after the previous one would carry a stall to the end of the bag.
     arrival = np.array([t for t, _ in got]) - got[0][0]
     recorded_offsets = (np.array([m.log_ns for m in rec]) - rec[0].log_ns) / 1e9
     deviation = arrival - recorded_offsets
     deviation -= np.median(deviation)
     assert np.median(np.abs(deviation)) < 0.005, deviation
-    for k in np.flatnonzero(np.abs(deviation) >= 0.02):
-        t = recorded_offsets[k]
-        after = (recorded_offsets > t) & (recorded_offsets <= t + 0.3)
-        assert t + 0.3 > recorded_offsets[-1] or np.any(np.abs(deviation[after]) < 0.005), (k, deviation)
+    assert deviation.min() > -0.005, deviation
+    late = np.flatnonzero(deviation >= 0.02)
+    for k in late[late < len(deviation) - 10]:
+        assert np.any(np.abs(deviation[k + 1 :]) < 0.005), (k, deviation)
 
 
 def test_a_1_khz_topic_recorded_for_10_s_loses_nothing(tmp_path):

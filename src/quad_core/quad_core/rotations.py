@@ -39,6 +39,19 @@ def quat_to_rotmat(q: np.ndarray) -> np.ndarray:
     return r
 
 
+def rotate_one(q: tuple[float, float, float, float], v: tuple[float, float, float]) -> list[float]:
+    """quat_to_rotmat(q) @ v for one quaternion (x, y, z, w) and one vector, in Python floats:
+    a per-message conversion, where numpy's cost per call outweighs 9 multiplications."""
+    x, y, z, w = q
+    vx, vy, vz = v
+    xx, yy, zz, xy, xz, yz, wx, wy, wz = x * x, y * y, z * z, x * y, x * z, y * z, w * x, w * y, w * z
+    return [
+        (1 - 2 * (yy + zz)) * vx + 2 * (xy - wz) * vy + 2 * (xz + wy) * vz,
+        2 * (xy + wz) * vx + (1 - 2 * (xx + zz)) * vy + 2 * (yz - wx) * vz,
+        2 * (xz - wy) * vx + 2 * (yz + wx) * vy + (1 - 2 * (xx + yy)) * vz,
+    ]
+
+
 def euler_to_quat(euler: np.ndarray) -> np.ndarray:
     """Quaternion (x, y, z, w) of ZYX Euler angles (..., 3) = (roll, pitch, yaw)."""
     e = np.asarray(euler, dtype=float)

@@ -10,6 +10,7 @@ from quad_core.rotations import (
     euler_to_rotmat,
     quat_to_euler,
     quat_to_rotmat,
+    rotate_one,
     rotmat_to_euler,
     wrap_angle,
 )
@@ -101,3 +102,13 @@ def test_wrap_angle_lands_in_half_open_interval():
     assert np.all(w >= -np.pi) and np.all(w < np.pi)
     assert np.allclose(np.cos(w), np.cos(a)) and np.allclose(np.sin(w), np.sin(a))
     assert w[3] == pytest.approx(-np.pi)
+
+
+def test_rotate_one_is_the_rotation_matrix_times_the_vector_and_its_conjugate_the_transpose(angles):
+    q = euler_to_quat(angles)
+    r = quat_to_rotmat(q)
+    v = np.random.default_rng(4).normal(size=(len(q), 3))
+    for qi, ri, vi in zip(q, r, v):
+        x, y, z, w = qi.tolist()
+        assert np.allclose(rotate_one((x, y, z, w), vi.tolist()), ri @ vi, rtol=0, atol=1e-14)
+        assert np.allclose(rotate_one((-x, -y, -z, w), vi.tolist()), ri.T @ vi, rtol=0, atol=1e-14)

@@ -32,7 +32,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
-from quad_core.rotations import euler_to_quat
+from quad_core.rotations import euler_to_quat, rotate_one
 from quad_core.state import Measurement, RefSample
 
 from .odometry_cdr import OdometryEncoder, split_stamp
@@ -159,7 +159,7 @@ def odom_to_cdr(m: Measurement, t: float, encoder: OdometryEncoder, row: int = 0
 def odom_pose_twist(m: Measurement, row: int = 0) -> tuple[list[float], list[float]]:
     """An Odometry's pose (position, quaternion x y z w) and twist (body linear, angular)."""
     x, y, z, w = m.quat[row].tolist()
-    v_body = _rotate((-x, -y, -z, w), *m.velocity[row].tolist())  # the conjugate: R transposed
+    v_body = rotate_one((-x, -y, -z, w), m.velocity[row].tolist())  # the conjugate: R transposed
     return m.position[row].tolist() + [x, y, z, w], v_body + m.omega[row].tolist()
 
 
@@ -188,19 +188,12 @@ def measurement_of(stamp_s: float, pose: np.ndarray, twist: np.ndarray) -> Measu
         return None
     q = (qx / n, qy / n, qz / n, qw / n)
     return Measurement(
-        stamp_s, np.array([[px, py, pz]]), np.array([_rotate(q, vx, vy, vz)]), np.array([q]), np.array([[wx, wy, wz]])
+        stamp_s,
+        np.array([[px, py, pz]]),
+        np.array([rotate_one(q, (vx, vy, vz))]),
+        np.array([q]),
+        np.array([[wx, wy, wz]]),
     )
-
-
-def _rotate(q: tuple[float, float, float, float], vx: float, vy: float, vz: float) -> list[float]:
-    """The body vector v in the world frame: quat_to_rotmat(q) @ v, entry by entry."""
-    x, y, z, w = q
-    xx, yy, zz, xy, xz, yz, wx, wy, wz = x * x, y * y, z * z, x * y, x * z, y * z, w * x, w * y, w * z
-    return [
-        (1 - 2 * (yy + zz)) * vx + 2 * (xy - wz) * vy + 2 * (xz + wy) * vz,
-        2 * (xy + wz) * vx + (1 - 2 * (xx + zz)) * vy + 2 * (yz - wx) * vz,
-        2 * (xz - wy) * vx + 2 * (yz + wx) * vy + (1 - 2 * (xx + yy)) * vz,
-    ]
 
 
 def setpoint_to_msg(sp: np.ndarray, t: float, row: int = 0) -> JointState:

@@ -318,9 +318,9 @@ TEARDOWN_DEADLINE_S = 4.0
 
 def _teardown_deadline(name: str, code: int) -> None:
     """Once the nodes' work is done (final counters, stats, a closed bag), the middleware's
-    teardown gets TEARDOWN_DEADLINE_S: a node that hangs in it (seen once in three CI-length
-    runs: the plant, after its stats, killed by the runner 10 s later) prints its stacks and
-    exits with the code of its work (docs/reliability.md, a node that does not exit). If the
+    teardown gets TEARDOWN_DEADLINE_S: a node that hangs in it (seen in one run of the suite:
+    the plant, after its stats, killed by the runner 10 s later) prints its stacks and exits
+    with the code of its work (docs/reliability.md, a node that does not exit). If the
     hang holds the interpreter, faulthandler's own thread still dumps and exits 1, 3 s later."""
     import faulthandler
     import os
