@@ -42,7 +42,9 @@ def test_three_vehicles_fly_apart_and_record_into_one_bag(tmp_path):
         assert flew_to_the_end(f.node_stats[ns]['plant']), f.node_stats[ns]['plant']
     for k, ns in enumerate(f.namespaces):
         assert starts[ns][0] - starts['/uav1'][0] == pytest.approx(2.0 * k, abs=0.03)  # odometry noise 5 mm
-        assert starts[ns][1] - starts['/uav1'][1] == pytest.approx(2.0 * k, abs=1e-9)
+        # The recorder can match a vehicle's reference after its first message (counted as missed;
+        # docs/bags.md): then the first in the bag is a later sample (seen: /uav1's first 36, 2.9 um on).
+        assert starts[ns][1] - starts['/uav1'][1] == pytest.approx(2.0 * k, abs=1e-3)
     out = run_quad('bag', 'traffic', str(bag_dir), '--vehicle', '/uav2', '--json')
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout)['control']['topic'] == '/uav2/control'

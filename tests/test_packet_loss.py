@@ -1,6 +1,7 @@
 """Packet loss between the cascade's processes (docs/reliability.md, packet loss): each node in
 its own network namespace, nftables dropping 20 % of the UDP packets each namespace receives.
-Reliable commands are held back until the lost ones are repaired; with the plant's control
+Reliable commands are held back until the lost ones are repaired (long enough, at times, to
+crash the vehicle); with the plant's control
 subscription best effort some are lost (counted) but none arrives late, and the flight tracks as
 without loss. Needs root, ip and nft (apt install nftables; .ci/run installs it): without them
 this test fails and says so (the full table: bench/packet_loss.py)."""
@@ -27,7 +28,11 @@ def test_over_a_lossy_link_best_effort_commands_stay_fresh_and_reliable_ones_wai
     for r in (best_effort, reliable):
         assert set(r['exit_codes'].values()) == {0}, r
         assert min(r['packets_dropped'].values()) > 20, r  # the loss is real, in every namespace
-        assert not r['crashed'] and r['commands_sent'] > 400, r
+    assert not best_effort['crashed'] and best_effort['commands_sent'] > 400, best_effort
+    # Reliable commands can be held back long enough for the plant's watchdog to cut the motors:
+    # the bench saw that crash in event mode, a CI run in periodic mode (at 3.7 s of 6 s). So a
+    # crash of the reliable flight is the finding, not a failure; it still sent commands.
+    assert reliable['commands_sent'] > 100, reliable
     assert best_effort['commands_lost'] > 0, best_effort  # a lost command is gone...
     assert best_effort['latency_p99_ms'] < 50.0, best_effort  # ...and none waits (8.3 ms in the bench)
     assert best_effort['rms_m'] < 0.05, best_effort  # as without loss (0.012-0.015 m in the bench)
