@@ -165,13 +165,14 @@ def odom_pose_twist(m: Measurement, row: int = 0) -> tuple[list[float], list[flo
 
 def odom_from_msg(msg: Odometry) -> Measurement | None:
     """A one-row Measurement (world velocity) from Odometry, or None if it is malformed."""
+    return measurement_of(stamp_to_sec(msg.header.stamp), *pose_twist_of(msg))
+
+
+def pose_twist_of(msg: Odometry) -> tuple[np.ndarray, np.ndarray]:
+    """An Odometry message's pose (7,: position, quaternion x y z w) and twist (6,: body)."""
     p, o = msg.pose.pose.position, msg.pose.pose.orientation
     lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-    return measurement_of(
-        stamp_to_sec(msg.header.stamp),
-        np.array([p.x, p.y, p.z, o.x, o.y, o.z, o.w]),
-        np.array([lin.x, lin.y, lin.z, ang.x, ang.y, ang.z]),
-    )
+    return np.array([p.x, p.y, p.z, o.x, o.y, o.z, o.w]), np.array([lin.x, lin.y, lin.z, ang.x, ang.y, ang.z])
 
 
 def measurement_of(stamp_s: float, pose: np.ndarray, twist: np.ndarray) -> Measurement | None:

@@ -375,7 +375,6 @@ CLOCK_JUMP_FORWARD_S = 5.0
 
 def odometry_fields_of(raw: bytes) -> Any:
     """OdometryFields of serialized Odometry in any encoding rclpy reads; None if it cannot."""
-    import numpy as np
     from nav_msgs.msg import Odometry
     from rclpy.serialization import deserialize_message
 
@@ -386,15 +385,8 @@ def odometry_fields_of(raw: bytes) -> Any:
         msg = deserialize_message(raw, Odometry)
     except Exception:  # whatever the deserializer raises for bytes that are not an Odometry
         return None
-    p, o = msg.pose.pose.position, msg.pose.pose.orientation
-    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-    return OdometryFields(
-        interfaces.stamp_to_sec(msg.header.stamp),
-        msg.header.frame_id,
-        msg.child_frame_id,
-        np.array([p.x, p.y, p.z, o.x, o.y, o.z, o.w]),
-        np.array([lin.x, lin.y, lin.z, ang.x, ang.y, ang.z]),
-    )
+    stamp = interfaces.stamp_to_sec(msg.header.stamp)
+    return OdometryFields(stamp, msg.header.frame_id, msg.child_frame_id, *interfaces.pose_twist_of(msg))
 
 
 class QuadNode(Node):

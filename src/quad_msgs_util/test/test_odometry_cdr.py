@@ -100,3 +100,14 @@ def test_a_measurement_with_a_bad_value_is_refused(bad):
         assert interfaces.measurement_of(1.0, pose, twist) is None
         arr[1] = 0.0
     assert interfaces.measurement_of(1.0, np.array([0, 0, 1, 0, 0, 0, 2.0]), twist) is None  # |q| = 2
+
+
+def test_the_general_path_reads_the_same_fields_as_the_fast_one():
+    from quad_msgs_util.node_support import odometry_fields_of
+
+    msg, pose, twist = _message(np.random.default_rng(9), 'odom', 'base_link', 7.5)
+    raw = serialize_message(msg)
+    fast, general = parse_odometry(raw), odometry_fields_of(raw)
+    assert (general.stamp_s, general.frame_id, general.child_frame_id) == (fast.stamp_s, 'odom', 'base_link')
+    assert np.array_equal(general.pose, pose) and np.array_equal(general.twist, twist)
+    assert odometry_fields_of(b'\x00\x01\x00\x00') is None
