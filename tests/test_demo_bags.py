@@ -24,9 +24,12 @@ def test_demo_records_both_flights_and_builds_its_table_from_the_bags(tmp_path):
                 counts[conn.topic] = counts.get(conn.topic, 0) + 1
             assert sum(counts.values()) == reader.message_count
         report = result[mode]
-        # The table's numbers are the bag's: control counts equal what the sender sent.
+        # The table's numbers are the bag's: control counts equal what the sender sent, but for
+        # what the recorder counted as sent and never received (a starved machine drops some).
         assert report['topics']['control']['count'] == counts['/control']
-        assert report['control']['sender_sent'] == counts['/control']
+        missed = report['control']['recorder_missed']
+        assert report['control']['sender_sent'] == counts['/control'] + missed
+        assert missed <= 0.1 * report['control']['sender_sent']
         assert report['tracking']['rms_m'] < 0.05
         control[mode] = counts['/control']
     # The saving, from the counts another reader took from the two bags.

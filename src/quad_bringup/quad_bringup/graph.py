@@ -694,6 +694,13 @@ def read_node_stats(workdir: Path) -> dict[str, Any]:
     return stats
 
 
+def recorder_missed(stats: dict[str, Any], topic: str) -> int:
+    """Messages on topic the recorder knows were sent and never reached it (from the senders'
+    sequence numbers: before its first message and in gaps); 0 if nothing was recorded."""
+    rec = stats.get('recorder') or {}
+    return int((rec.get('missed_before_first') or {}).get(topic, 0) + (rec.get('missed_in_gaps') or {}).get(topic, 0))
+
+
 def scenario_reference(s: Scenario) -> Callable[[np.ndarray], np.ndarray]:
     """The reference positions (N, 3) of scenario s at times t, as the headless run samples them."""
     from quad_position_ctl.core.references import make_reference

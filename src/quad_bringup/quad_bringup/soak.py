@@ -14,7 +14,7 @@ import numpy as np
 from quad_msgs_util.bag.store import read_bag
 
 from .core.scenarios import get_scenario
-from .graph import FlightView, fly
+from .graph import FlightView, fly, recorder_missed
 
 WARM_UP_S = 60.0  # growth is judged after this: imports, caches and DDS pools have settled
 RSS_GROWTH_LIMIT_B = 5 * 1024 * 1024
@@ -108,10 +108,7 @@ def _count(soak: Soak, stats: dict[str, Any], bag_dir: Path) -> None:
         '/attitude_setpoint': (stats.get('position_controller') or {}).get('published'),
         '/odom': (stats.get('plant') or {}).get('odom_published'),
     }
-    rec = stats.get('recorder') or {}
-    missed = {
-        t: (rec.get('missed_before_first') or {}).get(t, 0) + (rec.get('missed_in_gaps') or {}).get(t, 0) for t in sent
-    }
+    missed = {t: recorder_missed(stats, t) for t in sent}
     soak.counts = {
         t: {'bag': bag.topics[t].count if t in bag.topics else 0, 'sent': n, 'missed': missed[t]}
         for t, n in sent.items()

@@ -66,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     from quad_msgs_util.bag.report import flight as bag_flight
     from quad_msgs_util.bag.store import read_bag
 
-    from ..graph import fly
+    from ..graph import fly, recorder_missed
     from ..progress import RunsProgress
 
     s = scenario_from(args)
@@ -87,6 +87,8 @@ def run(args: argparse.Namespace) -> int:
         codes_ok &= report_failed_nodes(mode, flight)
         results[mode] = bag_flight(read_bag(out / mode, allow_incomplete=False), s.transient_s)
         results[mode].update(scenario=s.name, mode=mode)
+        # Commands sent while the machine starved the recorder are in no bag, but it counts them.
+        results[mode]['control']['recorder_missed'] = recorder_missed(flight.node_stats, '/control')
     if args.json:
         red = reduction_pct(results['periodic']['control']['sent'], results['event']['control']['sent'])
         print(json.dumps({**results, 'reduction_pct': red, 'bags': {m: str(out / m) for m in MODES}}))
