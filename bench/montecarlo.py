@@ -29,13 +29,16 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--runs', type=int, default=1000)
     ap.add_argument('--controllers', default='hinf001')
+    ap.add_argument('--backend', default='dask', choices=('dask', 'processes'))
     ap.add_argument('--repeat', type=int, default=3, help='times to run the whole Monte Carlo (default 3)')
     ap.add_argument('--out', default=str(Path(__file__).resolve().parent / 'montecarlo.json'))
     args = ap.parse_args()
     s = get_scenario('paper001')
     walls = []
     for _ in range(max(1, args.repeat)):
-        result = mc_runner.run(s, parse_controllers(args.controllers, s), args.runs, seed=1, progress=False)
+        result = mc_runner.run(
+            s, parse_controllers(args.controllers, s), args.runs, seed=1, progress=False, backend=args.backend
+        )
         result.pop('_per_run')
         walls.append(round(result['wall_s'], 1))
     parent_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0

@@ -86,7 +86,6 @@ def coriolis(eta: np.ndarray, eta_dot: np.ndarray, inertia: np.ndarray) -> np.nd
 
 def test_inner_law_without_matrices_equals_the_matrix_forms():
     from quad_attitude_ctl.core.controllers.hinf001 import (
-        angle_trig,
         coriolis_times,
         euler_inertia_times,
         euler_torque_to_body,
@@ -94,16 +93,18 @@ def test_inner_law_without_matrices_equals_the_matrix_forms():
 
     rng = np.random.default_rng(4)
     eta, eta_dot, v = rng.uniform(-0.6, 0.6, (50, 3)), rng.normal(0, 2, (50, 3)), rng.normal(0, 1, (50, 3))
-    trig = angle_trig(eta)
+    # The kernels' Python source works elementwise on arrays as on the floats they are compiled for.
+    trig = np.sin(eta[:, 0]), np.cos(eta[:, 0]), np.sin(eta[:, 1]), np.cos(eta[:, 1])
     inertia = np.array([4e-3, 5e-3, 8e-3])
     w = rate_matrix(eta)
     j = np.transpose(w, (0, 2, 1)) @ (inertia[:, None] * w)
-    assert np.allclose(euler_inertia_times(trig, inertia, v), np.einsum('bij,bj->bi', j, v), rtol=1e-12, atol=1e-15)
-    assert np.allclose(
-        coriolis_times(trig, eta_dot, inertia, v),
-        np.einsum('bij,bj->bi', coriolis(eta, eta_dot, inertia), v),
-        rtol=1e-10,
-        atol=1e-15,
-    )
+    got = np.stack(euler_inertia_times.py_func(*trig, *inertia, *v.T), -1)
+    assert np.allclose(got, np.einsum('bij,bj->bi', j, v), rtol=1e-12, atol=1e-15)
+    got = np.stack(coriolis_times.py_func(*trig, *eta_dot.T, *inertia, *v.T), -1)
+    assert np.allclose(got, np.einsum('bij,bj->bi', coriolis(eta, eta_dot, inertia), v), rtol=1e-10, atol=1e-15)
     body = np.linalg.solve(np.transpose(w, (0, 2, 1)), v[:, :, None])[:, :, 0]
-    assert np.allclose(euler_torque_to_body(trig, v), body, rtol=1e-10, atol=1e-12)
+    got = np.stack(euler_torque_to_body.py_func(*trig, *v.T), -1)
+    assert np.allclose(got, body, rtol=1e-10, atol=1e-12)
+    # Compiled on floats, row by row, they give what the source gives.
+    row = (*(t[0] for t in trig), *eta_dot[0], *inertia, *v[0])
+    assert np.allclose(coriolis_times(*row), coriolis_times.py_func(*row), rtol=1e-13, atol=1e-16)

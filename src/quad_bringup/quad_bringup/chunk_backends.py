@@ -147,10 +147,17 @@ def _run_dask(
         n = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
         # One single-threaded worker process per core: the chunks are numpy loops holding the GIL.
         # Without a dashboard nobody reads the workers' statistical profiler, which samples the
-        # running chunk's stack every 10 ms under the GIL.
+        # running chunk's stack every 10 ms under the GIL. Dask's nannies also start workers with
+        # MALLOC_TRIM_THRESHOLD_=65536, so glibc hands freed memory back to the kernel at once
+        # and takes it again for the next sample's arrays: half of the CPU time went to page
+        # faults (1000 runs of 16 s: 17.6 s against 11.9 s on forked workers; docs/scaling.md).
         import dask
 
-        with dask.config.set({'distributed.worker.profile.enabled': False}):
+        embedded = {
+            'distributed.worker.profile.enabled': False,
+            'distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_': None,
+        }
+        with dask.config.set(embedded):
             cluster = LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
             )

@@ -15,6 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .compiled import kernel
 from .vehicles import Vehicle
 
 
@@ -29,31 +30,44 @@ class Mixer:
         # every row (a plain matrix product instead of a batched einsum per command).
         self.shared = bool(np.all(self.alloc == self.alloc[0]))
         self.yaw_last = np.array([v.mixer == 'yaw_last' for v in vehicles])
-        self.any_yaw_last, self.all_yaw_last = bool(self.yaw_last.any()), bool(self.yaw_last.all())
-        self._top = self.rotor_max[:, None]
+        self._inv = self.alloc_inv[:1] if self.shared else self.alloc_inv
 
     def rotor_thrusts(self, u: np.ndarray) -> np.ndarray:
         """Rotor thrusts (B, 4) in [0, rotor_max] for wrenches u = [T, tau_x, tau_y, tau_z] (B, 4)."""
-        top = self._top
-        if not self.any_yaw_last:
-            return np.minimum(np.maximum(self._to_rotors(u), 0.0), top)
-        f_yaw = (self.alloc_inv[0, :, 3] if self.shared else self.alloc_inv[:, :, 3]) * u[:, 3:4]
-        f = self._to_rotors(u) - f_yaw
-        # Largest share of the yaw part that keeps each rotor in [0, top] (from the side it moves to).
-        room = np.where(f_yaw > 0, top - f, f) / np.maximum(np.abs(f_yaw), 1e-12)
-        # The smallest of four columns pairwise: a reduction along a short last axis costs 5x.
-        least = np.minimum(np.minimum(room[:, 0], room[:, 1]), np.minimum(room[:, 2], room[:, 3]))
-        scale = np.minimum(np.maximum(least, 0.0), 1.0)[:, None]
-        if not self.all_yaw_last:
-            scale = np.where(self.yaw_last[:, None], scale, 1.0)
-        return np.minimum(np.maximum(f + scale * f_yaw, 0.0), top)
-
-    def _to_rotors(self, u: np.ndarray) -> np.ndarray:
-        """Unclipped rotor thrusts (B, 4) of wrenches u (B, 4)."""
-        if self.shared:
-            return u @ self.alloc_inv[0].T
-        return np.einsum('bij,bj->bi', self.alloc_inv, u)
+        out = np.empty((len(self.rotor_max), 4))
+        mix_rows(np.asarray(u, float), self._inv, self.yaw_last, self.rotor_max, out)
+        return out
 
     def wrench(self, f: np.ndarray) -> np.ndarray:
         """The wrench (B, 4) rotor thrusts f (B, 4) produce."""
         return f @ self.alloc[0].T if self.shared else np.einsum('bij,bj->bi', self.alloc, f)
+
+
+@kernel(signature='void(f8[:, :], f8[:, :, :], b1[:], f8[:], f8[:, :])')
+def mix_rows(
+    u: np.ndarray, alloc_inv: np.ndarray, yaw_last: np.ndarray, rotor_max: np.ndarray, out: np.ndarray
+) -> None:
+    """The mixer of the module docstring, row by row: out (B, 4) = the rotor thrusts of the
+    wrenches u (B, 4) through the inverse allocation alloc_inv (one (4, 4) for all rows, or one
+    per row), clipped to [0, rotor_max]; for a yaw_last row the yaw part is scaled down first by
+    the largest share that keeps every rotor in range (from the side it moves to)."""
+    shared = alloc_inv.shape[0] == 1
+    f = np.empty(4)
+    f_yaw = np.empty(4)
+    for b in range(u.shape[0]):
+        m = alloc_inv[0] if shared else alloc_inv[b]
+        top = rotor_max[b]
+        for r in range(4):
+            f[r] = m[r, 0] * u[b, 0] + m[r, 1] * u[b, 1] + m[r, 2] * u[b, 2] + m[r, 3] * u[b, 3]
+        if yaw_last[b]:
+            least = np.inf
+            for r in range(4):
+                f_yaw[r] = m[r, 3] * u[b, 3]
+                f[r] -= f_yaw[r]
+                room = (top - f[r] if f_yaw[r] > 0 else f[r]) / max(abs(f_yaw[r]), 1e-12)
+                least = min(least, room)
+            scale = min(max(least, 0.0), 1.0)
+            for r in range(4):
+                f[r] += scale * f_yaw[r]
+        for r in range(4):
+            out[b, r] = min(max(f[r], 0.0), top)

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .compiled import COMPILED, kernel
+
 
 def columns(*cols: np.ndarray) -> np.ndarray:
     """Arrays of one shape S stacked on a new last axis, (*S, len(cols)): np.stack(cols, -1)
@@ -81,16 +83,33 @@ def euler_to_rotmat(euler: np.ndarray) -> np.ndarray:
     return quat_to_rotmat(euler_to_quat(euler))
 
 
-def quat_to_euler(q: np.ndarray) -> np.ndarray:
-    """ZYX Euler angles (roll, pitch, yaw) of unit quaternions (..., 4) in (x, y, z, w) order:
-    the entries of quat_to_rotmat that rotmat_to_euler reads, without forming the matrix."""
-    q = np.asarray(q, dtype=float)
-    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+@kernel
+def euler_of(x: float, y: float, z: float, w: float) -> tuple:
+    """ZYX Euler angles (roll, pitch, yaw) of the unit quaternion (x, y, z, w): the entries of
+    quat_to_rotmat that rotmat_to_euler reads, without forming the matrix. On floats (compiled,
+    for kernels) or on arrays of one shape, elementwise (its Python source, for quat_to_euler)."""
     yy = y * y
     roll = np.arctan2(2 * (y * z + w * x), 1 - 2 * (x * x + yy))
     pitch = -np.arcsin(np.minimum(np.maximum(2 * (x * z - w * y), -1.0), 1.0))
     yaw = np.arctan2(2 * (x * y + w * z), 1 - 2 * (yy + z * z))
-    return columns(roll, pitch, yaw)
+    return roll, pitch, yaw
+
+
+@kernel(signature='void(f8[:, :], f8[:, :])')
+def euler_rows(q: np.ndarray, out: np.ndarray) -> None:
+    """euler_of for every row of q (B, 4), into out (B, 3)."""
+    for i in range(q.shape[0]):
+        out[i, 0], out[i, 1], out[i, 2] = euler_of(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
+
+
+def quat_to_euler(q: np.ndarray) -> np.ndarray:
+    """ZYX Euler angles (roll, pitch, yaw) of unit quaternions (..., 4) in (x, y, z, w) order."""
+    q = np.asarray(q, dtype=float)
+    if q.ndim == 2 and COMPILED:  # rows: one compiled call instead of some twenty numpy ones
+        out = np.empty((len(q), 3))
+        euler_rows(q, out)
+        return out
+    return columns(*euler_of.py_func(q[..., 0], q[..., 1], q[..., 2], q[..., 3]))
 
 
 def body_rates_to_euler_rates(euler: np.ndarray, omega: np.ndarray, trig: tuple | None = None) -> np.ndarray:
@@ -105,8 +124,13 @@ def body_rates_to_euler_rates(euler: np.ndarray, omega: np.ndarray, trig: tuple 
     return columns(p + sp * yz, cr * q - sr * r, yz)
 
 
-def wrap_angle(a: np.ndarray) -> np.ndarray:
-    """Angles wrapped to [-pi, pi)."""
-    a = np.asarray(a)
+@kernel
+def wrapped(a: float) -> float:
+    """The angle a wrapped to [-pi, pi); on floats (compiled) or arrays (its Python source)."""
     # a - 2 pi floor(...) rather than %: the same values at a fifth of the cost.
     return a - (2 * np.pi) * np.floor((a + np.pi) / (2 * np.pi))
+
+
+def wrap_angle(a: np.ndarray) -> np.ndarray:
+    """Angles wrapped to [-pi, pi)."""
+    return wrapped.py_func(np.asarray(a))

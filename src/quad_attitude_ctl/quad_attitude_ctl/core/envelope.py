@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quad_core.compiled import kernel
 from quad_core.params import param
 from quad_core.vehicles import Vehicle
 
@@ -27,11 +28,21 @@ class Envelope:
     def clamp(self, setpoint: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(setpoint within the envelope, rows that were outside it) for rows (B, 4) of roll,
         pitch, yaw, thrust."""
-        tilt = self.p.max_tilt_rad
-        low = np.array([-tilt, -tilt, -np.inf, 0.0])
-        high = np.array([tilt, tilt, np.inf, self.max_thrust])
-        inside = np.clip(setpoint, low, high)
-        clamped = np.any(inside != setpoint, axis=1)
-        yaw = inside[:, 2]
-        inside[:, 2] = np.where(np.abs(yaw) > np.pi, (yaw + np.pi) % (2.0 * np.pi) - np.pi, yaw)
+        inside = np.empty_like(setpoint, dtype=float)
+        clamped = np.empty(len(setpoint), bool)
+        clamp_rows(np.asarray(setpoint, float), self.p.max_tilt_rad, self.max_thrust, inside, clamped)
         return inside, clamped
+
+
+@kernel(signature='void(f8[:, :], f8, f8, f8[:, :], b1[:])')
+def clamp_rows(setpoint: np.ndarray, tilt: float, max_thrust: float, inside: np.ndarray, clamped: np.ndarray) -> None:
+    """Envelope.clamp row by row: roll and pitch to [-tilt, tilt], thrust to [0, max_thrust]
+    (clamped[i] says whether row i changed), a yaw beyond +-pi wrapped into [-pi, pi) (which
+    does not count as clamped: it is the same heading)."""
+    for i in range(setpoint.shape[0]):
+        roll, pitch, yaw, thrust = setpoint[i, 0], setpoint[i, 1], setpoint[i, 2], setpoint[i, 3]
+        r, p, f = min(max(roll, -tilt), tilt), min(max(pitch, -tilt), tilt), min(max(thrust, 0.0), max_thrust)
+        # != rather than a comparison of bounds: a NaN is never inside (it compares unequal).
+        clamped[i] = r != roll or p != pitch or f != thrust or yaw != yaw
+        inside[i, 0], inside[i, 1], inside[i, 3] = r, p, f
+        inside[i, 2] = (yaw + np.pi) % (2.0 * np.pi) - np.pi if abs(yaw) > np.pi else yaw

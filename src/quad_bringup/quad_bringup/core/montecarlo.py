@@ -20,8 +20,9 @@ from typing import Any
 import numpy as np
 
 from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, NONE
+from quad_core.compiled import kernel
 from quad_core.params import ParameterError
-from quad_core.rotations import wrap_angle
+from quad_core.rotations import euler_of, wrapped
 from quad_core.state import Measurement, RefSample
 from quad_core.vehicles import get_vehicle
 
@@ -108,7 +109,7 @@ class MetricsSink(Sink):
     def start(self, rows: int, batch: int) -> None:
         self.squares = np.zeros((batch, 6))  # sum of e^2 over the samples
         self.iadu = np.zeros((batch, 4))
-        self.last_command: np.ndarray | None = None
+        self.last_command = np.zeros((batch, 4))
         self.steady_position = np.zeros(batch)
         self.steady_attitude_sum = np.zeros((batch, 3))
         self.steady_samples = 0
@@ -141,25 +142,15 @@ class MetricsSink(Sink):
         command: np.ndarray,
         reason: np.ndarray,
     ) -> None:
-        if self.last_command is not None:
-            self.iadu += np.abs(command - self.last_command)
-        self.last_command = command.copy()
-        e_pos = truth.position - ref.position
-        e_att = wrap_angle(truth.euler - setpoint[:, 0:3])
-        sq = e_pos * e_pos
-        self.squares[:, 0:3] += sq
-        self.squares[:, 3:6] += e_att * e_att
-        norm_sq = sq[:, 0] + sq[:, 1] + sq[:, 2]
-        self.norm_sq_sum += norm_sq
-        self.norm_sq_max = np.maximum(self.norm_sq_max, norm_sq)
+        steady = t >= self.transient_s - 1e-9
+        accumulate_errors(
+            truth.position, np.asarray(ref.position, float).reshape(-1, 3), truth.quat, setpoint, command,
+            self.last_command, self.samples > 0, steady, self.squares, self.iadu, self.norm_sq_sum,
+            self.norm_sq_max, self.steady_abs_sum, self.steady_position, self.steady_attitude_sum,
+        )  # fmt: skip
         self.samples += 1
         self._count(t, reason)
-        if t >= self.transient_s - 1e-9:
-            a = np.abs(e_pos)
-            self.steady_abs_sum += a
-            largest = np.maximum(np.maximum(a[:, 0], a[:, 1]), a[:, 2])
-            self.steady_position = np.maximum(self.steady_position, largest)
-            self.steady_attitude_sum += np.abs(e_att)
+        if steady:
             self.steady_samples += 1
 
     @property
@@ -188,6 +179,68 @@ class MetricsSink(Sink):
         out['steady_attitude_deg'] = np.degrees(self.steady_attitude_sum / self.steady_samples)
         out['steady_xyz_m'] = self.steady_abs_sum / self.steady_samples
         return out
+
+
+@kernel(
+    signature='void('
+    + ', '.join(
+        ['f8[:, :]'] * 6 + ['b1', 'b1'] + ['f8[:, :]', 'f8[:, :]', 'f8[:]', 'f8[:]', 'f8[:, :]', 'f8[:]', 'f8[:, :]']
+    )
+    + ')'
+)
+def accumulate_errors(
+    position: np.ndarray,
+    ref_position: np.ndarray,
+    quat: np.ndarray,
+    setpoint: np.ndarray,
+    command: np.ndarray,
+    last_command: np.ndarray,
+    has_last: bool,
+    steady: bool,
+    squares: np.ndarray,
+    iadu: np.ndarray,
+    norm_sq_sum: np.ndarray,
+    norm_sq_max: np.ndarray,
+    steady_abs_sum: np.ndarray,
+    steady_position: np.ndarray,
+    steady_attitude_sum: np.ndarray,
+) -> None:
+    """One sample of MetricsSink, row by row, in place: the squared position and wrapped attitude
+    errors (e = true - reference; the attitude against the setpoint roll, pitch, yaw), |du| of
+    the command since last_command (then last_command = command), the squared error norm's sum
+    and max and, after the transient (steady), |e| per axis, the largest |e| and |e_att|.
+    ref_position is one row for all or one per row."""
+    shared_ref = ref_position.shape[0] == 1
+    for i in range(position.shape[0]):
+        r = 0 if shared_ref else i
+        e0, e1, e2 = (
+            position[i, 0] - ref_position[r, 0],
+            position[i, 1] - ref_position[r, 1],
+            position[i, 2] - ref_position[r, 2],
+        )
+        roll, pitch, yaw = euler_of(quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3])
+        a0, a1, a2 = wrapped(roll - setpoint[i, 0]), wrapped(pitch - setpoint[i, 1]), wrapped(yaw - setpoint[i, 2])
+        for k in range(4):
+            if has_last:
+                iadu[i, k] += abs(command[i, k] - last_command[i, k])
+            last_command[i, k] = command[i, k]
+        squares[i, 0] += e0 * e0
+        squares[i, 1] += e1 * e1
+        squares[i, 2] += e2 * e2
+        squares[i, 3] += a0 * a0
+        squares[i, 4] += a1 * a1
+        squares[i, 5] += a2 * a2
+        norm_sq = e0 * e0 + e1 * e1 + e2 * e2
+        norm_sq_sum[i] += norm_sq
+        norm_sq_max[i] = max(norm_sq_max[i], norm_sq)
+        if steady:
+            steady_abs_sum[i, 0] += abs(e0)
+            steady_abs_sum[i, 1] += abs(e1)
+            steady_abs_sum[i, 2] += abs(e2)
+            steady_position[i] = max(steady_position[i], abs(e0), abs(e1), abs(e2))
+            steady_attitude_sum[i, 0] += abs(a0)
+            steady_attitude_sum[i, 1] += abs(a1)
+            steady_attitude_sum[i, 2] += abs(a2)
 
 
 def parse_controllers(spec: str, scenario: Scenario) -> list[tuple[str, str, str]]:

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quad_core.compiled import kernel
 from quad_core.params import param
 from quad_core.state import Measurement
 
@@ -87,7 +88,14 @@ class RowNormals:
         if self.shared:
             return self.generators[0].standard_normal((*shape, batch))
         self._check(batch)
-        return np.stack([g.standard_normal(shape) for g in self.generators], axis=-1)
+        rows = np.empty((batch, *shape))
+        for row, g in zip(rows, self.generators):
+            g.standard_normal(shape, out=row)
+        # Contiguous columns: a sample of every row is then one stretch of memory for the noise
+        # kernel, where a view would put each row's numbers a block apart.
+        out = np.empty((*shape, batch))
+        transpose_into(rows.reshape(batch, -1), out.reshape(-1, batch))
+        return out
 
 
 class Disturbances:
@@ -228,19 +236,39 @@ class MeasurementNoise:
         if not self.enabled:
             return Measurement.from_state_vector(t, xt.T)
         z = self._normals(xt.shape[1])
-        noisy = xt + self._scale13[:, None] * z[self._index13]
-        # The quaternion is rotated by the noise vector a instead: q (x) [sin(|a|/2) a/|a|,
-        # cos(|a|/2)], to second order in |a| (< 1e-3 rad here, so exact to 1e-10) without
-        # trigonometry: with h = a/2 and c = 1 - |h|^2/2, the product is
-        # [c q_v + q_w h + q_v x h, c q_w - q_v . h].
-        h = z[6:9] * (0.5 * p.angle_std)
-        qv, qw = xt[6:9], xt[9]
-        c = 1.0 - 0.5 * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2])
-        noisy[6:9] = c * qv + qw * h + (qv[_NEXT] * h[_LAST] - qv[_LAST] * h[_NEXT])
-        noisy[9] = c * qw - (qv[0] * h[0] + qv[1] * h[1] + qv[2] * h[2])
+        noisy = np.empty_like(xt)
+        noisy_columns(xt, z, self._scale13, self._index13, 0.5 * p.angle_std, noisy)
         return Measurement.from_state_vector(t, noisy.T)
 
 
-# Cyclic index shifts of a 3-vector: (a x b) = a[_NEXT] b[_LAST] - a[_LAST] b[_NEXT].
-_NEXT = [1, 2, 0]
-_LAST = [2, 0, 1]
+@kernel(signature='void(f8[:, :], f8[:, :])')
+def transpose_into(src: np.ndarray, dst: np.ndarray) -> None:
+    """dst = src.T for src (B, N), in tiles that stay in the cache (a plain strided copy misses
+    on every element of one side)."""
+    rows, cols = src.shape
+    for i0 in range(0, rows, 32):
+        for j0 in range(0, cols, 32):
+            for i in range(i0, min(i0 + 32, rows)):
+                for j in range(j0, min(j0 + 32, cols)):
+                    dst[j, i] = src[i, j]
+
+
+@kernel(signature='void(f8[:, :], f8[:, :], f8[:], i8[:], f8, f8[:, :])')
+def noisy_columns(
+    xt: np.ndarray, z: np.ndarray, scale: np.ndarray, index: np.ndarray, half_angle_std: float, noisy: np.ndarray
+) -> None:
+    """The state columns xt (13, B) with noise, into noisy: entry i gets scale[i] times the normal
+    z[index[i]] (z is (12, B)), except the quaternion, which is rotated by the noise vector a =
+    2 half_angle_std z[6:9] instead: q (x) [sin(|a|/2) a/|a|, cos(|a|/2)], to second order in |a|
+    (< 1e-3 rad here, so exact to 1e-10) without trigonometry: with h = a/2 and
+    c = 1 - |h|^2/2, the product is [c q_v + q_w h + q_v x h, c q_w - q_v . h]."""
+    for b in range(xt.shape[1]):
+        for i in range(13):
+            noisy[i, b] = xt[i, b] + scale[i] * z[index[i], b]
+        h0, h1, h2 = z[6, b] * half_angle_std, z[7, b] * half_angle_std, z[8, b] * half_angle_std
+        qx, qy, qz, qw = xt[6, b], xt[7, b], xt[8, b], xt[9, b]
+        c = 1.0 - 0.5 * (h0 * h0 + h1 * h1 + h2 * h2)
+        noisy[6, b] = c * qx + qw * h0 + (qy * h2 - qz * h1)
+        noisy[7, b] = c * qy + qw * h1 + (qz * h0 - qx * h2)
+        noisy[8, b] = c * qz + qw * h2 + (qx * h1 - qy * h0)
+        noisy[9, b] = c * qw - (qx * h0 + qy * h1 + qz * h2)

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from quad_core.compiled import kernel
 from quad_core.mixer import Mixer
 from quad_core.rotations import euler_to_quat
 from quad_core.state import Measurement
@@ -100,8 +101,8 @@ class QuadrotorPlant:
         self._xt[9] = 1.0
         self.rotor_thrusts = np.zeros((b, 4))
         self._wrench = np.zeros((b, 4))
-        self._k_one = self._columns(True) if b == 1 else None
-        self._k_batch = self._columns(False)
+        self._consts = self._constants()
+        self._no_force = np.zeros((b, 3))
         self.ground = Ground(ground, b) if ground is not None and ground.enabled else None
 
     @property
@@ -145,137 +146,35 @@ class QuadrotorPlant:
     def applied_wrench(self) -> np.ndarray:
         return self._wrench
 
-    def _columns(self, batch_one: bool) -> tuple:
-        """Per-vehicle constants of the derivative as columns: Python floats for B = 1, (B,)
-        arrays otherwise. Drag per unit mass, and the inverse of I = [[a, -c, 0], [-c, b, 0],
-        [0, 0, d]] (principal axes plus paper 001's x-y product) as its four entries."""
+    def _constants(self) -> np.ndarray:
+        """Per-vehicle constants of the derivative, (16, B): the inverse of I = [[a, -c, 0],
+        [-c, b, 0], [0, 0, d]] (principal axes plus paper 001's x-y product) as its four entries
+        after a, b, c, d, then drag per unit mass, angular drag, mass and gravity."""
         a, b, c, d = self._inertia_terms
         det = a * b - c * c
         dl = self._drag_lin / self.mass
-        cols = (a, b, c, d, b / det, c / det, a / det, 1.0 / d, *dl, *self._drag_ang)
-        return tuple(float(v[0]) for v in cols) if batch_one else cols
-
-    def _inputs(self, wrench: tuple, ext: tuple | None, batch_one: bool) -> tuple:
-        """What the derivative needs of the held wrench and the external force and torque,
-        folded once per step: 2 T/m, the vertical specific force T/m + f_z/m - g, the other
-        external specific forces, and the total torques."""
-        thrust, tx, ty, tz = wrench
-        m, g = (float(self.mass[0]), float(self.gravity[0])) if batch_one else (self.mass, self.gravity)
-        if ext is None:
-            return 2.0 * thrust / m, 0.0, 0.0, thrust / m - g, tx, ty, tz
-        fx, fy, fz, ex, ey, ez = ext
-        return 2.0 * thrust / m, fx / m, fy / m, (thrust + fz) / m - g, tx + ex, ty + ey, tz + ez
-
-    @staticmethod
-    def derivative(x: tuple, inputs: tuple, k: tuple) -> tuple:
-        """x' of the equations in the module docstring, on state columns (inputs: _inputs).
-
-        Every argument is a tuple of columns that are either Python floats (one vehicle) or (B,)
-        arrays (a batch): the same arithmetic serves both, and for one vehicle it avoids numpy's
-        per-call overhead, which would otherwise dominate a 1 kHz lockstep loop. Terms that do
-        not change within a step are folded by _inputs and _columns (the derivative runs four
-        times per step)."""
-        _, _, _, vx, vy, vz, qx, qy, qz, qw, wx, wy, wz = x
-        t2, fx, fy, fz, tx, ty, tz = inputs
-        a, b, c, d, ia, ic, ib, id_, dlx, dly, dlz, dax, day, daz = k
-        # R e3 T / m - D v / m + f / m - g e3, the third column of R written in q.
-        ax = t2 * (qx * qz + qw * qy) - dlx * vx + fx
-        ay = t2 * (qy * qz - qw * qx) - dly * vy + fy
-        az = fz - t2 * (qx * qx + qy * qy) - dlz * vz
-        iwx, iwy, iwz = a * wx - c * wy, b * wy - c * wx, d * wz
-        rx = tx - (wy * iwz - wz * iwy) - dax * wx
-        ry = ty - (wz * iwx - wx * iwz) - day * wy
-        rz = tz - (wx * iwy - wy * iwx) - daz * wz
-        hx, hy, hz = 0.5 * wx, 0.5 * wy, 0.5 * wz
-        return (
-            vx,
-            vy,
-            vz,
-            ax,
-            ay,
-            az,
-            qw * hx + qy * hz - qz * hy,
-            qw * hy + qz * hx - qx * hz,
-            qw * hz + qx * hy - qy * hx,
-            -(qx * hx + qy * hy + qz * hz),
-            ia * rx + ic * ry,
-            ic * rx + ib * ry,
-            id_ * rz,
-        )
+        return np.array([a, b, c, d, b / det, c / det, a / det, 1.0 / d, *dl, *self._drag_ang, self.mass, self.gravity])
 
     def step(self, n: int = 1) -> None:
         """Advance n fixed RK4 steps of dt with the held wrench; disturbances held per step."""
-        if self.batch == 1:
-            self._step_one(n)
-        else:
-            self._step_batch(n)
-
-    def _external(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """(force, torque) rows acting now; the same object while they stay constant."""
-        return self.disturbances.sample(self.t) if self.disturbances.active else None
-
-    def _step_one(self, n: int) -> None:
-        """One vehicle: state columns as Python floats (numpy's per-call overhead would dominate)."""
-        h, k, deriv = self.dt, self._k_one, self.derivative
-        ground = self.ground
-        if ground is not None and ground.crashed[0]:
-            self.t += n * h
+        h, ground, xt = self.dt, self.ground, self._xt
+        if ground is not None and ground.crashed.all():
+            self.t += n * h  # nothing moves
             return
-        x = tuple(self.x[0].tolist())
-        w = tuple(self._wrench[0].tolist())
-        for i in range(n):
-            e = self._external()
-            u = self._inputs(w, None if e is None else (*e[0][0].tolist(), *e[1][0].tolist()), True)
-            k1 = deriv(x, u, k)
-            k2 = deriv(tuple(xi + 0.5 * h * di for xi, di in zip(x, k1)), u, k)
-            k3 = deriv(tuple(xi + 0.5 * h * di for xi, di in zip(x, k2)), u, k)
-            k4 = deriv(tuple(xi + h * di for xi, di in zip(x, k3)), u, k)
-            x = [xi + (h / 6.0) * (a1 + 2 * a2 + 2 * a3 + a4) for xi, a1, a2, a3, a4 in zip(x, k1, k2, k3, k4)]
-            norm = (x[6] * x[6] + x[7] * x[7] + x[8] * x[8] + x[9] * x[9]) ** 0.5
-            x[6], x[7], x[8], x[9] = x[6] / norm, x[7] / norm, x[8] / norm, x[9] / norm
-            self.t += h
-            if ground is not None and x[2] < 0.0:
-                self.x[0] = x
-                ground.touch(self._xt, self.t)
-                if ground.crashed[0]:
-                    self.t += (n - 1 - i) * h  # the rest of the stretch: nothing moves
-                    return
-                x = self.x[0].tolist()
-            x = tuple(x)
-        self.x[0] = x
-
-    def _step_batch(self, n: int) -> None:
-        """A batch: the same derivative on (B,) columns, the RK4 stages on one (13, B) array
-        (a 500-run Monte Carlo spends most of its time here)."""
-        h, k, deriv = self.dt, self._k_batch, self.derivative
-        x = self._xt
-        w = tuple(self._wrench.T)
-        stage = np.empty_like(x)
-        total = np.empty_like(x)
-        u, last_ext = None, None
+        if ground is None and not self.disturbances.active:
+            rk4_columns(xt, self._wrench, self._no_force, self._no_force, self._consts, h, n)
+            for _ in range(n):
+                self.t += h
+            return
         for _ in range(n):
-            e = self._external()
-            if u is None or e is not last_ext:
-                u, last_ext = self._inputs(w, None if e is None else (*e[0].T, *e[1].T), False), e
-            # RK4 with the stage state and the weighted sum kept in two buffers.
-            k1 = np.array(deriv(tuple(x), u, k))
-            np.multiply(k1, 0.5 * h, out=stage)
-            k2 = np.array(deriv(tuple(np.add(x, stage, out=stage)), u, k))
-            np.add(k1, np.multiply(k2, 2.0, out=total), out=total)
-            np.multiply(k2, 0.5 * h, out=stage)
-            k3 = np.array(deriv(tuple(np.add(x, stage, out=stage)), u, k))
-            total += 2.0 * k3
-            np.multiply(k3, h, out=stage)
-            total += np.array(deriv(tuple(np.add(x, stage, out=stage)), u, k))
-            x = x + (h / 6.0) * total
-            q = x[6:10]
-            q /= np.sqrt(np.einsum('ib,ib->b', q, q))
+            e = self.disturbances.sample(self.t) if self.disturbances.active else None
+            force, torque = (self._no_force, self._no_force) if e is None else e
+            lowest = rk4_columns(xt, self._wrench, force, torque, self._consts, h, 1)
             self.t += h
-            if self.ground is not None:
-                self.ground.hold_crashed(x)
-                if x[2].min() < 0.0:
-                    self.ground.touch(x, self.t)
-        self._xt = x
+            if ground is not None:
+                ground.hold_crashed(xt)
+                if lowest < 0.0:
+                    ground.touch(xt, self.t)
 
     def true_state(self) -> Measurement:
         return Measurement.from_state_vector(self.t, self.x)
@@ -283,3 +182,105 @@ class QuadrotorPlant:
     def measure(self) -> Measurement:
         """The state as a sensor reports it (with the configured noise)."""
         return self.noise.apply(self.t, self._xt)
+
+
+@kernel
+def derivative(x: tuple, u: tuple, k: tuple) -> tuple:
+    """x' of the equations in the module docstring for one vehicle, on floats: the state x (13),
+    the inputs u folded once per step (2 T/m, the external specific forces f_x/m, f_y/m, the
+    vertical specific force (T + f_z)/m - g, the total torques) and the constants k (the first
+    14 rows of QuadrotorPlant._constants)."""
+    _, _, _, vx, vy, vz, qx, qy, qz, qw, wx, wy, wz = x
+    t2, fx, fy, fz, tx, ty, tz = u
+    a, b, c, d, ia, ic, ib, id_, dlx, dly, dlz, dax, day, daz = k
+    # R e3 T / m - D v / m + f / m - g e3, the third column of R written in q.
+    ax = t2 * (qx * qz + qw * qy) - dlx * vx + fx
+    ay = t2 * (qy * qz - qw * qx) - dly * vy + fy
+    az = fz - t2 * (qx * qx + qy * qy) - dlz * vz
+    iwx, iwy, iwz = a * wx - c * wy, b * wy - c * wx, d * wz
+    rx = tx - (wy * iwz - wz * iwy) - dax * wx
+    ry = ty - (wz * iwx - wx * iwz) - day * wy
+    rz = tz - (wx * iwy - wy * iwx) - daz * wz
+    hx, hy, hz = 0.5 * wx, 0.5 * wy, 0.5 * wz
+    return (
+        vx,
+        vy,
+        vz,
+        ax,
+        ay,
+        az,
+        qw * hx + qy * hz - qz * hy,
+        qw * hy + qz * hx - qx * hz,
+        qw * hz + qx * hy - qy * hx,
+        -(qx * hx + qy * hy + qz * hz),
+        ia * rx + ic * ry,
+        ic * rx + ib * ry,
+        id_ * rz,
+    )
+
+
+@kernel
+def _stage(x: tuple, h: float, d: tuple) -> tuple:
+    """x + h d for 13-tuples (written out: numba builds tuples only from explicit elements)."""
+    return (
+        x[0] + h * d[0],
+        x[1] + h * d[1],
+        x[2] + h * d[2],
+        x[3] + h * d[3],
+        x[4] + h * d[4],
+        x[5] + h * d[5],
+        x[6] + h * d[6],
+        x[7] + h * d[7],
+        x[8] + h * d[8],
+        x[9] + h * d[9],
+        x[10] + h * d[10],
+        x[11] + h * d[11],
+        x[12] + h * d[12],
+    )
+
+
+@kernel
+def _rk4_step(x: tuple, u: tuple, k: tuple, h: float) -> tuple:
+    """One classical RK4 step of h from x, the quaternion renormalised after it."""
+    k1 = derivative(x, u, k)
+    k2 = derivative(_stage(x, 0.5 * h, k1), u, k)
+    k3 = derivative(_stage(x, 0.5 * h, k2), u, k)
+    k4 = derivative(_stage(x, h, k3), u, k)
+    w = h / 6.0
+    y = np.empty(13)
+    for i in range(13):
+        y[i] = x[i] + w * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
+    norm = (y[6] * y[6] + y[7] * y[7] + y[8] * y[8] + y[9] * y[9]) ** 0.5
+    return (y[0], y[1], y[2], y[3], y[4], y[5], y[6] / norm, y[7] / norm, y[8] / norm, y[9] / norm, y[10], y[11], y[12])
+
+
+@kernel(signature='f8(f8[:, :], f8[:, :], f8[:, :], f8[:, :], f8[:, :], f8, i8)')
+def rk4_columns(
+    xt: np.ndarray, wrench: np.ndarray, force: np.ndarray, torque: np.ndarray, consts: np.ndarray, h: float, n: int
+) -> float:
+    """n RK4 steps of h for every column of the state xt (13, B), in place, with the wrench (B, 4)
+    and the external force and torque (B, 3) held; returns the lowest altitude after them.
+    One vehicle at a time: at the batch sizes here the arithmetic is cheaper than numpy's
+    per-call overhead on whole rows."""
+    lowest = np.inf
+    for b in range(xt.shape[1]):
+        c = consts[:, b]
+        m, g, thrust = c[14], c[15], wrench[b, 0]
+        u = (
+            2.0 * thrust / m,
+            force[b, 0] / m,
+            force[b, 1] / m,
+            (thrust + force[b, 2]) / m - g,
+            wrench[b, 1] + torque[b, 0],
+            wrench[b, 2] + torque[b, 1],
+            wrench[b, 3] + torque[b, 2],
+        )
+        k = (c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10], c[11], c[12], c[13])
+        col = xt[:, b]
+        x = (col[0], col[1], col[2], col[3], col[4], col[5], col[6], col[7], col[8], col[9], col[10], col[11], col[12])
+        for _ in range(n):
+            x = _rk4_step(x, u, k, h)
+        for i in range(13):
+            col[i] = x[i]
+        lowest = min(lowest, x[2])
+    return lowest

@@ -27,9 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quad_core.compiled import kernel
 from quad_core.filters import AngleFilter, CommandFilter, YawUnwrapper
 from quad_core.params import param
-from quad_core.rotations import body_rates_to_euler_rates, columns
 from quad_core.state import Measurement
 
 from ..base import INNER_CONTROLLERS, InnerController
@@ -63,54 +63,42 @@ class HInfinityAttitude(InnerController):
             self.angles.set_tau(self.p.angle_filter_s)
 
     def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
-        p, dt = self.p, self.period
+        p = self.p
         # The command filter gives eta_d, eta_dot_d, eta_ddot_d.
         ref = self.command
         ref.update(self.unwrap.setpoint(setpoint))
         eta = self.angles(self.unwrap.angles(meas.euler))
-        trig = angle_trig(eta)
-        eta_dot = self.angles.rate = body_rates_to_euler_rates(eta, meas.omega, trig)
-        e = eta - ref.value
-        e_dot = eta_dot - ref.rate
-        self.integral += e * dt
         a = np.sqrt(p.w2**2 + 2 * p.w1 * p.w3) / p.w1
-        b = p.w3 / p.w1
-        # J eta_ddot_d + C eta_dot - J (K_D e_dot + K_P e + K_I int e), with every K = scalar I
-        # + J^-1 (C + I/r^2)(...), gathered so that J^-1 never has to be formed:
-        #   tau = J (eta_ddot_d - a e_dot - b e) + C (eta_dot - v) - v / r^2,  v = e_dot + a e + b int e
-        v = e_dot + a * e + b * self.integral
-        tau = (
-            euler_inertia_times(trig, self.inertia_diag, ref.accel - a * e_dot - b * e)
-            + coriolis_times(trig, eta_dot, self.inertia_diag, eta_dot - v)
-            - v / p.r**2
-        )
+        eta_dot = np.empty((self.batch, 3))
         out = np.empty((self.batch, 4))
         out[:, 0] = setpoint[:, 3]
-        out[:, 1:] = euler_torque_to_body(trig, tau)
+        hinf_torques(
+            eta, meas.omega, ref.value, ref.rate, ref.accel, self.integral, self.inertia_diag,
+            a, p.w3 / p.w1, p.r**2, self.period, eta_dot, out,
+        )  # fmt: skip
+        self.angles.rate = eta_dot
         return out
 
 
-def angle_trig(eta: np.ndarray) -> tuple[np.ndarray, ...]:
-    """(sin phi, cos phi, sin theta, cos theta) of (B, 3) angles, shared by the helpers below."""
-    return np.sin(eta[:, 0]), np.cos(eta[:, 0]), np.sin(eta[:, 1]), np.cos(eta[:, 1])
+@kernel
+def euler_inertia_times(
+    sp: float, cp: float, st: float, ct: float, ixx: float, iyy: float, izz: float, v0: float, v1: float, v2: float
+) -> tuple:
+    """J(eta) v = W^T I W v without forming J (W has five non-zero entries); sp, cp, st, ct are
+    sin and cos of roll and pitch. On floats or on arrays of one shape, elementwise."""
+    y0 = ixx * (v0 - st * v2)
+    y1 = iyy * (cp * v1 + sp * ct * v2)
+    y2 = izz * (cp * ct * v2 - sp * v1)
+    return y0, cp * y1 - sp * y2, -st * y0 + ct * (sp * y1 + cp * y2)
 
 
-def euler_inertia_times(trig: tuple, inertia: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """J(eta) v = W^T I W v without forming J (W has five non-zero entries); (B, 3)."""
-    sp, cp, st, ct = trig
-    v0, v1, v2 = v[:, 0], v[:, 1], v[:, 2]
-    y0 = inertia[0] * (v0 - st * v2)
-    y1 = inertia[1] * (cp * v1 + sp * ct * v2)
-    y2 = inertia[2] * (cp * ct * v2 - sp * v1)
-    return columns(y0, cp * y1 - sp * y2, -st * y0 + ct * (sp * y1 + cp * y2))
-
-
-def coriolis_times(trig: tuple, eta_dot: np.ndarray, inertia: np.ndarray, v: np.ndarray) -> np.ndarray:
+@kernel
+def coriolis_times(
+    sp: float, cp: float, st: float, ct: float, dphi: float, dth: float, dpsi: float,
+    ixx: float, iyy: float, izz: float, v0: float, v1: float, v2: float,
+) -> tuple:  # fmt: skip
     """C(eta, eta_dot) v, row by row from the entries of Raffo's C (docs/papers.md §2.1) with their
-    common factors taken once (the Monte Carlo calls this 65,000 times on 500 rows); (B, 3)."""
-    ixx, iyy, izz = inertia
-    sp, cp, st, ct = trig
-    dphi, dth, dpsi = eta_dot[:, 0], eta_dot[:, 1], eta_dot[:, 2]
+    common factors taken once; on floats or on arrays of one shape, elementwise."""
     d = iyy - izz
     spcp, sp2, cp2 = sp * cp, sp * sp, cp * cp
     dpsi_ct = dpsi * ct
@@ -124,15 +112,60 @@ def coriolis_times(trig: tuple, eta_dot: np.ndarray, inertia: np.ndarray, v: np.
     c20 = d * dpsi_ct * ct * spcp - ixx * dth * ct
     c21 = -d * (dth * spcp * st + dphi * ct * (sp2 - cp2)) - dpsi * st * ct * inertia_s
     c22 = d * dphi * spcp * ct * ct - dth * ct * st * inertia_s
-    v0, v1, v2 = v[:, 0], v[:, 1], v[:, 2]
-    return columns(c01 * v1 + c02 * v2, c10 * v0 + c11 * v1 + c12 * v2, c20 * v0 + c21 * v1 + c22 * v2)
+    return c01 * v1 + c02 * v2, c10 * v0 + c11 * v1 + c12 * v2, c20 * v0 + c21 * v1 + c22 * v2
 
 
-def euler_torque_to_body(trig: tuple, tau: np.ndarray) -> np.ndarray:
+@kernel
+def euler_torque_to_body(sp: float, cp: float, st: float, ct: float, t1: float, t2: float, t3: float) -> tuple:
     """tau_B = W^-T tau (docs/papers.md §5), with W^-1 written out for ZYX angles (|theta| < pi/2):
-    W^-1 = [[1, s_phi t_theta, c_phi t_theta], [0, c_phi, -s_phi], [0, s_phi / c_theta, c_phi / c_theta]]."""
-    sp, cp, st, ct = trig
-    t1, t2, t3 = tau[:, 0], tau[:, 1], tau[:, 2]
-    # Row 2 and 3 of W^-T tau: s_phi (t_theta t1 + t3 / c_theta) + c_phi t2, and c_phi (...) - s_phi t2.
+    W^-1 = [[1, s_phi t_theta, c_phi t_theta], [0, c_phi, -s_phi], [0, s_phi / c_theta, c_phi / c_theta]].
+    Rows 2 and 3 of W^-T tau: s_phi (t_theta t1 + t3 / c_theta) + c_phi t2, and c_phi (...) - s_phi t2."""
     g = (st * t1 + t3) / ct
-    return columns(t1, sp * g + cp * t2, cp * g - sp * t2)
+    return t1, sp * g + cp * t2, cp * g - sp * t2
+
+
+@kernel(signature='void(' + ', '.join(['f8[:, :]'] * 6 + ['f8[:]'] + ['f8'] * 4 + ['f8[:, :]'] * 2) + ')')
+def hinf_torques(
+    eta: np.ndarray,
+    omega: np.ndarray,
+    eta_d: np.ndarray,
+    eta_dot_d: np.ndarray,
+    eta_ddot_d: np.ndarray,
+    integral: np.ndarray,
+    inertia: np.ndarray,
+    a: float,
+    b: float,
+    r2: float,
+    dt: float,
+    eta_dot: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """The law of the module docstring row by row: the body torques into out[:, 1:] (B, 4), the
+    Euler rates of the body rates omega at the filtered angles eta into eta_dot, the integral of
+    e = eta - eta_d advanced by dt in place. Every K = scalar I + J^-1 (C + I/r^2)(...), gathered
+    so that J^-1 never has to be formed:
+        tau = J (eta_ddot_d - a e_dot - b e) + C (eta_dot - v) - v / r^2,  v = e_dot + a e + b int e
+    with a = sqrt(w2^2 + 2 w1 w3)/w1, b = w3/w1 and r2 = r^2."""
+    ixx, iyy, izz = inertia[0], inertia[1], inertia[2]
+    for i in range(eta.shape[0]):
+        sp, cp, st, ct = np.sin(eta[i, 0]), np.cos(eta[i, 0]), np.sin(eta[i, 1]), np.cos(eta[i, 1])
+        # eta_dot = W(eta)^-1 omega (quad_core.rotations.body_rates_to_euler_rates).
+        yz = (sp * omega[i, 1] + cp * omega[i, 2]) / ct
+        d0, d1, d2 = omega[i, 0] + st * yz, cp * omega[i, 1] - sp * omega[i, 2], yz
+        eta_dot[i, 0], eta_dot[i, 1], eta_dot[i, 2] = d0, d1, d2
+        e0, e1, e2 = eta[i, 0] - eta_d[i, 0], eta[i, 1] - eta_d[i, 1], eta[i, 2] - eta_d[i, 2]
+        f0, f1, f2 = d0 - eta_dot_d[i, 0], d1 - eta_dot_d[i, 1], d2 - eta_dot_d[i, 2]
+        integral[i, 0] += e0 * dt
+        integral[i, 1] += e1 * dt
+        integral[i, 2] += e2 * dt
+        v0 = f0 + a * e0 + b * integral[i, 0]
+        v1 = f1 + a * e1 + b * integral[i, 1]
+        v2 = f2 + a * e2 + b * integral[i, 2]
+        j0, j1, j2 = euler_inertia_times(
+            sp, cp, st, ct, ixx, iyy, izz,
+            eta_ddot_d[i, 0] - a * f0 - b * e0, eta_ddot_d[i, 1] - a * f1 - b * e1, eta_ddot_d[i, 2] - a * f2 - b * e2,
+        )  # fmt: skip
+        c0, c1, c2 = coriolis_times(sp, cp, st, ct, d0, d1, d2, ixx, iyy, izz, d0 - v0, d1 - v1, d2 - v2)
+        out[i, 1], out[i, 2], out[i, 3] = euler_torque_to_body(
+            sp, cp, st, ct, j0 + c0 - v0 / r2, j1 + c1 - v1 / r2, j2 + c2 - v2 / r2
+        )
