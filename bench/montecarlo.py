@@ -1,7 +1,8 @@
 """Benchmark (not a test): the 1000-run Monte Carlo of paper 001's mission, its wall time and
 peak memory (docs/results.md: at most 60 s and under 2 GB on the 2-core machine).
 
-    ./quad python bench/montecarlo.py [--runs 1000] [--controllers hinf001] [--repeat 3] [--out bench/montecarlo.json]
+    ./quad python bench/montecarlo.py [--runs 1000] [--controllers hinf001] [--backend dask|processes]
+        [--repeat 3] [--out bench/montecarlo.json]
 
 The whole Monte Carlo is repeated (wall time on this VM varies by 10-20 % between identical
 runs); the result keeps every wall time, the median and the slowest. Peak memory is the largest

@@ -70,7 +70,7 @@ def test_controllers_and_messages_do_not_depend_on_the_plant(package):
 
 def test_quad_core_declares_no_ros_dependency():
     deps = [e.text for e in ET.parse(ROOT / 'src/quad_core/package.xml').getroot() if e.tag.endswith('depend')]
-    assert set(deps) <= {'python3-numpy', 'python3-pytest'}, deps
+    assert set(deps) <= {'python3-numpy', 'python3-numba', 'python3-pytest'}, deps  # none of them ROS
 
 
 def test_sources_cite_only_files_in_the_repository():
