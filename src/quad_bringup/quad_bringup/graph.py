@@ -624,17 +624,20 @@ class Launch:
         return done
 
     def stop_in_order(self, recording: bool) -> None:
-        """The attitude loop first (no command after the end), then position loop and plant at
-        once (the plant's motor watchdog would cut the motors if it outlived the last command
-        by its timeout), then the recorder."""
+        """The attitude loop first (no command after the end), then position loop, plant and
+        companions at once (the plant's motor watchdog would cut the motors if it outlived the
+        last command by its timeout, and a position loop that outlived its planner by its
+        reference timeout would hold the reference as if the planner had failed), then the
+        recorder."""
         by_name = {p.name: p for p in self.procs}
         t_stop = time.monotonic()
-        self.codes = stop([by_name[n] for n in self.companions if n in by_name])
+        companions = [by_name[n] for n in self.companions if n in by_name]
+        self.codes = {}
         if VEHICLE_PROCESS in by_name:
-            self.codes |= stop([by_name[VEHICLE_PROCESS]])
+            self.codes |= stop([by_name[VEHICLE_PROCESS], *companions], together=True)
         else:
             self.codes |= stop([by_name['attitude_controller']])
-            self.codes |= stop([by_name['position_controller'], by_name['plant']], together=True)
+            self.codes |= stop([by_name['position_controller'], by_name['plant'], *companions], together=True)
         if recording:
             self.codes |= stop([by_name['recorder']])
         self.timings['stop_s'] = time.monotonic() - t_stop
