@@ -4,6 +4,7 @@
 import os
 import signal
 import subprocess
+import threading
 import time
 from pathlib import Path
 
@@ -102,6 +103,15 @@ def _installed_executables() -> list[tuple[str, str]]:
     return found
 
 
+def _first_line(p: subprocess.Popen, timeout: float) -> str:
+    """The first line p writes, or '' if it writes none within timeout (or exits first)."""
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.append(p.stdout.readline()), daemon=True)
+    reader.start()
+    reader.join(timeout)
+    return lines[0] if lines else ''
+
+
 def test_every_installed_executable_starts_and_stops_cleanly(tmp_path):
     from conftest import ROOT
 
@@ -125,10 +135,14 @@ def test_every_installed_executable_starts_and_stops_cleanly(tmp_path):
                 text=True,
             )
             try:
-                time.sleep(2.0)
-                assert p.poll() is None, (exe, p.stdout.read())
+                # Its first log line says it is up (on a busy machine the imports alone can take
+                # seconds: a Ctrl-C before that is a KeyboardInterrupt in an import, not a stop).
+                first = _first_line(p, timeout=60.0)
+                assert first and p.poll() is None, (exe, first, p.poll())
+                time.sleep(0.5)
                 p.send_signal(signal.SIGINT)
-                out, _ = p.communicate(timeout=15)
+                rest, _ = p.communicate(timeout=15)
+                out = first + rest
             finally:
                 if p.poll() is None:
                     os.kill(p.pid, signal.SIGKILL)

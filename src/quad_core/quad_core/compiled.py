@@ -41,9 +41,10 @@ _warned = False
 def kernel(fn: F | None = None, *, signature: str | None = None) -> F | Callable[[F], F]:
     """fn compiled by numba (nopython, cached), or fn itself without numba; the Python function
     stays reachable as `.py_func` either way. With a signature (numba's notation, e.g.
-    'void(f8[:, ::1], f8)') it is compiled when its module is imported, so that a node never
-    stalls on a compilation in flight, and it takes exactly those types (C-contiguous arrays);
-    without one it is compiled for the types of its first call (helpers called by kernels)."""
+    'void(f8[:, :], f8)') it is compiled when its module is imported, so that a node never
+    stalls on a compilation in flight, and it takes exactly those types (here float64 arrays of
+    that many dimensions, in any memory layout); without one it is compiled for the types of its
+    first call (the helpers that kernels call)."""
     if fn is None:
         return lambda f: kernel(f, signature=signature)
     if _NUMBA is None:
