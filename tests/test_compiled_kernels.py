@@ -34,7 +34,10 @@ def fly_chunk(scenario: str, duration: float, jit: bool) -> dict:
     return json.loads(out.stdout)
 
 
-@pytest.mark.skipif(not compiled.COMPILED, reason='numba is not installed')
+@pytest.mark.skipif(
+    not compiled.COMPILED,
+    reason='numba is not installed: there is no compiled kernel to compare with its Python source',
+)
 @pytest.mark.parametrize('scenario', ['paper001', 'demo'])
 def test_a_chunk_flies_the_same_compiled_and_as_python(scenario):
     fast, slow = fly_chunk(scenario, 0.6, True), fly_chunk(scenario, 0.6, False)
