@@ -118,10 +118,15 @@ def body_rates_to_euler_rates(euler: np.ndarray, omega: np.ndarray, trig: tuple 
     if trig is None:
         roll, pitch = euler[..., 0], euler[..., 1]
         trig = np.sin(roll), np.cos(roll), np.sin(pitch), np.cos(pitch)
-    sr, cr, sp, cp = trig
-    p, q, r = omega[..., 0], omega[..., 1], omega[..., 2]
+    return columns(*euler_rates_of.py_func(*trig, omega[..., 0], omega[..., 1], omega[..., 2]))
+
+
+@kernel
+def euler_rates_of(sr: float, cr: float, sp: float, cp: float, p: float, q: float, r: float) -> tuple:
+    """W(eta)^-1 (p, q, r) for ZYX angles given as sin and cos of roll (sr, cr) and pitch (sp, cp);
+    on floats (compiled, for kernels) or on arrays of one shape, elementwise."""
     yz = (sr * q + cr * r) / cp
-    return columns(p + sp * yz, cr * q - sr * r, yz)
+    return p + sp * yz, cr * q - sr * r, yz
 
 
 @kernel

@@ -30,6 +30,7 @@ import numpy as np
 from quad_core.compiled import kernel
 from quad_core.filters import AngleFilter, CommandFilter, YawUnwrapper
 from quad_core.params import param
+from quad_core.rotations import euler_rates_of
 from quad_core.state import Measurement
 
 from ..base import INNER_CONTROLLERS, InnerController
@@ -149,9 +150,7 @@ def hinf_torques(
     ixx, iyy, izz = inertia[0], inertia[1], inertia[2]
     for i in range(eta.shape[0]):
         sp, cp, st, ct = np.sin(eta[i, 0]), np.cos(eta[i, 0]), np.sin(eta[i, 1]), np.cos(eta[i, 1])
-        # eta_dot = W(eta)^-1 omega (quad_core.rotations.body_rates_to_euler_rates).
-        yz = (sp * omega[i, 1] + cp * omega[i, 2]) / ct
-        d0, d1, d2 = omega[i, 0] + st * yz, cp * omega[i, 1] - sp * omega[i, 2], yz
+        d0, d1, d2 = euler_rates_of(sp, cp, st, ct, omega[i, 0], omega[i, 1], omega[i, 2])
         eta_dot[i, 0], eta_dot[i, 1], eta_dot[i, 2] = d0, d1, d2
         e0, e1, e2 = eta[i, 0] - eta_d[i, 0], eta[i, 1] - eta_d[i, 1], eta[i, 2] - eta_d[i, 2]
         f0, f1, f2 = d0 - eta_dot_d[i, 0], d1 - eta_dot_d[i, 1], d2 - eta_dot_d[i, 2]
