@@ -1,5 +1,7 @@
 """A node whose middleware teardown hangs after its work is done still exits, with its own exit
-code and its stacks in the log, before the runner's 10 s stop timeout (docs/reliability.md)."""
+code and its stacks in the log, before the runner's 10 s stop timeout (docs/reliability.md):
+whether the hang lets other Python threads run or holds the interpreter (a C call that keeps
+the GIL, as the plant's one hang in rclpy's executor did)."""
 
 import signal
 import subprocess
@@ -15,6 +17,7 @@ pytestmark = pytest.mark.graph
 
 NODE = textwrap.dedent(
     """
+    import ctypes
     import time
     from quad_msgs_util.node_support import QuadNode, run_node
 
@@ -23,17 +26,20 @@ NODE = textwrap.dedent(
             print('work done', flush=True)
 
         def destroy_node(self):
-            time.sleep(60)  # stands for a middleware call that never returns
+            # Stands for a middleware call that never returns: one that lets other threads run,
+            # or one that keeps the GIL (a PyDLL call does not release it).
+            time.sleep(60) if HOLDS_GIL is False else ctypes.PyDLL(None).sleep(60)
 
     raise SystemExit(run_node(lambda: HangsInTeardown('hangs_in_teardown')))
     """
 )
 
 
-def test_a_node_that_hangs_in_teardown_exits_with_its_code_and_its_stacks():
+@pytest.mark.parametrize('holds_gil', [False, True], ids=['releases-gil', 'holds-gil'])
+def test_a_node_that_hangs_in_teardown_exits_with_its_code_and_its_stacks(holds_gil):
     with domain_lease() as dom:
         proc = subprocess.Popen(
-            [sys.executable, '-c', NODE],
+            [sys.executable, '-c', f'HOLDS_GIL = {holds_gil}\n' + NODE],
             env=graph_env(dom),
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
@@ -46,6 +52,8 @@ def test_a_node_that_hangs_in_teardown_exits_with_its_code_and_its_stacks():
         out, _ = proc.communicate(timeout=15)
     took = time.monotonic() - t0
     assert proc.returncode == 0, out
-    assert 'work done' in out and 'teardown did not finish in 4 s' in out, out
+    assert 'work done' in out, out
+    # The Python thread says so when it can run; faulthandler's own thread when it cannot.
+    assert ('Timeout (0:00:05)!' if holds_gil else 'teardown did not finish in 4 s') in out, out
     assert 'destroy_node' in out  # the stack shows where it hung
     assert took < 9.0, took

@@ -302,8 +302,11 @@ def run_node(
         # A node that failed at its job but kept running (a recorder whose disk filled) says so here.
         code = code or (1 if errors else 0) or max((getattr(n, 'exit_code', 0) for n in nodes), default=0)
         _teardown_deadline(name, code)
-        _destroy(nodes, executor)
+        # The executor lets go of the nodes' entities before they are destroyed, so none is
+        # finalised from inside the executor's shutdown (where the one hang of the plant that
+        # printed its stacks was, docs/reliability.md: a node that does not exit).
         executor.shutdown()
+        _destroy(nodes, executor)
         rclpy.try_shutdown()
         if profiler is not None:
             profiler.disable()
@@ -314,17 +317,21 @@ def run_node(
 
 
 TEARDOWN_DEADLINE_S = 4.0
+HELD_INTERPRETER_GRACE_S = 1.0  # then the stacks from faulthandler's thread, and the exit 0.5 s later
 
 
 def _teardown_deadline(name: str, code: int) -> None:
     """Once the nodes' work is done (final counters, stats, a closed bag), the middleware's
-    teardown gets TEARDOWN_DEADLINE_S: a node that hangs in it (seen in one run of the suite:
-    the plant, after its stats, killed by the runner 10 s later) prints its stacks and exits
-    with the code of its work (docs/reliability.md, a node that does not exit). If the
-    hang holds the interpreter, faulthandler's own thread still dumps and exits 1, 3 s later."""
+    teardown gets TEARDOWN_DEADLINE_S: a node that hangs in it prints its stacks and exits with
+    the code of its work (docs/reliability.md, a node that does not exit). If the hang holds
+    the interpreter, so that no Python thread can run, faulthandler's thread still prints the
+    stacks and a timer of libc's exits with that code (exit_timer); where there is no such timer,
+    faulthandler exits 1."""
     import faulthandler
     import os
     import threading
+
+    from .exit_timer import exit_later
 
     def expire() -> None:
         print(
@@ -338,7 +345,11 @@ def _teardown_deadline(name: str, code: int) -> None:
     timer = threading.Timer(TEARDOWN_DEADLINE_S, expire)
     timer.daemon = True
     timer.start()
-    faulthandler.dump_traceback_later(TEARDOWN_DEADLINE_S + 3.0, exit=True)
+    held = TEARDOWN_DEADLINE_S + HELD_INTERPRETER_GRACE_S
+    if exit_later(held + 0.5, code):
+        faulthandler.dump_traceback_later(held, exit=False)
+    else:
+        faulthandler.dump_traceback_later(held + 2.0, exit=True)
 
 
 def _finish(nodes: list[Node]) -> list[Exception]:
