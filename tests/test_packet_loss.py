@@ -17,7 +17,7 @@ LOSS_PCT = 20.0
 
 def _fly(reliability, workdir):
     try:
-        return fly_over_lossy_network('periodic', LOSS_PCT, reliability, 6.0, workdir)
+        return fly_over_lossy_network('periodic', LOSS_PCT, reliability, 8.0, workdir)
     except NetworkError as e:
         pytest.fail(f'cannot build the lossy network (root, ip and nft: apt install nftables): {e}')
 
@@ -35,6 +35,8 @@ def test_over_a_lossy_link_best_effort_commands_stay_fresh_and_reliable_ones_wai
     assert reliable['commands_sent'] > 100, reliable
     assert best_effort['commands_lost'] > 0, best_effort  # a lost command is gone...
     assert best_effort['latency_p99_ms'] < 50.0, best_effort  # ...and none waits (8.3 ms in the bench)
-    assert best_effort['rms_m'] < 0.05, best_effort  # as without loss (0.012-0.015 m in the bench)
+    # As without loss (0.012-0.015 m in the bench), scored from the plant's first command: the
+    # start can lag the position loop's by seconds over this link (start_lag_s).
+    assert best_effort['rms_m'] < 0.05, best_effort
     # A reliable reader takes commands in order: a lost one holds the later ones back.
     assert reliable['latency_p99_ms'] > 2 * best_effort['latency_p99_ms'], (reliable, best_effort)

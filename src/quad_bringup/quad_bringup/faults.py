@@ -346,7 +346,12 @@ def fly_over_lossy_network(mode: str, loss_pct: float, reliability: str, seconds
             launch.stop_all()
     stats = read_node_stats(workdir)
     att, pos, plant = (stats[k] or {} for k in ('attitude_controller', 'position_controller', 'plant'))
-    rms = report.flight(read_bag(workdir / 'bag'))['tracking'].get('rms_m')
+    # Scored from the plant's first integrated command: over a lossy link the plant's command
+    # reader can match the attitude loop's writer seconds after the position loop heard the first
+    # command and started its reference (reader-side discovery repairs at the heartbeat period), so
+    # the vehicle starts late; that start is reported (start_lag_s), not scored as tracking.
+    started, ref_started = plant.get('started_at_s'), pos.get('reference_started_at_s')
+    rms = report.flight(read_bag(workdir / 'bag'), start_s=started)['tracking'].get('rms_m')
     return {
         'mode': mode,
         'loss_pct': loss_pct,
@@ -368,6 +373,7 @@ def fly_over_lossy_network(mode: str, loss_pct: float, reliability: str, seconds
         'crashed': plant.get('crashed'),
         'attitude_missed_share': (att.get('loop') or {}).get('missed_share'),
         'rms_m': rms,
+        'start_lag_s': started - ref_started if started is not None and ref_started is not None else None,
         'exit_codes': launch.codes,
     }
 

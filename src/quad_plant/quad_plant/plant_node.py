@@ -128,6 +128,7 @@ class PlantNode(QuadNode):
         self.crash_reported = False
         self.odom_published = 0
         self.odom_published_idle = 0  # before the first control command (a recorder may not have matched yet)
+        self.started_at: float | None = None  # node clock (s) at the first integrated command
         # Constant memory over any flight length (docs/reliability.md, soak); the first command's
         # latency includes discovery and is left out.
         self.latency = DurationHistogram()
@@ -283,6 +284,7 @@ class PlantNode(QuadNode):
             self.wall_start = time.monotonic()
             self.sim_at_start = self.plant.t
             self.odom_published_idle = self.odom_published
+            self.started_at = self.clock_s()
             self.get_logger().info('first control command: integrating')
         if self.schedule is not None:
             self.received += 1
@@ -423,6 +425,7 @@ class PlantNode(QuadNode):
             'crashed': self.crash_report(),
             'odom_published': self.odom_published,
             'odom_published_idle': self.odom_published_idle,
+            'started_at_s': self.started_at,
             'sim_time_s': flown,
             'wall_time_s': wall,
             'rtf': flown / wall if wall > 0 else None,

@@ -290,6 +290,7 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
             'published': self.published,
             'dropped': dict(self.dropped),
             'failsafe': dict(self.failsafe_counts),
+            'reference_started_at_s': self.t_start,
             'loop': self.timing.report(),
         }
         self.get_logger().info('position loop ' + json.dumps(report))

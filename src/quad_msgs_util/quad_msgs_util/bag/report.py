@@ -115,17 +115,18 @@ def flight_data(bag: Bag) -> dict[str, tuple]:
     return out
 
 
-def flight(bag: Bag, transient_s: float = DEFAULT_TRANSIENT_S) -> dict[str, Any]:
+def flight(bag: Bag, transient_s: float = DEFAULT_TRANSIENT_S, start_s: float | None = None) -> dict[str, Any]:
     """The flight metrics of ``./quad fly`` from a recorded flight.
 
-    Window: from the first control message to the last reference message (the runner stops the
-    attitude loop, then the position loop)."""
+    Window: from the first control message (or start_s, a log time, if later: the instant the
+    plant took its first command) to the last reference message (the runner stops the attitude
+    loop, then the position loop)."""
     data = flight_data(bag)
     ctl = data['control'][0]
     ref = data['reference'][0]
     if len(ctl) == 0:
         raise BagError(f'{bag.path}: no control messages: not a recorded flight')
-    t_start = float(ctl[0])
+    t_start = max(float(ctl[0]), start_s if start_s is not None else -float('inf'))
     t_end = float(ref[-1]) if len(ref) and ref[-1] > t_start else float(bag.end_ns / 1e9)
     tx = _transmissions(bag)
     mode = 'periodic' if tx and tx.get('sent') == tx.get('samples') else ('event' if tx else 'unknown')
