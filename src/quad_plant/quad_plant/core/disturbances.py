@@ -192,6 +192,19 @@ class Disturbances:
         self._cached = (force, torque)
         return self._cached
 
+    def held_steps(self, t: float, h: float, n: int) -> int:
+        """How many of n steps of h from t (t included; t advanced as the plant advances it)
+        get the sample of t, which ``sample(t)`` has just returned: 1 under a sinusoid, else
+        until the next resample or step onset."""
+        if self.sine_on:
+            return 1
+        held = 1
+        t += h
+        while held < n and t < self._steps_until:
+            held += 1
+            t += h
+        return held
+
 
 class MeasurementNoise:
     """Adds seeded Gaussian noise to a true state."""

@@ -166,15 +166,32 @@ class QuadrotorPlant:
             for _ in range(n):
                 self.t += h
             return
-        for _ in range(n):
+        done = 0
+        while done < n:
             e = self.disturbances.sample(self.t) if self.disturbances.active else None
             force, torque = (self._no_force, self._no_force) if e is None else e
+            held = self.disturbances.held_steps(self.t, h, n - done) if e is not None else n - done
+            self._advance(force, torque, held)
+            done += held
+
+    def _advance(self, force: np.ndarray, torque: np.ndarray, n: int) -> None:
+        """n RK4 steps with force and torque held. Several steps go through one kernel call when
+        nothing touches the ground on the way (the same arithmetic as one call per step, so the
+        same numbers); else, or with a crashed row, step by step with contact after each."""
+        h, ground, xt = self.dt, self.ground, self._xt
+        if ground is None or (n > 1 and not ground.crashed.any()):
+            before = xt.copy() if ground is not None else xt
+            if rk4_columns(xt, self._wrench, force, torque, self._consts, h, n) >= 0.0 or ground is None:
+                for _ in range(n):
+                    self.t += h
+                return
+            xt[:] = before
+        for _ in range(n):
             lowest = rk4_columns(xt, self._wrench, force, torque, self._consts, h, 1)
             self.t += h
-            if ground is not None:
-                ground.hold_crashed(xt)
-                if lowest < 0.0:
-                    ground.touch(xt, self.t)
+            ground.hold_crashed(xt)
+            if lowest < 0.0:
+                ground.touch(xt, self.t)
 
     def true_state(self) -> Measurement:
         return Measurement.from_state_vector(self.t, self.x)
@@ -259,7 +276,7 @@ def rk4_columns(
     xt: np.ndarray, wrench: np.ndarray, force: np.ndarray, torque: np.ndarray, consts: np.ndarray, h: float, n: int
 ) -> float:
     """n RK4 steps of h for every column of the state xt (13, B), in place, with the wrench (B, 4)
-    and the external force and torque (B, 3) held; returns the lowest altitude after them.
+    and the external force and torque (B, 3) held; returns the lowest altitude after any of them.
     One vehicle at a time: at the batch sizes here the arithmetic is cheaper than numpy's
     per-call overhead on whole rows."""
     lowest = np.inf
@@ -280,7 +297,7 @@ def rk4_columns(
         x = (col[0], col[1], col[2], col[3], col[4], col[5], col[6], col[7], col[8], col[9], col[10], col[11], col[12])
         for _ in range(n):
             x = _rk4_step(x, u, k, h)
+            lowest = min(lowest, x[2])
         for i in range(13):
             col[i] = x[i]
-        lowest = min(lowest, x[2])
     return lowest
