@@ -116,6 +116,10 @@ def body_rates_to_euler_rates(euler: np.ndarray, omega: np.ndarray, trig: tuple 
     """eta_dot = W(eta)^-1 omega for ZYX angles; omega is the body (FLU) angular velocity.
     trig: (sin roll, cos roll, sin pitch, cos pitch) of euler when the caller has them."""
     if trig is None:
+        if euler.ndim == 2 and COMPILED:  # rows: one compiled call instead of some ten numpy ones
+            out = np.empty((len(euler), 3))
+            euler_rates_rows(euler, omega, out)
+            return out
         roll, pitch = euler[..., 0], euler[..., 1]
         trig = np.sin(roll), np.cos(roll), np.sin(pitch), np.cos(pitch)
     return columns(*euler_rates_of.py_func(*trig, omega[..., 0], omega[..., 1], omega[..., 2]))
@@ -127,6 +131,14 @@ def euler_rates_of(sr: float, cr: float, sp: float, cp: float, p: float, q: floa
     on floats (compiled, for kernels) or on arrays of one shape, elementwise."""
     yz = (sr * q + cr * r) / cp
     return p + sp * yz, cr * q - sr * r, yz
+
+
+@kernel(signature='void(f8[:, :], f8[:, :], f8[:, :])')
+def euler_rates_rows(euler: np.ndarray, omega: np.ndarray, out: np.ndarray) -> None:
+    """euler_rates_of for every row of euler and omega (B, 3), into out (B, 3)."""
+    for i in range(euler.shape[0]):
+        sr, cr, sp, cp = np.sin(euler[i, 0]), np.cos(euler[i, 0]), np.sin(euler[i, 1]), np.cos(euler[i, 1])
+        out[i, 0], out[i, 1], out[i, 2] = euler_rates_of(sr, cr, sp, cp, omega[i, 0], omega[i, 1], omega[i, 2])
 
 
 @kernel

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from quad_core.compiled import kernel
 from quad_core.controller import SampledController
 from quad_core.params import Registry, build, param
 from quad_core.state import Measurement, RefSample
@@ -48,17 +49,39 @@ def attitude_from_force(
     push down, and with every rotor at zero it cannot hold its attitude either (seen in the
     paper 001 Monte Carlo: a 40 % lighter vehicle climbing on the nominal feed-forward, the
     loop cutting thrust to zero, and the vehicle tumbling)."""
-    f = np.array(force, float)
-    f[:, 2] = np.maximum(f[:, 2], max(min_thrust, 1e-3))
-    horizontal = np.linalg.norm(f[:, :2], axis=1)
-    limit = f[:, 2] * np.tan(max_tilt)
-    scale = np.where(horizontal > limit, limit / np.maximum(horizontal, 1e-12), 1.0)
-    f[:, :2] *= scale[:, None]
-    thrust = np.linalg.norm(f, axis=1)
-    cy, sy = np.cos(yaw), np.sin(yaw)
-    roll = np.arcsin(np.clip((f[:, 0] * sy - f[:, 1] * cy) / thrust, -1.0, 1.0))
-    pitch = np.arctan((f[:, 0] * cy + f[:, 1] * sy) / f[:, 2])
-    return np.stack([roll, pitch, np.broadcast_to(yaw, roll.shape), thrust], axis=1)
+    f = np.asarray(force, float)
+    f = f if f.flags.writeable else f.copy()  # the kernel's signature takes writable arrays
+    yaw_rows = np.empty(len(f))
+    yaw_rows[:] = yaw
+    out = np.empty((len(f), 4))
+    attitude_rows(f, yaw_rows, float(np.tan(max_tilt)), max(min_thrust, 1e-3), out)
+    return out
+
+
+@kernel(signature='void(f8[:, :], f8[:], f8, f8, f8[:, :])')
+def attitude_rows(force: np.ndarray, yaw: np.ndarray, tan_tilt: float, floor: float, out: np.ndarray) -> None:
+    """attitude_from_force for every row of force (B, 3) and yaw (B,), into out (B, 4). The
+    comparisons are written so that a NaN passes through, as numpy's maximum and clip pass it."""
+    for i in range(force.shape[0]):
+        fx, fy, fz = force[i, 0], force[i, 1], force[i, 2]
+        if fz < floor:
+            fz = floor
+        horizontal = np.sqrt(fx * fx + fy * fy)
+        limit = fz * tan_tilt
+        if horizontal > limit:
+            scale = limit / max(horizontal, 1e-12)
+            fx, fy = fx * scale, fy * scale
+        thrust = np.sqrt(fx * fx + fy * fy + fz * fz)
+        cy, sy = np.cos(yaw[i]), np.sin(yaw[i])
+        sin_roll = (fx * sy - fy * cy) / thrust
+        if sin_roll > 1.0:
+            sin_roll = 1.0
+        elif sin_roll < -1.0:
+            sin_roll = -1.0
+        out[i, 0] = np.arcsin(sin_roll)
+        out[i, 1] = np.arctan((fx * cy + fy * sy) / fz)
+        out[i, 2] = yaw[i]
+        out[i, 3] = thrust
 
 
 def make_outer(

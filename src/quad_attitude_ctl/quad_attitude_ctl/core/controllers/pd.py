@@ -9,8 +9,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quad_core.compiled import kernel
 from quad_core.params import param
-from quad_core.rotations import wrap_angle
+from quad_core.rotations import wrapped
 from quad_core.state import Measurement
 
 from ..base import INNER_CONTROLLERS, InnerController
@@ -30,10 +31,32 @@ class PDAttitude(InnerController):
 
     def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
         p = self.p
-        kp = np.array([p.kp_rp, p.kp_rp, p.kp_yaw])
-        kd = np.array([p.kd_rp, p.kd_rp, p.kd_yaw])
-        err = wrap_angle(setpoint[:, 0:3] - meas.euler)
-        w = meas.omega
-        iw = self.inertia_diag * w
-        tau = self.inertia_diag * (kp * err - kd * meas.euler_rates) + np.cross(w, iw)
-        return np.concatenate([setpoint[:, 3:4], tau], axis=1)
+        gains = np.array([p.kp_rp, p.kd_rp, p.kp_yaw, p.kd_yaw])
+        out = np.empty((len(setpoint), 4))
+        pd_attitude_rows(setpoint, meas.euler, meas.euler_rates, meas.omega, self.inertia_diag, gains, out)
+        return out
+
+
+@kernel(signature='void(f8[:, :], f8[:, :], f8[:, :], f8[:, :], f8[:], f8[:], f8[:, :])')
+def pd_attitude_rows(
+    setpoint: np.ndarray,
+    euler: np.ndarray,
+    euler_rates: np.ndarray,
+    omega: np.ndarray,
+    inertia: np.ndarray,
+    gains: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """[thrust, tau] of the module docstring for every row (B, 4) into out; gains = (kp_rp, kd_rp,
+    kp_yaw, kd_yaw), inertia the principal moments (3,)."""
+    ix, iy, iz = inertia[0], inertia[1], inertia[2]
+    for i in range(setpoint.shape[0]):
+        wx, wy, wz = omega[i, 0], omega[i, 1], omega[i, 2]
+        ex = wrapped(setpoint[i, 0] - euler[i, 0])
+        ey = wrapped(setpoint[i, 1] - euler[i, 1])
+        ez = wrapped(setpoint[i, 2] - euler[i, 2])
+        out[i, 0] = setpoint[i, 3]
+        # omega x (I omega), the gyroscopic term.
+        out[i, 1] = ix * (gains[0] * ex - gains[1] * euler_rates[i, 0]) + (wy * iz * wz - wz * iy * wy)
+        out[i, 2] = iy * (gains[0] * ey - gains[1] * euler_rates[i, 1]) + (wz * ix * wx - wx * iz * wz)
+        out[i, 3] = iz * (gains[2] * ez - gains[3] * euler_rates[i, 2]) + (wx * iy * wy - wy * ix * wx)
