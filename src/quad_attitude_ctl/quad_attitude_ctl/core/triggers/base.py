@@ -15,6 +15,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from quad_core.compiled import kernel
 from quad_core.params import ParameterError, Registry, build, param
 from quad_core.rotations import wrap_angle
 from quad_core.state import Measurement
@@ -83,20 +84,40 @@ class Trigger:
         ``trigger_terms()`` for this sample (used by ``adaptive``)."""
         x = np.concatenate([meas.euler, meas.omega], axis=1)
         error = wrap_angle(meas.euler - setpoint[:, 0:3])
-        since = t - self.last_send
+        fired = np.asarray(self.fires(u, held, x, error), bool)
+        reason = np.empty(len(fired), np.int64)
         # Half a sample of slack: loop times are multiples of the period up to rounding.
-        eps = 0.5 * self.period
-        first = ~np.isfinite(self.last_send)
-        allowed = first | (since >= self.p.min_inter_event_s - eps)
-        fired = first | self.fires(u, held, x, error)
-        reason = np.where(allowed & fired, EVENT, NONE)
-        if self.p.max_silence_s > 0:
-            due = (reason == NONE) & (since >= self.p.max_silence_s - eps)
-            reason = np.where(due, HEARTBEAT, reason)
-        sent = reason != NONE
-        self.last_send = np.where(sent, t, self.last_send)
-        self.held_x = np.where(sent[:, None], x, self.held_x)
+        last_send = self.last_send.copy()
+        send_reasons(t, last_send, fired, self.p.min_inter_event_s, self.p.max_silence_s, 0.5 * self.period, reason)
+        self.last_send = last_send
+        self.held_x = np.where((reason != NONE)[:, None], x, self.held_x)
         return reason
+
+
+@kernel(signature='void(f8, f8[:], b1[:], f8, f8, f8, i8[:])')
+def send_reasons(
+    t: float,
+    last_send: np.ndarray,
+    fired: np.ndarray,
+    min_gap: float,
+    max_silence: float,
+    eps: float,
+    reason: np.ndarray,
+) -> None:
+    """The timing bounds of the module docstring per row, into reason: the first sample sends;
+    a rule that fired sends once min_gap has passed since the last send (EVENT); with nothing
+    sent for max_silence (> 0), a HEARTBEAT. last_send is moved to t where a row sends."""
+    for i in range(len(last_send)):
+        since = t - last_send[i]
+        first = not np.isfinite(last_send[i])
+        r = NONE
+        if first or (fired[i] and since >= min_gap - eps):
+            r = EVENT
+        elif max_silence > 0 and since >= max_silence - eps:
+            r = HEARTBEAT
+        reason[i] = r
+        if r != NONE:
+            last_send[i] = t
 
 
 def command_band(margin_thrust: float, margin_torque: float) -> np.ndarray:
