@@ -156,6 +156,10 @@ def _run_dask(
         embedded = {
             'distributed.worker.profile.enabled': False,
             'distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_': None,
+            # Forked, as the processes backend's workers: they start with this process's imports
+            # (numpy, numba's kernels, the core) where spawned ones import them again, 2-3 s of a
+            # 30 s study on two cores.
+            'distributed.worker.multiprocessing-method': 'fork',
         }
         with dask.config.set(embedded):
             cluster = LocalCluster(
