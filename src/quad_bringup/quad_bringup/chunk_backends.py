@@ -160,6 +160,11 @@ def _run_dask(
             # (numpy, numba's kernels, the core) where spawned ones import them again, 2-3 s of a
             # 30 s study on two cores.
             'distributed.worker.multiprocessing-method': 'fork',
+            # Every worker's event loop ticks every 20 ms by default to notice that it is blocked;
+            # each tick takes the GIL from the running chunk: 1000 runs of paper 001 took 26.4-28.8 s
+            # with a 1 s tick against 29.4-30.5 s (docs/scaling.md). Blocked-loop warnings still come
+            # at the tick limit (3 s).
+            'distributed.admin.tick.interval': '1s',
         }
         with dask.config.set(embedded):
             cluster = LocalCluster(
