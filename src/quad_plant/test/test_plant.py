@@ -213,3 +213,26 @@ def test_batch_integrator_equals_the_single_vehicle_one_while_tilted_rotating_an
     undisturbed = start(QuadrotorPlant(vehicles[0]))
     moved = batch.x[0] - undisturbed.x[0]
     assert np.linalg.norm(moved[3:6]) > 1e-3 and np.linalg.norm(moved[10:13]) > 1e-3  # both steps acted
+
+
+@pytest.mark.parametrize('start_z', [2.0, 0.05], ids=['in-the-air', 'through-a-touchdown'])
+def test_steps_integrated_together_equal_steps_one_at_a_time(start_z):
+    # step(n) runs the steps under one held disturbance in one kernel call when no row touches
+    # the ground on the way; it must fly exactly as n calls of step(1), a landing included.
+    from quad_plant.core.disturbances import DisturbanceParams
+    from quad_plant.core.ground import GroundParams
+
+    d = DisturbanceParams(force_std=0.3, torque_std=0.01, hold_s=0.05)
+
+    def fly(n: int) -> np.ndarray:
+        p = QuadrotorPlant(PAPER002, batch=2, disturbance=d, seed=[1, 2], ground=GroundParams())
+        p.reset([0.0, 0.0, start_z])
+        p.command(np.tile([[0.5 * PAPER002.hover_thrust, 0.0, 0.0, 0.0]], (2, 1)))  # sinking
+        for _ in range(400 // n):
+            p.step(n)
+        return np.concatenate([p.x.ravel(), [p.t]])
+
+    one_at_a_time = fly(1)
+    assert np.array_equal(fly(10), one_at_a_time) and np.array_equal(fly(40), one_at_a_time)
+    if start_z < 1.0:
+        assert np.all(one_at_a_time[[2, 15]] == 0.0)  # both rows came down and rest on the ground

@@ -177,9 +177,10 @@ class QuadrotorPlant:
     def _advance(self, force: np.ndarray, torque: np.ndarray, n: int) -> None:
         """n RK4 steps with force and torque held. Several steps go through one kernel call when
         nothing touches the ground on the way (the same arithmetic as one call per step, so the
-        same numbers); else, or with a crashed row, step by step with contact after each."""
+        same numbers); else, or with a crashed row or one resting on the ground (z = 0, where
+        the attempt would fail every time), step by step with contact after each."""
         h, ground, xt = self.dt, self.ground, self._xt
-        if ground is None or (n > 1 and not ground.crashed.any()):
+        if ground is None or (n > 1 and xt[2].min() > 0.0 and not ground.crashed.any()):
             before = xt.copy() if ground is not None else xt
             if rk4_columns(xt, self._wrench, force, torque, self._consts, h, n) >= 0.0 or ground is None:
                 for _ in range(n):

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quad_core.compiled import kernel
 from quad_core.params import param
 
 
@@ -41,30 +42,53 @@ class Ground:
 
     def touch(self, xt: np.ndarray, t: float) -> None:
         """Resolve contact in place for the rows of xt (13, B) below the plane."""
-        rows = np.flatnonzero((xt[2] < 0.0) & ~self.crashed)
-        if not len(rows):
-            return
-        # Only the rows below the plane: during a take-off of a large batch most rows are not.
-        x = xt[:, rows]
-        qx, qy, qz, qw = x[6:10]
-        tilt = np.arccos(np.clip(1.0 - 2.0 * (qx * qx + qy * qy), -1.0, 1.0))
-        speed = -x[5]
-        crash = (speed > self.p.crash_speed) | (tilt > self.p.crash_tilt)
-        for i in np.flatnonzero(crash):
-            self.crashes[int(rows[i])] = Crash(t, float(speed[i]), float(tilt[i]))
-        x[2] = 0.0
-        x[3:6] = 0.0
-        x[10:13] = 0.0
-        rest = ~crash
-        # Level on the ground, heading kept: the yaw-only quaternion of the current attitude.
-        yaw = np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-        x[6, rest], x[7, rest] = 0.0, 0.0
-        x[8, rest], x[9, rest] = np.sin(0.5 * yaw[rest]), np.cos(0.5 * yaw[rest])
-        xt[:, rows] = x
-        self.crashed[rows[crash]] = True
-        self.frozen[:, rows[crash]] = x[:, crash]
+        impact = np.empty((xt.shape[1], 2))
+        if resolve_contact(xt, self.crashed, self.p.crash_speed, self.p.crash_tilt, impact):
+            for row in np.flatnonzero(~np.isnan(impact[:, 0])):
+                self.crashes[int(row)] = Crash(t, float(impact[row, 0]), float(impact[row, 1]))
+                self.frozen[:, row] = xt[:, row]
 
     def hold_crashed(self, xt: np.ndarray) -> None:
         """Crashed rows keep the state they crashed in."""
-        if self.crashed.any():
-            xt[:, self.crashed] = self.frozen[:, self.crashed]
+        if self.crashes:
+            hold_columns(xt, self.crashed, self.frozen)
+
+
+@kernel(signature='b1(f8[:, :], b1[:], f8, f8, f8[:, :])')
+def resolve_contact(
+    xt: np.ndarray, crashed: np.ndarray, crash_speed: float, crash_tilt: float, impact: np.ndarray
+) -> bool:
+    """The contact of the module docstring for every column of xt (13, B) below the plane and not
+    crashed, in place. impact[b] = (touchdown speed, tilt) of a column that crashed now, NaN for
+    the others; such a column is marked in crashed. Returns whether any crashed now."""
+    any_crash = False
+    for b in range(xt.shape[1]):
+        impact[b, 0] = np.nan
+        impact[b, 1] = np.nan
+        if not xt[2, b] < 0.0 or crashed[b]:
+            continue
+        qx, qy, qz, qw = xt[6, b], xt[7, b], xt[8, b], xt[9, b]
+        tilt = np.arccos(min(max(1.0 - 2.0 * (qx * qx + qy * qy), -1.0), 1.0))
+        speed = -xt[5, b]
+        xt[2, b] = 0.0
+        for i in (3, 4, 5, 10, 11, 12):
+            xt[i, b] = 0.0
+        if speed > crash_speed or tilt > crash_tilt:
+            impact[b, 0], impact[b, 1] = speed, tilt
+            crashed[b] = True
+            any_crash = True
+        else:
+            # Level on the ground, heading kept: the yaw-only quaternion of the current attitude.
+            yaw = np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+            xt[6, b], xt[7, b] = 0.0, 0.0
+            xt[8, b], xt[9, b] = np.sin(0.5 * yaw), np.cos(0.5 * yaw)
+    return any_crash
+
+
+@kernel(signature='void(f8[:, :], b1[:], f8[:, :])')
+def hold_columns(xt: np.ndarray, crashed: np.ndarray, frozen: np.ndarray) -> None:
+    """The crashed columns of xt (13, B) back to their frozen state."""
+    for b in range(xt.shape[1]):
+        if crashed[b]:
+            for i in range(13):
+                xt[i, b] = frozen[i, b]
