@@ -36,5 +36,10 @@ def test_a_killed_recorder_loses_at_most_its_last_flush_and_a_restart_writes_a_n
     assert before[-1] >= t_kill - FLUSH_S - SLACK_S, t_kill - before[-1]
     assert max(b - a for a, b in itertools.pairwise(before)) < 0.2
     # The new recorder takes over once it has matched the publishers, and records to the end.
+    # How soon it matches is the new process's start and discovery: 2.1 s beside four busy
+    # processes once (287 commands, where this asked for 300). What it records once matched is
+    # every command, without a gap, to the end of the flight (5 s after the restart).
     assert t_restart <= after[0] <= t_restart + 5.0, after[0] - t_restart
-    assert len(after) > 100 * (10.0 - 5.0 - 2.0), len(after)  # 100 Hz, matched within 2 s of the restart
+    assert max(b - a for a, b in itertools.pairwise(after)) < 0.2
+    assert after[-1] >= t_restart + 4.0, after[-1] - t_restart
+    assert len(after) >= 0.95 * 100 * (after[-1] - after[0]), len(after)  # 100 Hz

@@ -43,8 +43,9 @@ class Ground:
     def touch(self, xt: np.ndarray, t: float) -> None:
         """Resolve contact in place for the rows of xt (13, B) below the plane."""
         impact = np.empty((xt.shape[1], 2))
+        before = self.crashed.copy()
         if resolve_contact(xt, self.crashed, self.p.crash_speed, self.p.crash_tilt, impact):
-            for row in np.flatnonzero(~np.isnan(impact[:, 0])):
+            for row in np.flatnonzero(self.crashed & ~before):
                 self.crashes[int(row)] = Crash(t, float(impact[row, 0]), float(impact[row, 1]))
                 self.frozen[:, row] = xt[:, row]
 
@@ -59,8 +60,8 @@ def resolve_contact(
     xt: np.ndarray, crashed: np.ndarray, crash_speed: float, crash_tilt: float, impact: np.ndarray
 ) -> bool:
     """The contact of the module docstring for every column of xt (13, B) below the plane and not
-    crashed, in place. impact[b] = (touchdown speed, tilt) of a column that crashed now, NaN for
-    the others; such a column is marked in crashed. Returns whether any crashed now."""
+    crashed, in place. A column that crashed now is marked in crashed, with its touchdown speed
+    and tilt in impact[b] (NaN for the others). Returns whether any crashed now."""
     any_crash = False
     for b in range(xt.shape[1]):
         impact[b, 0] = np.nan

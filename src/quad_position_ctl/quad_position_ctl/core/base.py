@@ -50,7 +50,7 @@ def attitude_from_force(
     paper 001 Monte Carlo: a 40 % lighter vehicle climbing on the nominal feed-forward, the
     loop cutting thrust to zero, and the vehicle tumbling)."""
     f = np.asarray(force, float)
-    f = f if f.flags.writeable else f.copy()  # the kernel's signature takes writable arrays
+    f = f if f.flags.writeable else f.copy()  # numba types a read-only array apart from the signature's
     yaw_rows = np.empty(len(f))
     yaw_rows[:] = yaw
     out = np.empty((len(f), 4))

@@ -86,9 +86,10 @@ class Trigger:
         error = wrap_angle(meas.euler - setpoint[:, 0:3])
         fired = np.asarray(self.fires(u, held, x, error), bool)
         reason = np.empty(len(fired), np.int64)
+        last_send = self.last_send.copy()  # a new array per decision, as before: no caller sees it move
         # Half a sample of slack: loop times are multiples of the period up to rounding.
-        last_send = self.last_send.copy()
-        send_reasons(t, last_send, fired, self.p.min_inter_event_s, self.p.max_silence_s, 0.5 * self.period, reason)
+        slack = 0.5 * self.period
+        send_reasons(t, last_send, fired, self.p.min_inter_event_s, self.p.max_silence_s, slack, reason)
         self.last_send = last_send
         self.held_x = np.where((reason != NONE)[:, None], x, self.held_x)
         return reason
