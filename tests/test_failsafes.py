@@ -31,6 +31,14 @@ def _failsafe_timeline(bag) -> list[tuple[float, str]]:
     return out
 
 
+def _first_log_time(log: Path, text: str, after: float) -> float:
+    """The ROS log stamp (s) of the first line of log after `after` that contains text."""
+    for line in log.read_text().splitlines():
+        if text in line and (t := float(line.split('[')[2].split(']')[0])) > after:
+            return t
+    raise AssertionError(f'{log.name}: no line with {text!r} after {after}')
+
+
 def _without_odom_blips(timeline: list[tuple[float, str]]) -> list[tuple[float, str]]:
     """The timeline without odom_lost episodes shorter than SLACK_S (a loaded machine can delay
     odometry past its 0.25 s timeout, most of all while a node restarts), repeats merged."""
@@ -133,8 +141,12 @@ def test_a_killed_plant_is_lost_odometry_and_its_restart_hands_control_back(tmp_
     timeline = _without_odom_blips(_failsafe_timeline(read_bag(bag_dir)))
     states = [s for _, s in timeline]
     assert states[:2] == ['nominal', 'odom_lost'] and states[-1] == 'nominal', timeline
-    t_lost = timeline[1][0]
+    # When the loop engaged it, by its own log line (wall clock, as t_kill): the bag's log time
+    # adds the recorder's delivery, 0.75 s once in a fresh-clone run (0.99 s after the kill where
+    # the loop had logged 0.25 s).
+    t_lost = _first_log_time(tmp_path / 'run' / 'attitude_controller.log', 'failsafe: odom_lost', t_kill)
     assert 0.25 - 0.05 <= t_lost - t_kill <= 0.25 + SLACK_S, (t_kill, t_lost)
+    assert timeline[1][0] >= t_lost - 0.05  # and the bag has it after that
     assert timeline[-1][0] > t_back
     position = f.node_stats['position_controller']['failsafe']
     # Once in flight; once more if the plant, stopped with it at the end, went first.
