@@ -18,6 +18,7 @@ import pytest
 from conftest import run_quad
 
 from quad_bringup import mc_runner
+from quad_bringup.chunk_backends import run_chunks
 from quad_bringup.core import montecarlo as mc
 from quad_bringup.core.scenarios import get_scenario
 
@@ -159,3 +160,27 @@ def test_an_unreachable_scheduler_is_one_line(monkeypatch):
 def test_a_scheduler_with_the_processes_backend_is_refused():
     out = run_quad('montecarlo', '--runs', '2', '--backend', 'processes', '--scheduler', 'tcp://127.0.0.1:9')
     assert out.returncode == 1 and 'needs the dask backend' in out.stderr, out.stderr
+
+
+_HELD = threading.Lock()
+
+
+def _chunk_taking_the_lock(args: int, report) -> int:
+    with _HELD:  # a worker forked from this process would copy the lock held and wait forever
+        return args * 2
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize('backend', ['processes', 'dask'])
+def test_workers_start_clean_while_a_thread_of_this_process_holds_a_lock(backend):
+    release = threading.Event()
+    holder = threading.Thread(target=lambda: (_HELD.acquire(), release.wait(), _HELD.release()), daemon=True)
+    holder.start()
+    try:
+        while not _HELD.locked():
+            time.sleep(0.01)
+        results, ran = run_chunks(_chunk_taking_the_lock, [1, 2, 3], [1.0, 1.0, 1.0], backend, workers=2)
+    finally:
+        release.set()
+        holder.join(timeout=5)
+    assert results == [2, 4, 6] and ran['backend'] == backend

@@ -72,9 +72,11 @@ def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_ag
     (_, t_kill), (_, t_back) = f.actions
     assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
     bag = read_bag(bag_dir)
-    timeline = _without_odom_blips(_failsafe_timeline(bag))
+    raw = _failsafe_timeline(bag)
+    timeline = _without_odom_blips(raw)
     states = [s for _, s in timeline]
     assert states[:4] == ['nominal', 'descend', 'landed', 'nominal'], timeline
+    assert states.count('landed') == 1, timeline
     t_descend, t_landed, t_nominal = (t for t, _ in timeline[1:4])
     # The setpoint timeout is 0.5 s; the descent from 1 m at 0.5 m/s takes about 2 s.
     assert 0.5 - 0.05 <= t_descend - t_kill <= 0.5 + SLACK_S, (t_kill, t_descend)
@@ -86,7 +88,10 @@ def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_ag
     assert np.max(z[times > t_nominal + 3.0]) > 0.7  # took off again towards the 1 m circle
     fs = f.report['failsafe']
     assert flew_to_the_end(fs['plant']), fs['plant']
-    assert fs['attitude_controller']['state'] == 'nominal' and fs['attitude_controller']['landed'] == 1
+    # An odometry blip while landed returns to landed and counts a second entry (once in CI, with
+    # the restarting node's start on a slow machine): the counter must agree with the bag.
+    landings = sum(1 for _, s in raw if s == 'landed')
+    assert fs['attitude_controller']['state'] == 'nominal' and fs['attitude_controller']['landed'] == landings, raw
 
 
 @pytest.mark.graph

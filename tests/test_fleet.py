@@ -23,8 +23,11 @@ def test_three_vehicles_fly_apart_and_record_into_one_bag(tmp_path):
     starts = {}
     for ns in f.namespaces:
         view = report.vehicle_view(bag, ns)
-        flown = report.flight(view)
-        att = f.node_stats[ns]['attitude_controller']
+        att, plant = f.node_stats[ns]['attitude_controller'], f.node_stats[ns]['plant']
+        # Scored from the plant's first integrated command, as the packet-loss campaign: ten
+        # processes on a slow machine can match a plant's command reader after its position loop
+        # heard the first command and started the reference (a 1 m height error once in CI).
+        flown = report.flight(view, start_s=plant['started_at_s'])
         # What the trigger sent, and any failsafe command (a start on a busy machine may see one).
         sent = att['sent'] + att['failsafe_sent']
         assert flown['topics']['control']['count'] == sent, (ns, att)
@@ -32,7 +35,7 @@ def test_three_vehicles_fly_apart_and_record_into_one_bag(tmp_path):
         # reported, e.g. 27 % beside four busy processes on 2 cores) and tracking then degrades;
         # the bound holds for loops that kept their samples.
         if att['loop']['missed_share'] <= 0.05:
-            assert flown['tracking']['rms_m'] < 0.1, (ns, flown['tracking'])
+            assert flown['tracking']['rms_m'] < 0.1, (ns, flown['tracking'], plant['started_at_s'])
         # Vehicle k starts, and its reference (held at its t = 0 sample until the first command)
         # begins, 2 m x (k - 1) along x from the first: compare the first of each, not means
         # (the vehicles start at different instants, so their circles run at different phases).

@@ -1,5 +1,5 @@
 """Where the chunks of a Monte Carlo or a sweep fly: on a Dask cluster (an embedded local one
-sized to the machine, or an existing scheduler), or on worker processes forked from this one.
+sized to the machine, or an existing scheduler), or on local worker processes.
 
 Every chunk is a pure function of its inputs (per-run seeds, docs/scaling.md), so a result does
 not depend on the backend, the number of workers or which worker a chunk landed on; a chunk
@@ -16,6 +16,7 @@ import multiprocessing
 import os
 import resource
 from collections.abc import Callable, Sequence
+from multiprocessing import forkserver
 from typing import Any
 
 BACKENDS = ('dask', 'processes')
@@ -95,13 +96,25 @@ def _process_task(fn: ChunkFn, index: int, args: Any) -> tuple[int, Any, float]:
     return index, result, _peak_rss_mb()
 
 
+def _worker_context(fn: ChunkFn) -> multiprocessing.context.BaseContext:
+    """The forkserver context, its server started with fn's module (and numpy, Dask) imported.
+
+    Not fork: forking a process that runs threads (Dask's event loop, a progress bar, a test
+    runner's leftovers) copies locks those threads held, and a child that needs one waits forever
+    (a Monte Carlo hung 900 s in CI on forked Dask workers). The forkserver is a fresh interpreter
+    with one thread; workers fork from it, so they still start with the imports and the compiled
+    kernels in place, which spawned workers would load again each (docs/scaling.md)."""
+    ctx = multiprocessing.get_context('forkserver')
+    ctx.set_forkserver_preload(['numpy', 'distributed', fn.__module__])
+    forkserver.ensure_running()  # once per process; later preload lists are not used
+    return ctx
+
+
 def _run_processes(
     fn: ChunkFn, jobs: Sequence[Any], workers: int | None, done: list[float], progress: Callable[[], None]
 ) -> tuple[list[Any], dict[str, Any]]:
     n = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
-    # fork: the workers start at once with the parent's imports (spawn would re-import numpy and
-    # the core in every worker).
-    ctx = multiprocessing.get_context('fork')
+    ctx = _worker_context(fn)
     shared = ctx.Array('d', len(jobs), lock=False)
     results: list[Any] = [None] * len(jobs)
     peak = 0.0
@@ -156,16 +169,15 @@ def _run_dask(
         embedded = {
             'distributed.worker.profile.enabled': False,
             'distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_': None,
-            # Forked, as the processes backend's workers: they start with this process's imports
-            # (numpy, numba's kernels, the core) where spawned ones import them again, 2-3 s of a
-            # 30 s study on two cores.
-            'distributed.worker.multiprocessing-method': 'fork',
+            # Forked from a forkserver, as the processes backend's workers (_worker_context).
+            'distributed.worker.multiprocessing-method': 'forkserver',
             # Every worker's event loop ticks every 20 ms by default to notice that it is blocked;
             # each tick takes the GIL from the running chunk: 1000 runs of paper 001 took 26.4-28.8 s
             # with a 1 s tick against 29.4-30.5 s (docs/scaling.md). Blocked-loop warnings still come
             # at the tick limit (3 s).
             'distributed.admin.tick.interval': '1s',
         }
+        _worker_context(fn)
         with dask.config.set(embedded):
             cluster = LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
