@@ -111,6 +111,34 @@ def test_a_killed_attitude_controller_turns_the_motors_off_after_the_plant_timeo
     assert 'crashed at t =' in log
 
 
+@pytest.mark.graph
+def test_a_killed_attitude_controller_with_the_vehicle_fallback_lands_and_its_restart_flies_again(tmp_path):
+    # The vehicle-side fallback: levelled and landed by the plant, not dropped.
+    plant_params = {'command_timeout_s': 0.5, 'fallback.on_command_loss': 'level_descend'}
+    f = fly(
+        get_scenario('demo'),
+        'event',
+        14.0,
+        workdir=tmp_path / 'run',
+        record=tmp_path / 'bag',
+        extra_params={'plant': plant_params},
+        actions=[(3.0, kill_node('attitude_controller')), (3.05, restart_node('attitude_controller'))],
+    )
+    (_, t_kill), _ = f.actions
+    assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
+    log = tmp_path / 'run' / 'plant.log'
+    t_levelling = _first_log_time(log, 'levelling and descending', t_kill)
+    # command_timeout_s = 0.5 s after the last command (a heartbeat at most 0.3 s before the kill).
+    assert 0.5 - 0.3 <= t_levelling - t_kill <= 0.5 + SLACK_S, (t_kill, t_levelling)
+    t_back = _first_log_time(log, 'motors on', t_levelling)
+    fs = f.report['failsafe']['plant']
+    assert not fs['crashed'] and fs['fallback_descents'] == 1 and fs['state'] == 'flying', fs
+    times, z = _heights(read_bag(tmp_path / 'bag'))
+    outage = (times > t_kill) & (times < t_back)
+    assert np.max(z[outage]) < 1.3, 'the fallback descends'  # from the 1 m circle
+    assert t_back + 3.0 < times[-1] and np.max(z[times > t_back + 3.0]) > 0.7  # flies the circle again
+
+
 def test_fly_and_the_launch_file_refuse_a_heartbeat_the_plant_would_not_wait_for(tmp_path):
     slow = tmp_path / 'slow.yaml'
     slow.write_text(

@@ -754,5 +754,5 @@ def failsafe_report(stats: dict[str, Any]) -> dict[str, Any]:
     return {
         'attitude_controller': {k.removeprefix('failsafe_'): v for k, v in att.items() if k.startswith('failsafe_')},
         'position_controller': (stats.get('position_controller') or {}).get('failsafe'),
-        'plant': {k: plant.get(k) for k in ('state', 'motors_off', 'crashed')},
+        'plant': {k: plant.get(k) for k in ('state', 'motors_off', 'fallback_descents', 'crashed')},
     }

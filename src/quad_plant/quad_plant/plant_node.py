@@ -8,8 +8,9 @@ publishes ``/clock`` and runs at ``real_time_factor`` times wall time.
 The vehicle stays where it was put (held, not falling) until the first command arrives, so a
 graph can come up in any order. With ``ground.enabled`` (default) it flies above a ground at z = 0
 and a hard touchdown is reported as a crash. Standing in for a vehicle's own motor watchdog, it
-turns the motors off when no ``control`` came for ``command_timeout_s`` and back on with the
-next command (docs/failsafes.md).
+turns the motors off when no ``control`` came for ``command_timeout_s``, or with
+``fallback.on_command_loss:=level_descend`` levels the vehicle and lands it first, and gives
+control back with the next command (docs/failsafes.md).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from quad_msgs_util.odometry_cdr import OdometryEncoder
 
 from .core.disturbances import DisturbanceParams, NoiseParams
 from .core.dynamics import QuadrotorPlant
+from .core.fallback import LEVEL_DESCEND, FallbackParams, fallback_command
 from .core.ground import GroundParams
 from .core.sync import SyncDigest, SyncSchedule
 
@@ -69,6 +71,7 @@ class PlantNode(QuadNode):
             0.0,
             3600.0,
         )
+        self.fallback = declare_schema(self, FallbackParams, 'fallback.', on_change=self._set_fallback)
         self.stats_path = declare(self, 'stats_path', '', 'write counters and latencies as JSON here on exit')
         self.use_sim_time = self.get_parameter('use_sim_time').value
         self.schedule = self._declare_sync()
@@ -123,8 +126,10 @@ class PlantNode(QuadNode):
         self.next_idle_odom = 0.0
         self.received = 0
         self.last_command_t = 0.0
-        self.motors_off = False
+        self.motors_off = False  # the watchdog engaged: no control for command_timeout_s
         self.motors_off_count = 0
+        self.levelling = False  # the vehicle-side fallback flies (fallback.on_command_loss)
+        self.levelled_count = 0
         self.crash_reported = False
         self.odom_published = 0
         self.odom_published_idle = 0  # before the first control command (a recorder may not have matched yet)
@@ -296,7 +301,7 @@ class PlantNode(QuadNode):
         self.received += 1
         self.last_command_t = self.plant.t
         if self.motors_off:
-            self.motors_off = False
+            self.motors_off = self.levelling = False
             self.get_logger().info(f'control back at t = {self.plant.t:.3f} s: motors on')
         arrival = self.get_clock().now().nanoseconds * 1e-9
         if self.received > 1:
@@ -364,7 +369,12 @@ class PlantNode(QuadNode):
             self.motors_off = True
             self.motors_off_count += 1
             self.plant.command(np.zeros((1, 4)))
-            self.get_logger().warning(f'no control for {silent:.2f} s at t = {self.plant.t:.3f} s: motors off')
+            self.levelling = self.fallback.on_command_loss == LEVEL_DESCEND
+            action = 'levelling and descending' if self.levelling else 'motors off'
+            self.get_logger().warning(f'no control for {silent:.2f} s at t = {self.plant.t:.3f} s: {action}')
+            self.levelled_count += self.levelling
+        if self.levelling:
+            self.fly_fallback()
         ground = self.plant.ground
         if ground is not None and ground.crashes and not self.crash_reported:
             self.crash_reported = True
@@ -374,9 +384,28 @@ class PlantNode(QuadNode):
                 'no longer integrated'
             )
 
+    def fly_fallback(self) -> None:
+        """The vehicle-side level descent until it rests on the ground, then motors off."""
+        ground = self.plant.ground
+        if ground is not None and ground.crashed[0]:
+            self.levelling = False
+            return
+        u, landed = fallback_command(self.plant.true_state(), self.vehicle, self.fallback)
+        self.plant.command(u)
+        if landed:
+            self.levelling = False
+            self.get_logger().warning(f'fallback landed at t = {self.plant.t:.3f} s: motors off')
+
+    def _set_fallback(self, params: FallbackParams) -> None:
+        self.fallback = params
+        if self.levelling and params.on_command_loss != LEVEL_DESCEND:
+            self.levelling = False
+            self.plant.command(np.zeros((1, 4)))
+
     def state(self) -> str:
-        """held (before the first command), flying, motors_off (in the air), landed (on the ground,
-        motors idle or off: a vehicle at rest there is not in trouble) or crashed."""
+        """held (before the first command), flying, levelling (the fallback descends), motors_off
+        (in the air), landed (on the ground, motors idle or off: a vehicle at rest there is not in
+        trouble) or crashed."""
         ground = self.plant.ground
         if ground is not None and ground.crashed[0]:
             return 'crashed'
@@ -384,6 +413,8 @@ class PlantNode(QuadNode):
             return 'held'
         if ground is not None and self.plant.x[0, 2] <= 0.0:
             return 'landed'
+        if self.levelling:
+            return 'levelling'
         return 'motors_off' if self.motors_off else 'flying'
 
     def health(self) -> tuple[int, str]:
@@ -394,6 +425,8 @@ class PlantNode(QuadNode):
             return DiagnosticStatus.ERROR, 'crashed'
         if state == 'motors_off':
             return DiagnosticStatus.WARN, f'no control for {self.command_timeout:g} s: motors off'
+        if state == 'levelling':
+            return DiagnosticStatus.WARN, f'no control for {self.command_timeout:g} s: levelling and descending'
         return super().health()
 
     def crash_report(self) -> dict | None:
@@ -407,6 +440,7 @@ class PlantNode(QuadNode):
         return {
             'state': self.state(),
             'motors off (times)': self.motors_off_count,
+            'fallback descents (times)': self.levelled_count,
             'sim time (s)': f'{self.plant.t:.3f}',
             'control received': self.received,
             'odom published': self.odom_published,
@@ -422,6 +456,7 @@ class PlantNode(QuadNode):
             'second_publisher_episodes': sum(self.publisher_conflicts.values()),
             'state': self.state(),
             'motors_off': self.motors_off_count,
+            'fallback_descents': self.levelled_count,
             'crashed': self.crash_report(),
             'odom_published': self.odom_published,
             'odom_published_idle': self.odom_published_idle,

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from quad_core.descent import descent_thrust
 from quad_core.params import param
 from quad_core.state import Measurement, resting_on_ground
 from quad_core.vehicles import Vehicle
@@ -104,11 +105,11 @@ class Failsafe:
 
     def descent_setpoint(self, meas: Measurement) -> np.ndarray:
         """The (1, 4) setpoint of the descent: level, yaw held, thrust on the vertical speed."""
-        v, p = self.vehicle, self.p
+        p = self.p
         roll, pitch = meas.euler[0, 0], meas.euler[0, 1]
-        accel = v.gravity + p.descent_gain * (-p.descent_speed_m_s - meas.velocity[0, 2])
-        thrust = v.mass * accel / max(np.cos(roll) * np.cos(pitch), 0.5)
-        return np.array([[0.0, 0.0, self.yaw_hold, max(thrust, 0.0)]])
+        cos_tilt = float(np.cos(roll) * np.cos(pitch))
+        thrust = descent_thrust(self.vehicle, float(meas.velocity[0, 2]), cos_tilt, p.descent_speed_m_s, p.descent_gain)
+        return np.array([[0.0, 0.0, self.yaw_hold, thrust]])
 
     def fixed_command(self, now: float) -> np.ndarray:
         """The (1, 4) command of the states that do not run the controller: idle when landed,
