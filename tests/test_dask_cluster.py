@@ -5,6 +5,7 @@ chunking, and a worker killed mid-run only costs time."""
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
 import signal
 import subprocess
@@ -18,7 +19,7 @@ import pytest
 from conftest import run_quad
 
 from quad_bringup import mc_runner
-from quad_bringup.chunk_backends import run_chunks
+from quad_bringup.chunk_backends import BackendError, run_chunks
 from quad_bringup.core import montecarlo as mc
 from quad_bringup.core.scenarios import get_scenario
 
@@ -184,3 +185,23 @@ def test_workers_start_clean_while_a_thread_of_this_process_holds_a_lock(backend
         release.set()
         holder.join(timeout=5)
     assert results == [2, 4, 6] and ran['backend'] == backend
+
+
+def _chunk_that_hangs(args: int, report) -> int:
+    report(0.5)
+    time.sleep(3600)
+    return args
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize('backend', ['processes', 'dask'])
+def test_a_hung_worker_ends_the_study_with_one_line_and_no_process_left(backend):
+    before = {p.pid for p in multiprocessing.active_children()}
+    started = time.monotonic()
+    with pytest.raises(BackendError, match=r'no chunk made progress for 3 s \(2 of 2 unfinished\): a worker hangs'):
+        run_chunks(_chunk_that_hangs, [1, 2], [1.0, 1.0], backend, workers=2, stall_timeout_s=3.0)
+    assert time.monotonic() - started < 60
+    deadline = time.monotonic() + 20
+    while {p.pid for p in multiprocessing.active_children()} - before and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not {p.pid for p in multiprocessing.active_children()} - before

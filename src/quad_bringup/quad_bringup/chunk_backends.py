@@ -15,12 +15,16 @@ import logging
 import multiprocessing
 import os
 import resource
+import time
 from collections.abc import Callable, Sequence
 from multiprocessing import forkserver
 from typing import Any
 
 BACKENDS = ('dask', 'processes')
 PROGRESS_TOPIC = 'quad-chunk-progress'
+# A chunk reports its progress every simulated second, a few seconds of wall time for 500 runs on a
+# slow machine, so minutes without any is a worker that hangs, not one that is slow.
+STALL_TIMEOUT_S = 300.0
 
 # fn(args, report) -> result; report(fraction of the chunk done) may be called any number of times.
 ChunkFn = Callable[[Any, Callable[[float], None]], Any]
@@ -54,9 +58,12 @@ def run_chunks(
     workers: int | None = None,
     scheduler: str | None = None,
     on_progress: Progress | None = None,
+    stall_timeout_s: float = STALL_TIMEOUT_S,
 ) -> tuple[list[Any], dict[str, Any]]:
     """fn of every job, in job order, and what ran them ({'backend', 'workers', 'peak_worker_rss_mb'}).
-    on_progress(fraction of the whole work done, weighted by weights) about twice a second."""
+    on_progress(fraction of the whole work done, weighted by weights) about twice a second.
+    BackendError when no chunk progressed for stall_timeout_s (0: wait for ever); the workers of
+    the local backends are stopped then, and on any other exception (Ctrl-C) too."""
     if backend not in BACKENDS:
         raise BackendError(f'unknown backend {backend!r}: one of {", ".join(BACKENDS)}')
     if backend == 'processes' and scheduler:
@@ -65,14 +72,34 @@ def run_chunks(
         return [], {'backend': backend, 'workers': 0, 'peak_worker_rss_mb': 0.0}
     total = float(sum(weights))
     done = [0.0] * len(jobs)
+    stall = _StallWatch(done, stall_timeout_s)
 
     def progress() -> None:
         if on_progress is not None:
             on_progress(sum(w * min(max(d, 0.0), 1.0) for w, d in zip(weights, done)) / total)
+        stall.check()
 
     if backend == 'processes':
         return _run_processes(fn, jobs, workers, done, progress)
     return _run_dask(fn, jobs, workers, scheduler_address(scheduler), done, progress)
+
+
+class _StallWatch:
+    """Raises BackendError once the chunks' progress has not moved for stall_s."""
+
+    def __init__(self, done: list[float], stall_s: float) -> None:
+        self.done, self.stall_s = done, stall_s
+        self.seen, self.since = list(done), time.monotonic()
+
+    def check(self) -> None:
+        now = time.monotonic()
+        if self.done != self.seen:
+            self.seen, self.since = list(self.done), now
+        elif self.stall_s > 0 and now - self.since > self.stall_s:
+            left = sum(1 for d in self.done if d < 1.0)
+            raise BackendError(
+                f'no chunk made progress for {self.stall_s:g} s ({left} of {len(self.done)} unfinished): a worker hangs'
+            )
 
 
 def _peak_rss_mb() -> float:
@@ -118,7 +145,9 @@ def _run_processes(
     shared = ctx.Array('d', len(jobs), lock=False)
     results: list[Any] = [None] * len(jobs)
     peak = 0.0
-    with futures.ProcessPoolExecutor(n, mp_context=ctx, initializer=_init_process, initargs=(shared,)) as pool:
+    before = set(multiprocessing.active_children())
+    pool = futures.ProcessPoolExecutor(n, mp_context=ctx, initializer=_init_process, initargs=(shared,))
+    try:
         pending = {pool.submit(_process_task, fn, i, job) for i, job in enumerate(jobs)}
         while pending:
             finished, pending = futures.wait(pending, timeout=0.5)
@@ -128,6 +157,13 @@ def _run_processes(
                 peak = max(peak, mb)
             done[:] = shared[:]
             progress()
+    except BaseException:
+        # A pool's shutdown waits for its workers, and a hung one never ends: stop them first.
+        for worker in set(multiprocessing.active_children()) - before:
+            worker.kill()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
     return results, {'backend': 'processes', 'workers': n, 'peak_worker_rss_mb': peak}
 
 
