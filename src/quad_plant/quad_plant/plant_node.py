@@ -372,7 +372,8 @@ class PlantNode(QuadNode):
             self.levelling = self.fallback.on_command_loss == LEVEL_DESCEND
             action = 'levelling and descending' if self.levelling else 'motors off'
             self.get_logger().warning(f'no control for {silent:.2f} s at t = {self.plant.t:.3f} s: {action}')
-            self.levelled_count += self.levelling
+            if self.levelling:
+                self.levelled_count += 1
         if self.levelling:
             self.fly_fallback()
         ground = self.plant.ground
