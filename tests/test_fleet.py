@@ -28,9 +28,11 @@ def test_three_vehicles_fly_apart_and_record_into_one_bag(tmp_path):
         # processes on a slow machine can match a plant's command reader after its position loop
         # heard the first command and started the reference (a 1 m height error once in CI).
         flown = report.flight(view, start_s=plant['started_at_s'])
-        # What the trigger sent, and any failsafe command (a start on a busy machine may see one).
+        # What the trigger sent, and any failsafe command (a start on a busy machine may see one),
+        # all in the bag: counted over the whole bag, not the scored window (the plant's first
+        # command is stamped by its clock, the recorder logs it a little later).
         sent = att['sent'] + att['failsafe_sent']
-        assert flown['topics']['control']['count'] == sent, (ns, att)
+        assert report.flight(view)['topics']['control']['count'] == sent, (ns, att)
         # Ten processes on wall time: a loaded machine makes the loops miss samples (measured and
         # reported, e.g. 27 % beside four busy processes on 2 cores) and tracking then degrades;
         # the bound holds for loops that kept their samples.
