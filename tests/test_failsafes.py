@@ -132,7 +132,10 @@ def test_a_killed_attitude_controller_with_the_vehicle_fallback_lands_and_its_re
     assert 0.5 - 0.3 <= t_levelling - t_kill <= 0.5 + SLACK_S, (t_kill, t_levelling)
     t_back = _first_log_time(log, 'motors on', t_levelling)
     fs = f.report['failsafe']['plant']
-    assert not fs['crashed'] and fs['fallback_descents'] == 1 and fs['state'] == 'flying', fs
+    # The attitude loop stops first, so on a loaded machine the plant can outlive its last command by
+    # the timeout and engage the fallback once more, after the flight (as flew_to_the_end allows).
+    after_the_flight = fs['fallback_descents'] == 2 and fs['state'] in ('levelling', 'landed')
+    assert not fs['crashed'] and ((fs['fallback_descents'], fs['state']) == (1, 'flying') or after_the_flight), fs
     times, z = _heights(read_bag(tmp_path / 'bag'))
     outage = (times > t_kill) & (times < t_back)
     assert np.max(z[outage]) < 1.3, 'the fallback descends'  # from the 1 m circle
