@@ -20,9 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_core.descent import descent_thrust
+from quad_core.descent import DescentParams, descent_thrust
 from quad_core.params import param
-from quad_core.state import Measurement, resting_on_ground
+from quad_core.state import Measurement
 from quad_core.vehicles import Vehicle
 
 NOMINAL, DESCEND, LANDED, ODOM_LOST = 'nominal', 'descend', 'landed', 'odom_lost'
@@ -30,16 +30,12 @@ STATES = (NOMINAL, DESCEND, LANDED, ODOM_LOST)
 
 
 @dataclass
-class FailsafeParams:
+class FailsafeParams(DescentParams):
     setpoint_timeout_s: float = param(
         0.5, 'no attitude_setpoint for this long: level, hold yaw, descend (s; 0: never)', 0.0, 3600.0
     )
     odom_timeout_s: float = param(0.25, 'no odom for this long: level thrust, no torque, then idle (s)', 0.0, 3600.0)
     recovery_s: float = param(0.2, 'setpoints fresh for this long before control is given back (s)', 0.0, 60.0)
-    descent_speed_m_s: float = param(0.5, 'vertical speed of the failsafe descent (m/s)', 0.05, 10.0)
-    descent_gain: float = param(3.0, 'gain on the vertical speed error of the descent (1/s)', 0.1, 100.0)
-    landed_height_m: float = param(0.05, 'at or below this height (z, m) and slow: landed, motors idle', 0.0, 10.0)
-    landed_speed_m_s: float = param(0.2, 'slower than this (|v_z|, m/s) near the ground: landed', 0.0, 10.0)
     odom_lost_thrust_ratio: float = param(
         0.9, 'thrust without odometry, as a share of hover: a slow open-loop sink', 0.0, 1.0
     )
@@ -101,14 +97,13 @@ class Failsafe:
         return state
 
     def on_ground(self, meas: Measurement | None) -> bool:
-        return meas is not None and resting_on_ground(meas, self.p.landed_height_m, self.p.landed_speed_m_s)
+        return self.p.landed(meas)
 
     def descent_setpoint(self, meas: Measurement) -> np.ndarray:
         """The (1, 4) setpoint of the descent: level, yaw held, thrust on the vertical speed."""
-        p = self.p
         roll, pitch = meas.euler[0, 0], meas.euler[0, 1]
         cos_tilt = float(np.cos(roll) * np.cos(pitch))
-        thrust = descent_thrust(self.vehicle, float(meas.velocity[0, 2]), cos_tilt, p.descent_speed_m_s, p.descent_gain)
+        thrust = descent_thrust(self.vehicle, float(meas.velocity[0, 2]), cos_tilt, self.p)
         return np.array([[0.0, 0.0, self.yaw_hold, thrust]])
 
     def fixed_command(self, now: float) -> np.ndarray:

@@ -19,39 +19,35 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from quad_core.descent import descent_thrust
+from quad_core.descent import DescentParams, descent_thrust
 from quad_core.params import param
 from quad_core.rotations import quat_to_rotmat
-from quad_core.state import Measurement, resting_on_ground
+from quad_core.state import Measurement
 from quad_core.vehicles import Vehicle
 
 MOTORS_OFF, LEVEL_DESCEND = 'motors_off', 'level_descend'
 
 
 @dataclass
-class FallbackParams:
+class FallbackParams(DescentParams):
     on_command_loss: str = param(
         MOTORS_OFF,
         'no control for command_timeout_s: motors_off, or level_descend (the vehicle levels itself, '
         'sinks at descent_speed_m_s and turns the motors off once landed)',
         choices=(MOTORS_OFF, LEVEL_DESCEND),
     )
-    descent_speed_m_s: float = param(0.5, 'vertical speed of the fallback descent (m/s)', 0.05, 10.0)
-    descent_gain: float = param(3.0, 'gain on the vertical speed error of the descent (1/s)', 0.1, 100.0)
     level_frequency_rad_s: float = param(8.0, 'natural frequency of the levelling (rad/s)', 0.5, 100.0)
     level_damping: float = param(0.8, 'damping ratio of the levelling', 0.1, 5.0)
-    landed_height_m: float = param(0.05, 'at or below this height (z, m) and slow: landed, motors off', 0.0, 10.0)
-    landed_speed_m_s: float = param(0.2, 'slower than this (|v_z|, m/s) near the ground: landed', 0.0, 10.0)
 
 
 def fallback_command(state: Measurement, vehicle: Vehicle, p: FallbackParams) -> tuple[np.ndarray, bool]:
     """The (1, 4) command [T, tau_x, tau_y, tau_z] of the level descent from the first vehicle
     of state, and whether it has landed (the command is then zero)."""
-    if resting_on_ground(state, p.landed_height_m, p.landed_speed_m_s):
+    if p.landed(state):
         return np.zeros((1, 4)), True
     r = quat_to_rotmat(state.quat[0])
     tilt_axis = r.T @ np.cross(r[:, 2], (0.0, 0.0, 1.0))
     w_n, zeta = p.level_frequency_rad_s, p.level_damping
     torque = np.array(vehicle.inertia[:3]) * (w_n**2 * tilt_axis - 2.0 * zeta * w_n * state.omega[0])
-    thrust = descent_thrust(vehicle, float(state.velocity[0, 2]), float(r[2, 2]), p.descent_speed_m_s, p.descent_gain)
+    thrust = descent_thrust(vehicle, float(state.velocity[0, 2]), float(r[2, 2]), p)
     return np.array([[thrust, *torque]]), False
