@@ -36,7 +36,8 @@ def test_over_a_lossy_link_best_effort_commands_stay_fresh_and_reliable_ones_wai
     assert best_effort['commands_lost'] > 0, best_effort  # a lost command is gone...
     assert best_effort['latency_p99_ms'] < 50.0, best_effort  # ...and none waits (8.3 ms in the bench)
     # As without loss (0.012-0.015 m in the bench), scored from the plant's first command: the
-    # start can lag the position loop's by seconds over this link (start_lag_s).
+    # start can lag the position loop's by seconds over this link (start_lag_s), and then from
+    # the end of the catch-up (scored_from_s).
     assert best_effort['rms_m'] < 0.05, best_effort
     # A reliable reader takes commands in order: a lost one holds the later ones back.
     assert reliable['latency_p99_ms'] > 2 * best_effort['latency_p99_ms'], (reliable, best_effort)

@@ -306,6 +306,13 @@ def _wait_for_text(path: Path, text: str, timeout_s: float) -> None:
     raise RuntimeError(f'{path.name} never said {text!r} within {timeout_s:g} s')
 
 
+# A vehicle that starts more than LATE_START_S behind its reference is scored from CATCH_UP_S after
+# its start: the PD cascade of the demo closes a gap of 3 s of the circle in about 2 s
+# (docs/reliability.md, packet loss).
+LATE_START_S = 0.5
+CATCH_UP_S = 2.0
+
+
 def fly_over_lossy_network(mode: str, loss_pct: float, reliability: str, seconds: float, workdir: Path) -> dict:
     """The demo for `seconds` after its first command, each node in its own namespace of a
     LossyNetwork losing loss_pct % of UDP packets, the plant's control subscription `reliability`
@@ -351,7 +358,12 @@ def fly_over_lossy_network(mode: str, loss_pct: float, reliability: str, seconds
     # command and started its reference (reader-side discovery repairs at the heartbeat period), so
     # the vehicle starts late; that start is reported (start_lag_s), not scored as tracking.
     started, ref_started = plant.get('started_at_s'), pos.get('reference_started_at_s')
-    rms = report.flight(read_bag(workdir / 'bag'), start_s=started)['tracking'].get('rms_m')
+    lag = started - ref_started if started is not None and ref_started is not None else None
+    scored_from = started
+    if lag is not None and lag > LATE_START_S:
+        # The reference has moved on by `lag` seconds: the catch-up is the late start, not tracking.
+        scored_from = started + CATCH_UP_S
+    rms = report.flight(read_bag(workdir / 'bag'), start_s=scored_from)['tracking'].get('rms_m')
     return {
         'mode': mode,
         'loss_pct': loss_pct,
@@ -373,7 +385,8 @@ def fly_over_lossy_network(mode: str, loss_pct: float, reliability: str, seconds
         'crashed': plant.get('crashed'),
         'attitude_missed_share': (att.get('loop') or {}).get('missed_share'),
         'rms_m': rms,
-        'start_lag_s': started - ref_started if started is not None and ref_started is not None else None,
+        'start_lag_s': lag,
+        'scored_from_s': None if scored_from is None or started is None else scored_from - started,
         'exit_codes': launch.codes,
     }
 
