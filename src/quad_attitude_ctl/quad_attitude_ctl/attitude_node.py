@@ -258,10 +258,10 @@ class AttitudeNode(QuadNode):
 
     def publish_command(self, u: np.ndarray, now: float) -> None:
         stamp = self.meas.t if self.command_stamp == 'odom' else now
-        if self.publish_counted(self.control_pub, interfaces.wrench_to_msg(u, stamp)):
+        if self.publish_counted(self.control_pub, interfaces.wrench_to_cdr(u, stamp)):
             self.sent += 1  # what sync/done reports: a refused command never arrives
         if self.mixer is not None:
-            self.publish_counted(self.rotor_pub, interfaces.rotor_thrusts_to_msg(self.mixer.rotor_thrusts(u)[0], stamp))
+            self.publish_counted(self.rotor_pub, interfaces.rotor_thrusts_to_cdr(self.mixer.rotor_thrusts(u)[0], stamp))
 
     def on_failsafe(self, state: str, now: float) -> None:
         """One log line per transition; back to nominal re-initialises controller and trigger."""

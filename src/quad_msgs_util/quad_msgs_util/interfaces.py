@@ -35,6 +35,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectory
 from quad_core.rotations import euler_to_quat, rotate_one
 from quad_core.state import Measurement, RefSample
 
+from . import sample_cdr
 from .odometry_cdr import OdometryEncoder, split_stamp
 
 ODOM = 'odom'
@@ -53,6 +54,11 @@ SYNC_DONE = 'sync/done'
 SETPOINT_NAMES = ['roll', 'pitch', 'yaw', 'thrust']
 WORLD_FRAME = 'odom'
 BODY_FRAME = 'base_link'
+# The per-sample messages go out as bytes (sample_cdr: the Python classes cost more than a sample).
+_SETPOINT_CDR = sample_cdr.JointStateEncoder(BODY_FRAME, SETPOINT_NAMES, 'position')
+_WRENCH_CDR = sample_cdr.WrenchStampedEncoder(BODY_FRAME)
+_ROTORS_CDR = sample_cdr.JointStateEncoder(BODY_FRAME, ROTOR_NAMES, 'effort')
+_REFERENCE_CDR = sample_cdr.TrajectoryPointEncoder(WORLD_FRAME, BODY_FRAME)
 
 
 def _reliable(depth: int, durability: DurabilityPolicy = DurabilityPolicy.VOLATILE) -> QoSProfile:
@@ -207,6 +213,11 @@ def setpoint_to_msg(sp: np.ndarray, t: float, row: int = 0) -> JointState:
     return msg
 
 
+def setpoint_to_cdr(sp: np.ndarray, t: float, row: int = 0) -> bytes:
+    """setpoint_to_msg, serialized: what rclpy publishes as it is."""
+    return _SETPOINT_CDR.encode(t, [float(v) for v in sp[row]])
+
+
 def setpoint_from_msg(msg: JointState) -> np.ndarray | None:
     """(1, 4) roll, pitch, yaw, thrust, looked up by name (any order); None if malformed."""
     if len(msg.name) != len(msg.position):
@@ -231,6 +242,11 @@ def wrench_to_msg(u: np.ndarray, t: float, row: int = 0) -> WrenchStamped:
     return msg
 
 
+def wrench_to_cdr(u: np.ndarray, t: float, row: int = 0) -> bytes:
+    """wrench_to_msg, serialized: what rclpy publishes as it is."""
+    return _WRENCH_CDR.encode(t, (0.0, 0.0, float(u[row, 0])), (float(u[row, 1]), float(u[row, 2]), float(u[row, 3])))
+
+
 def wrench_from_msg(msg: WrenchStamped) -> np.ndarray | None:
     f, tq = msg.wrench.force, msg.wrench.torque
     values = (f.z, tq.x, tq.y, tq.z)
@@ -239,28 +255,41 @@ def wrench_from_msg(msg: WrenchStamped) -> np.ndarray | None:
     return np.array([values])
 
 
+def _reference_point(ref: RefSample) -> tuple[list[float], list[float], list[float], float]:
+    """A reference's transform (position, quaternion), velocity and acceleration twists (world
+    ENU, yaw rate and acceleration on angular z) and time from start."""
+    q = euler_to_quat(np.array([ref.roll, ref.pitch, ref.yaw]))
+    transform = [float(v) for v in (*ref.position, *q)]
+    velocity = [*(float(v) for v in ref.velocity), 0.0, 0.0, float(ref.yaw_rate)]
+    acceleration = [*(float(v) for v in ref.acceleration), 0.0, 0.0, float(ref.yaw_acceleration)]
+    return transform, velocity, acceleration, max(float(ref.t), 0.0)
+
+
 def reference_to_msg(ref: RefSample, stamp_t: float) -> MultiDOFJointTrajectory:
     """One trajectory point: position and attitude (yaw; roll and pitch when the reference
     prescribes them), velocity, acceleration (world ENU);
     time_from_start carries the reference's own time."""
+    transform, velocity, acceleration, from_start = _reference_point(ref)
     msg = MultiDOFJointTrajectory()
     sec_to_stamp(stamp_t, msg.header.stamp)
     msg.header.frame_id = WORLD_FRAME
     msg.joint_names = [BODY_FRAME]
     point = MultiDOFJointTrajectoryPoint()
     tf = Transform()
-    tf.translation.x, tf.translation.y, tf.translation.z = (float(v) for v in ref.position)
-    q = euler_to_quat(np.array([ref.roll, ref.pitch, ref.yaw]))
-    tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w = (float(v) for v in q)
+    tf.translation.x, tf.translation.y, tf.translation.z = transform[:3]
+    tf.rotation.x, tf.rotation.y, tf.rotation.z, tf.rotation.w = transform[3:]
     vel, acc = Twist(), Twist()
-    vel.linear.x, vel.linear.y, vel.linear.z = (float(v) for v in ref.velocity)
-    vel.angular.z = float(ref.yaw_rate)
-    acc.linear.x, acc.linear.y, acc.linear.z = (float(v) for v in ref.acceleration)
-    acc.angular.z = float(ref.yaw_acceleration)
+    vel.linear.x, vel.linear.y, vel.linear.z, _, _, vel.angular.z = velocity
+    acc.linear.x, acc.linear.y, acc.linear.z, _, _, acc.angular.z = acceleration
     point.transforms, point.velocities, point.accelerations = [tf], [vel], [acc]
-    point.time_from_start = Duration(seconds=max(ref.t, 0.0)).to_msg()
+    point.time_from_start = Duration(seconds=from_start).to_msg()
     msg.points = [point]
     return msg
+
+
+def reference_to_cdr(ref: RefSample, stamp_t: float) -> bytes:
+    """reference_to_msg, serialized: what rclpy publishes as it is."""
+    return _REFERENCE_CDR.encode(stamp_t, *_reference_point(ref))
 
 
 def reference_from_msg(msg: MultiDOFJointTrajectory) -> RefSample | None:
@@ -300,6 +329,11 @@ def rotor_thrusts_to_msg(f: np.ndarray, t: float) -> JointState:
     return msg
 
 
+def rotor_thrusts_to_cdr(f: np.ndarray, t: float) -> bytes:
+    """rotor_thrusts_to_msg, serialized: what rclpy publishes as it is."""
+    return _ROTORS_CDR.encode(t, [float(v) for v in f])
+
+
 def pose_from_msg(pose) -> tuple[np.ndarray, float] | None:
     """(position, yaw) of a geometry_msgs/Pose; None if not finite or not a unit quaternion."""
     p, o = pose.position, pose.orientation
@@ -323,6 +357,16 @@ def sync_done_to_msg(t: float, loop: str, published: int):
     sec_to_stamp(t, msg.stamp)
     msg.frame_id = f'{loop} {published}'
     return msg
+
+
+def sync_done_to_cdr(t: float, loop: str, published: int) -> bytes:
+    """sync_done_to_msg, serialized: what rclpy publishes as it is."""
+    return sample_cdr.header_cdr(t, f'{loop} {published}')
+
+
+def clock_to_cdr(t: float) -> bytes:
+    """rosgraph_msgs/Clock at t, serialized."""
+    return sample_cdr.clock_cdr(t)
 
 
 def sync_done_from_msg(msg) -> tuple[float, str, int] | None:

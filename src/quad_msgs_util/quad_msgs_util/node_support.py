@@ -710,7 +710,7 @@ class QuadNode(Node):
     def sync_done(self, t: float, published: int) -> None:
         from . import interfaces
 
-        self.publish_counted(self.sync_pub, interfaces.sync_done_to_msg(t, self.get_name(), published))
+        self.publish_counted(self.sync_pub, interfaces.sync_done_to_cdr(t, self.get_name(), published))
 
     def close(self) -> None:
         """Called once after spinning stops, before destroy_node: flush counters and files."""

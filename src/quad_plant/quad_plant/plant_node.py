@@ -222,9 +222,7 @@ class PlantNode(QuadNode):
             self.instant_gaps.add(now - self.last_instant_wall)
         self.last_instant_wall = now
         self.digest.instant(self.plant.true_state().position[0])
-        c = ClockMsg()
-        interfaces.sec_to_stamp(self.plant.t, c.clock)
-        self.publish_counted(self.clock_pub, c)
+        self.publish_counted(self.clock_pub, interfaces.clock_to_cdr(self.plant.t))
         self.publish_state(self.plant.t)
 
     def finish_sync(self) -> None:
@@ -240,9 +238,7 @@ class PlantNode(QuadNode):
             self.get_logger().info(f'synchronous flight complete at t = {self.plant.t:.3f} s')
 
     def publish_final_clock(self) -> None:
-        c = ClockMsg()
-        interfaces.sec_to_stamp(self.plant.t + self.dt, c.clock)
-        self.publish_counted(self.clock_pub, c)
+        self.publish_counted(self.clock_pub, interfaces.clock_to_cdr(self.plant.t + self.dt))
 
     def on_sync_done(self, msg) -> None:
         done = interfaces.sync_done_from_msg(msg)
@@ -327,9 +323,7 @@ class PlantNode(QuadNode):
         self.advance()
         self.watch()
         if self.clock_pub is not None:
-            c = ClockMsg()
-            interfaces.sec_to_stamp(self.plant.t, c.clock)
-            self.publish_counted(self.clock_pub, c)
+            self.publish_counted(self.clock_pub, interfaces.clock_to_cdr(self.plant.t))
         if self.started:
             due = self.plant.t + 1e-9 >= self.next_odom
             if due:

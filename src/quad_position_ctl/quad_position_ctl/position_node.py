@@ -269,10 +269,10 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
                 self.controller.reset(self.meas, ref)
                 self.initialised = True
             sp = self.controller.update(self.meas, ref)
-        self.publish_counted(self.setpoint_pub, interfaces.setpoint_to_msg(sp, self.meas.t))
+        self.publish_counted(self.setpoint_pub, interfaces.setpoint_to_cdr(sp, self.meas.t))
         self.published += 1
         if self.ref_pub is not None:
-            self.publish_counted(self.ref_pub, interfaces.reference_to_msg(ref, now))
+            self.publish_counted(self.ref_pub, interfaces.reference_to_cdr(ref, now))
 
     def diagnostic_values(self) -> dict:
         source = self.source if self.source != 'builtin' else self.builtin.name

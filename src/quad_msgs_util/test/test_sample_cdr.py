@@ -1,0 +1,57 @@
+"""The per-sample messages written as bytes read back, through rclpy's own deserializer, as the
+same message built as a Python class, over random values, stamps and loop names; and their bytes
+are rclpy's up to the padding (rclpy's serializer leaves alignment padding uninitialised and may
+add trailing bytes): so readers, the recorder and bags cannot tell them apart
+(quad_msgs_util.sample_cdr)."""
+
+import numpy as np
+import pytest
+from rclpy.serialization import deserialize_message, serialize_message
+from rosgraph_msgs.msg import Clock
+
+from quad_core.state import RefSample
+from quad_msgs_util import interfaces, sample_cdr
+
+RNG = np.random.default_rng(7)
+STAMPS = [0.0, 1e-9, 0.999999999, 2.5, 12.345678901, 65.0 + 1e-4, 1.7e9 + 0.123456]
+
+
+def _same(cdr: bytes, msg) -> None:
+    assert deserialize_message(cdr, type(msg)) == msg
+    ours, theirs = np.frombuffer(cdr, np.uint8), np.frombuffer(serialize_message(msg), np.uint8)
+    assert len(theirs) >= len(ours)
+    differ = np.flatnonzero(ours != theirs[: len(ours)])
+    assert not np.any(ours[differ]), 'a byte that is not padding differs'
+
+
+@pytest.mark.parametrize('t', STAMPS)
+def test_setpoint_wrench_and_rotor_bytes_read_back_as_the_message(t):
+    for _ in range(20):
+        u = RNG.normal(size=(1, 4)) * [10, 0.1, 0.1, 0.01]
+        _same(interfaces.setpoint_to_cdr(u, t), interfaces.setpoint_to_msg(u, t))
+        _same(interfaces.wrench_to_cdr(u, t), interfaces.wrench_to_msg(u, t))
+        f = RNG.uniform(0, 8, size=4)
+        _same(interfaces.rotor_thrusts_to_cdr(f, t), interfaces.rotor_thrusts_to_msg(f, t))
+
+
+@pytest.mark.parametrize('t', STAMPS)
+def test_reference_bytes_read_back_as_the_message(t):
+    for ref_t in (-1.0, 0.0, 0.3, t, 64.999999999):
+        v = RNG.normal(size=(3, 3))
+        ref = RefSample(ref_t, v[0], v[1], v[2], *RNG.normal(size=5))
+        _same(interfaces.reference_to_cdr(ref, t), interfaces.reference_to_msg(ref, t))
+
+
+@pytest.mark.parametrize('loop', ['a', 'ab', 'abc', 'plant', 'attitude_controller', 'position_controller'])
+def test_sync_done_and_clock_bytes_read_back_as_the_message(loop):
+    for t in STAMPS:
+        for published in (0, 7, 123456):
+            _same(interfaces.sync_done_to_cdr(t, loop, published), interfaces.sync_done_to_msg(t, loop, published))
+        c = Clock()
+        interfaces.sec_to_stamp(t, c.clock)
+        _same(interfaces.clock_to_cdr(t), c)
+
+
+def test_a_joint_state_field_must_be_one_of_the_three():
+    with pytest.raises(ValueError, match='position, velocity, effort'):
+        sample_cdr.JointStateEncoder('base_link', ['a'], 'torque')
