@@ -26,7 +26,7 @@ from quad_core.mixer import Mixer
 from quad_core.params import ParameterError
 from quad_core.timing import LoopTiming
 from quad_core.vehicles import VEHICLES, get_vehicle
-from quad_msgs_util import interfaces
+from quad_msgs_util import interfaces, sample_cdr
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 
 from .core.base import inner_registry
@@ -110,7 +110,8 @@ class AttitudeNode(QuadNode):
         self.declare_wait_readers()
         self.subscribe_odometry(self.on_sync_odometry if self.sync else None, self.sync)
         setpoint_qos = interfaces.output_qos(interfaces.INPUT_QOS, self.sync)
-        self.create_subscription(JointState, interfaces.ATTITUDE_SETPOINT, self.on_setpoint, setpoint_qos)
+        # Read from its bytes (sample_cdr): a setpoint arrives at every outer sample.
+        self.create_subscription(JointState, interfaces.ATTITUDE_SETPOINT, self.on_setpoint, setpoint_qos, raw=True)
         self.single_publisher_topics = [interfaces.ATTITUDE_SETPOINT]
         self.setpoint = None
         self.setpoint_t = -float('inf')
@@ -160,16 +161,23 @@ class AttitudeNode(QuadNode):
     def odom_max_age_s(self) -> float | None:
         return self.failsafe.p.odom_timeout_s
 
-    def on_setpoint(self, msg: JointState) -> None:
-        if not self.admit('setpoint', msg.header, interfaces.BODY_FRAME, self.failsafe.p.setpoint_timeout_s):
+    def on_setpoint(self, raw: bytes) -> None:
+        fields = sample_cdr.read_joint_positions(raw)
+        if fields is None:
+            self.drop('setpoint')
             return
-        sp = interfaces.setpoint_from_msg(msg)
+        stamp, frame_id, names, positions = fields
+        if not self.admit_stamped(
+            'setpoint', frame_id, stamp, interfaces.BODY_FRAME, self.failsafe.p.setpoint_timeout_s
+        ):
+            return
+        sp = interfaces.setpoint_from_values(names, positions)
         if sp is None:
             self.drop('setpoint')
             return
         self.take('setpoint')
         self.setpoint = sp
-        self.setpoint_t = interfaces.stamp_to_sec(msg.header.stamp)
+        self.setpoint_t = stamp
         self.setpoint_rx = self.clock_s()
         self.try_sync_sample()
 

@@ -22,6 +22,7 @@ dropped and counted too (QuadNode.admit, docs/reliability.md).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
@@ -220,9 +221,14 @@ def setpoint_to_cdr(sp: np.ndarray, t: float, row: int = 0) -> bytes:
 
 def setpoint_from_msg(msg: JointState) -> np.ndarray | None:
     """(1, 4) roll, pitch, yaw, thrust, looked up by name (any order); None if malformed."""
-    if len(msg.name) != len(msg.position):
+    return setpoint_from_values(msg.name, msg.position)
+
+
+def setpoint_from_values(names: Sequence[str], positions: Sequence[float]) -> np.ndarray | None:
+    """setpoint_from_msg of a JointState's names and positions."""
+    if len(names) != len(positions):
         return None
-    by_name = dict(zip(msg.name, msg.position))
+    by_name = dict(zip(names, positions))
     if any(n not in by_name for n in SETPOINT_NAMES):
         return None
     values = [float(by_name[n]) for n in SETPOINT_NAMES]
@@ -249,10 +255,14 @@ def wrench_to_cdr(u: np.ndarray, t: float, row: int = 0) -> bytes:
 
 def wrench_from_msg(msg: WrenchStamped) -> np.ndarray | None:
     f, tq = msg.wrench.force, msg.wrench.torque
-    values = (f.z, tq.x, tq.y, tq.z)
-    if not _finite(f.x, f.y, *values) or f.z < 0:
+    return wrench_from_values((f.x, f.y, f.z, tq.x, tq.y, tq.z))
+
+
+def wrench_from_values(wrench: tuple[float, ...]) -> np.ndarray | None:
+    """(1, 4) thrust, torques of (force x y z, torque x y z); None if not finite or thrust < 0."""
+    if not _finite(*wrench) or wrench[2] < 0:
         return None
-    return np.array([values])
+    return np.array([wrench[2:]])
 
 
 def _reference_point(ref: RefSample) -> tuple[list[float], list[float], list[float], float]:
@@ -371,10 +381,20 @@ def clock_to_cdr(t: float) -> bytes:
 
 def sync_done_from_msg(msg) -> tuple[float, str, int] | None:
     """(instant, loop, messages published) of a sync/done message, or None if malformed."""
-    parts = msg.frame_id.split()
+    return _sync_done(stamp_to_sec(msg.stamp), msg.frame_id)
+
+
+def sync_done_from_cdr(raw: bytes) -> tuple[float, str, int] | None:
+    """sync_done_from_msg of the serialized message."""
+    header = sample_cdr.read_header(raw)
+    return None if header is None else _sync_done(header[0], header[1])
+
+
+def _sync_done(t: float, frame_id: str) -> tuple[float, str, int] | None:
+    parts = frame_id.split()
     if len(parts) != 2 or not parts[1].isdigit():
         return None
-    return stamp_to_sec(msg.stamp), parts[0], int(parts[1])
+    return t, parts[0], int(parts[1])
 
 
 def transmissions_to_msg(node_name: str, counters: dict) -> DiagnosticStatus:

@@ -45,7 +45,7 @@ def split_stamp(t: float) -> tuple[int, int]:
     return int(sec), min(int(round((t - sec) * 1e9)), 999_999_999)
 
 
-def _string(raw: bytes, at: int) -> tuple[str, int] | None:
+def read_string(raw: bytes, at: int) -> tuple[str, int] | None:
     """The CDR string at offset `at` of the payload (after the encapsulation header), and the
     offset just after it; None if it runs past the buffer or lacks its NUL."""
     at = (at + 3) & ~3
@@ -67,10 +67,10 @@ def parse_odometry(raw: bytes) -> OdometryFields | None:
     if len(raw) < 4 + 8 or raw[:2] != LITTLE_ENDIAN_CDR:
         return None
     sec, nanosec = _STAMP.unpack_from(raw, 4)
-    frame = _string(raw, 8)
+    frame = read_string(raw, 8)
     if frame is None:
         return None
-    child = _string(raw, frame[1])
+    child = read_string(raw, frame[1])
     if child is None:
         return None
     at = (child[1] + 7) & ~7

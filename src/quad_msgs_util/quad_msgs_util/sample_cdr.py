@@ -15,7 +15,7 @@ from __future__ import annotations
 import struct
 from collections.abc import Sequence
 
-from .odometry_cdr import LITTLE_ENDIAN_CDR, split_stamp
+from .odometry_cdr import LITTLE_ENDIAN_CDR, read_string, split_stamp
 
 _U32 = struct.Struct('<I')
 _STAMP = struct.Struct('<iI')
@@ -168,3 +168,70 @@ def header_cdr(t: float, frame_id: str) -> bytes:
 def clock_cdr(t: float) -> bytes:
     """rosgraph_msgs/Clock."""
     return LITTLE_ENDIAN_CDR + b'\x00\x00' + _STAMP.pack(*split_stamp(t))
+
+
+def read_header(raw: bytes) -> tuple[float, str, int] | None:
+    """(stamp in s, frame_id, payload offset after it) of a serialized message that begins with a
+    std_msgs/Header, or None if the bytes are not one (too short, a string that does not fit,
+    big-endian: the caller drops the message)."""
+    if len(raw) < 4 + 8 or raw[:2] != LITTLE_ENDIAN_CDR:
+        return None
+    sec, nanosec = _STAMP.unpack_from(raw, 4)
+    frame = read_string(raw, 8)
+    if frame is None:
+        return None
+    return sec + nanosec * 1e-9, frame[0], frame[1]
+
+
+def read_wrench_stamped(raw: bytes) -> tuple[float, str, tuple[float, ...]] | None:
+    """(stamp in s, frame_id, (force x y z, torque x y z)) of a serialized WrenchStamped; None if
+    the bytes are not one."""
+    header = read_header(raw)
+    if header is None:
+        return None
+    at = 4 + ((header[2] + 7) & ~7)
+    if at + 48 > len(raw):
+        return None
+    return header[0], header[1], _SIX.unpack_from(raw, at)
+
+
+MAX_NAMES = 1024  # more joints than any message of this suite; a larger count is a corrupt message
+
+
+def read_joint_positions(raw: bytes) -> tuple[float, str, list[str], tuple[float, ...]] | None:
+    """(stamp in s, frame_id, names, positions) of a serialized sensor_msgs/JointState (its
+    velocities and efforts unread); None if the bytes are not one."""
+    header = read_header(raw)
+    if header is None:
+        return None
+    at = header[2]
+    counted = _count(raw, at)
+    if counted is None:
+        return None
+    n, at = counted
+    names = []
+    for _ in range(n):
+        name = read_string(raw, at)
+        if name is None:
+            return None
+        names.append(name[0])
+        at = name[1]
+    counted = _count(raw, at)
+    if counted is None:
+        return None
+    n, at = counted
+    if n:
+        at = (at + 7) & ~7
+    if 4 + at + 8 * n > len(raw):
+        return None
+    return header[0], header[1], names, struct.unpack_from(f'<{n}d', raw, 4 + at)
+
+
+def _count(raw: bytes, at: int) -> tuple[int, int] | None:
+    """The uint32 sequence length at payload offset `at` and the offset after it; None if it does
+    not fit or exceeds MAX_NAMES."""
+    at = (at + 3) & ~3
+    if 4 + at + 4 > len(raw):
+        return None
+    (n,) = _U32.unpack_from(raw, 4 + at)
+    return (n, at + 4) if n <= MAX_NAMES else None

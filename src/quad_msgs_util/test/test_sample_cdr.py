@@ -55,3 +55,48 @@ def test_sync_done_and_clock_bytes_read_back_as_the_message(loop):
 def test_a_joint_state_field_must_be_one_of_the_three():
     with pytest.raises(ValueError, match='position, velocity, effort'):
         sample_cdr.JointStateEncoder('base_link', ['a'], 'torque')
+
+
+@pytest.mark.parametrize('t', STAMPS)
+def test_commands_and_sync_done_read_from_bytes_as_from_the_message(t):
+    for _ in range(20):
+        u = RNG.normal(size=(1, 4)) * [10, 0.1, 0.1, 0.01]
+        u[0, 0] = abs(u[0, 0])
+        msg = interfaces.wrench_to_msg(u, t)
+        for raw in (serialize_message(msg), interfaces.wrench_to_cdr(u, t)):
+            stamp, frame, wrench = sample_cdr.read_wrench_stamped(raw)
+            assert (stamp, frame) == (interfaces.stamp_to_sec(msg.header.stamp), 'base_link')
+            assert np.array_equal(interfaces.wrench_from_values(wrench), interfaces.wrench_from_msg(msg))
+    done = interfaces.sync_done_to_msg(t, 'attitude_controller', 42)
+    assert interfaces.sync_done_from_cdr(serialize_message(done)) == interfaces.sync_done_from_msg(done)
+
+
+def test_bytes_that_are_not_the_message_are_refused():
+    good = interfaces.wrench_to_cdr(np.array([[9.0, 0.1, 0.2, 0.3]]), 1.0)
+    for bad in (b'', good[:8], good[:30], good[:-1], b'\x01\x00' + good[2:], good[:8] + b'\xff' * 40):
+        assert sample_cdr.read_wrench_stamped(bad) is None, bad
+    assert interfaces.sync_done_from_cdr(interfaces.sync_done_to_cdr(1.0, 'a', 1)[:-2]) is None
+    assert interfaces.sync_done_from_cdr(sample_cdr.header_cdr(1.0, 'no-count')) is None
+    nan = interfaces.wrench_to_cdr(np.array([[np.nan, 0.0, 0.0, 0.0]]), 1.0)
+    assert interfaces.wrench_from_values(sample_cdr.read_wrench_stamped(nan)[2]) is None
+    negative = interfaces.wrench_to_cdr(np.array([[-1.0, 0.0, 0.0, 0.0]]), 1.0)
+    assert interfaces.wrench_from_values(sample_cdr.read_wrench_stamped(negative)[2]) is None
+
+
+def test_setpoints_read_from_bytes_as_from_the_message_in_any_order():
+    from sensor_msgs.msg import JointState
+
+    sp = np.array([[0.1, -0.2, 3.0, 15.5]])
+    shuffled = JointState(name=['thrust', 'yaw', 'roll', 'pitch'], position=[15.5, 3.0, 0.1, -0.2])
+    shuffled.header.frame_id = 'base_link'
+    with_more = JointState(name=['roll', 'pitch', 'yaw', 'thrust'], position=[0.1, -0.2, 3.0, 15.5], effort=[1.0] * 4)
+    for raw in (interfaces.setpoint_to_cdr(sp, 2.0), serialize_message(shuffled), serialize_message(with_more)):
+        _, _, names, positions = sample_cdr.read_joint_positions(raw)
+        assert np.array_equal(interfaces.setpoint_from_values(names, positions), sp)
+    stamp, frame, _, _ = sample_cdr.read_joint_positions(interfaces.setpoint_to_cdr(sp, 2.5))
+    assert (stamp, frame) == (2.5, 'base_link')
+    empty = serialize_message(JointState())
+    assert sample_cdr.read_joint_positions(empty)[2:] == ([], ())
+    good = interfaces.setpoint_to_cdr(sp, 2.0)
+    for bad in (good[:20], good[:40], good[:-9], good[:12] + b'\xff\xff\xff\xff' + good[16:]):
+        assert sample_cdr.read_joint_positions(bad) is None, bad

@@ -27,7 +27,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from quad_core.params import ParameterError
 from quad_core.timing import DurationHistogram
 from quad_core.vehicles import PER_AXIS_SCALES, SCALABLE, VEHICLES, get_vehicle
-from quad_msgs_util import interfaces
+from quad_msgs_util import interfaces, sample_cdr
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 from quad_msgs_util.odometry_cdr import OdometryEncoder
 
@@ -110,12 +110,13 @@ class PlantNode(QuadNode):
                     'control_reliability:=best_effort cannot fly on sync (every instant waits for its command)'
                 )
             control_qos = interfaces.best_effort(control_qos)
-        self.create_subscription(WrenchStamped, interfaces.CONTROL, self.on_control, control_qos)
+        # Commands and sync/done are read from their bytes (sample_cdr): they arrive every sample.
+        self.create_subscription(WrenchStamped, interfaces.CONTROL, self.on_control, control_qos, raw=True)
         self.single_publisher_topics = [interfaces.CONTROL]
         if self.schedule is not None:
             from std_msgs.msg import Header
 
-            self.create_subscription(Header, interfaces.SYNC_DONE, self.on_sync_done, interfaces.SYNC_QOS)
+            self.create_subscription(Header, interfaces.SYNC_DONE, self.on_sync_done, interfaces.SYNC_QOS, raw=True)
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.t0_ros = self.get_clock().now().nanoseconds * 1e-9 if not self.use_sim_time else 0.0
         self.started = False
@@ -240,8 +241,8 @@ class PlantNode(QuadNode):
     def publish_final_clock(self) -> None:
         self.publish_counted(self.clock_pub, interfaces.clock_to_cdr(self.plant.t + self.dt))
 
-    def on_sync_done(self, msg) -> None:
-        done = interfaces.sync_done_from_msg(msg)
+    def on_sync_done(self, raw: bytes) -> None:
+        done = interfaces.sync_done_from_cdr(raw)
         if done is None:
             self.drop('sync_done')
             return
@@ -269,10 +270,15 @@ class PlantNode(QuadNode):
             raise StartupError(f'parameter scale.{key} needs 1 or 3 factors, got {len(factors)}')
         return factors if len(factors) == 3 else factors[0]
 
-    def on_control(self, msg: WrenchStamped) -> None:
-        if not self.admit_control(msg):
+    def on_control(self, raw: bytes) -> None:
+        fields = sample_cdr.read_wrench_stamped(raw)
+        if fields is None:
+            self.drop('control')
             return
-        u = interfaces.wrench_from_msg(msg)
+        stamp, frame_id, wrench = fields
+        if not self.admit_control(frame_id, stamp):
+            return
+        u = interfaces.wrench_from_values(wrench)
         if u is None:
             self.drop('control')
             return
@@ -289,7 +295,7 @@ class PlantNode(QuadNode):
             self.get_logger().info('first control command: integrating')
         if self.schedule is not None:
             self.received += 1
-            self.digest.command(interfaces.stamp_to_sec(msg.header.stamp), u[0])
+            self.digest.command(stamp, u[0])
             self.plant.command(u)
             self.sync_advance()
             return
@@ -301,18 +307,18 @@ class PlantNode(QuadNode):
             self.get_logger().info(f'control back at t = {self.plant.t:.3f} s: motors on')
         arrival = self.get_clock().now().nanoseconds * 1e-9
         if self.received > 1:
-            self.latency.add(arrival - interfaces.stamp_to_sec(msg.header.stamp))
+            self.latency.add(arrival - stamp)
         self.plant.command(u)
 
-    def admit_control(self, msg: WrenchStamped) -> bool:
+    def admit_control(self, frame_id: str, stamp: float) -> bool:
         """In the body frame and stamped now (docs/reliability.md): on synchronous time exactly the
         current instant, else within the motor watchdog's timeout of the node clock."""
         if self.schedule is None:
-            return self.admit('control', msg.header, interfaces.BODY_FRAME, self.command_timeout or None)
-        if msg.header.frame_id != interfaces.BODY_FRAME:
-            self.drop('control_frame', f'control in frame {msg.header.frame_id!r}:')
+            return self.admit_stamped('control', frame_id, stamp, interfaces.BODY_FRAME, self.command_timeout or None)
+        if frame_id != interfaces.BODY_FRAME:
+            self.drop('control_frame', f'control in frame {frame_id!r}:')
             return False
-        offset = interfaces.stamp_to_sec(msg.header.stamp) - self.plant.t
+        offset = stamp - self.plant.t
         if abs(offset) > 0.5 * self.dt:
             why = 'future' if offset > 0 else 'stale'
             self.drop(f'control_{why}', f'control stamped {offset:+.6f} s off the instant:')
