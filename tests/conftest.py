@@ -48,12 +48,20 @@ def restart_node(name: str, extra_args=None):
 def flew_to_the_end(plant: dict, state: str = 'flying') -> bool:
     """The plant's stats at exit say it was in state until the attitude loop stopped: the loop
     stops first, so on a loaded machine the plant may outlive its last command by the motor
-    watchdog's timeout and turn the motors off once, after the flight (docs/failsafes.md)."""
-    if plant.get('crashed') or plant['motors_off'] > 1:
+    watchdog's timeout and turn the motors off once, after the flight, and, if it outlives it by
+    the fall too, crash after its last command (docs/failsafes.md)."""
+    if plant['motors_off'] > 1 or (plant.get('crashed') and not fell_after_the_flight(plant)):
         return False
     if state == 'landed':
         return plant['state'] == 'landed'
-    return (plant['state'], plant['motors_off']) in (('flying', 0), ('motors_off', 1))
+    return (plant['state'], plant['motors_off']) in (('flying', 0), ('motors_off', 1), ('crashed', 1))
+
+
+def fell_after_the_flight(plant: dict) -> bool:
+    """The plant crashed once its commands had stopped: motors off once, the crash after the last
+    command it took."""
+    crash, last = plant.get('crashed'), plant.get('last_command_t_s')
+    return bool(crash) and plant['motors_off'] == 1 and last is not None and crash['t_s'] > last
 
 
 sys.path.insert(0, str(Path(__file__).parent))

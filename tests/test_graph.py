@@ -72,7 +72,12 @@ def test_it_flies_and_every_process_exits_cleanly(flights, mode):
 
 def test_periodic_sends_every_sample(flights):
     r = flights['periodic'].report
-    assert r['topics']['control']['rate_hz'] == pytest.approx(100.0, rel=0.1)
+    loop = r['loops']['attitude_controller']
+    # Every sample taken sends; the samples it took and those a busy machine made it miss are its
+    # 100 Hz (an idle machine misses under 1 %, docs/results.md; this asserts the count, not the load).
+    assert r['control']['sender_sent'] == loop['samples'], loop
+    assert loop['samples'] + loop['missed'] == pytest.approx(100 * DURATION_S, rel=0.05), loop
+    assert r['topics']['control']['rate_hz'] == pytest.approx(100.0 * (1 - loop['missed_share']), rel=0.1), loop
     assert r['control']['heartbeats'] == 0
 
 

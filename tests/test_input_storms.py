@@ -8,6 +8,7 @@ their command topic."""
 import time
 
 import pytest
+from conftest import flew_to_the_end
 
 from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.faults import STORM_TOPICS, InputStorm
@@ -110,7 +111,7 @@ def test_a_storm_on_wall_time_is_dropped_and_counted_and_the_flight_goes_on(tmp_
     assert {k for k, n in plant['dropped'].items() if n > 0} >= _kinds('control', 'control'), plant
     dropped_at_attitude = {k.removeprefix('dropped_') for k, n in attitude.items() if k.startswith('dropped_') and n}
     assert dropped_at_attitude >= _kinds('attitude_setpoint', 'setpoint') | _kinds('odom', 'odom'), attitude
-    assert plant['crashed'] is None and plant['motors_off'] == 0, plant
+    assert flew_to_the_end(plant), plant  # nothing of the storm was integrated until the flight ended
     assert plant['second_publisher_episodes'] >= 1 and attitude['second_publisher_episodes'] >= 1
     # The second publisher is an ERROR on /diagnostics, naming the topic.
     errors = _diagnostic_errors(tmp_path / 'bag')

@@ -26,7 +26,7 @@ from quad_core.mixer import Mixer
 from quad_core.params import ParameterError
 from quad_core.timing import LoopTiming
 from quad_core.vehicles import VEHICLES, get_vehicle
-from quad_msgs_util import interfaces, sample_cdr
+from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 
 from .core.base import inner_registry
@@ -162,7 +162,7 @@ class AttitudeNode(QuadNode):
         return self.failsafe.p.odom_timeout_s
 
     def on_setpoint(self, raw: bytes) -> None:
-        fields = sample_cdr.read_joint_positions(raw)
+        fields = interfaces.setpoint_fields(raw)
         if fields is None:
             self.drop('setpoint')
             return

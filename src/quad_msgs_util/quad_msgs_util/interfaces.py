@@ -224,6 +224,18 @@ def setpoint_from_msg(msg: JointState) -> np.ndarray | None:
     return setpoint_from_values(msg.name, msg.position)
 
 
+def setpoint_fields(raw: bytes) -> tuple[float, str, list[str], tuple[float, ...]] | None:
+    """(stamp in s, frame_id, names, positions) of a serialized JointState: from the bytes
+    (sample_cdr), or in another encoding through rclpy's deserializer; None if neither reads it."""
+    fields = sample_cdr.read_joint_positions(raw)
+    if fields is not None:
+        return fields
+    msg = _deserialized(raw, JointState)
+    if msg is None:
+        return None
+    return stamp_to_sec(msg.header.stamp), msg.header.frame_id, list(msg.name), tuple(msg.position)
+
+
 def setpoint_from_values(names: Sequence[str], positions: Sequence[float]) -> np.ndarray | None:
     """setpoint_from_msg of a JointState's names and positions."""
     if len(names) != len(positions):
@@ -256,6 +268,30 @@ def wrench_to_cdr(u: np.ndarray, t: float, row: int = 0) -> bytes:
 def wrench_from_msg(msg: WrenchStamped) -> np.ndarray | None:
     f, tq = msg.wrench.force, msg.wrench.torque
     return wrench_from_values((f.x, f.y, f.z, tq.x, tq.y, tq.z))
+
+
+def wrench_fields(raw: bytes) -> tuple[float, str, tuple[float, ...]] | None:
+    """(stamp in s, frame_id, (force x y z, torque x y z)) of a serialized WrenchStamped: from
+    the bytes (sample_cdr), or in another encoding through rclpy's deserializer; None if neither
+    reads it."""
+    fields = sample_cdr.read_wrench_stamped(raw)
+    if fields is not None:
+        return fields
+    msg = _deserialized(raw, WrenchStamped)
+    if msg is None:
+        return None
+    f, tq = msg.wrench.force, msg.wrench.torque
+    return stamp_to_sec(msg.header.stamp), msg.header.frame_id, (f.x, f.y, f.z, tq.x, tq.y, tq.z)
+
+
+def _deserialized(raw: bytes, cls: type) -> object | None:
+    """raw read by rclpy as a cls (the slow, general path), or None."""
+    from rclpy.serialization import deserialize_message
+
+    try:
+        return deserialize_message(raw, cls)
+    except Exception:  # whatever the deserializer raises for bytes that are not a cls
+        return None
 
 
 def wrench_from_values(wrench: tuple[float, ...]) -> np.ndarray | None:
@@ -385,9 +421,15 @@ def sync_done_from_msg(msg) -> tuple[float, str, int] | None:
 
 
 def sync_done_from_cdr(raw: bytes) -> tuple[float, str, int] | None:
-    """sync_done_from_msg of the serialized message."""
+    """sync_done_from_msg of the serialized message (another encoding through rclpy's
+    deserializer)."""
+    from std_msgs.msg import Header
+
     header = sample_cdr.read_header(raw)
-    return None if header is None else _sync_done(header[0], header[1])
+    if header is not None:
+        return _sync_done(header[0], header[1])
+    msg = _deserialized(raw, Header)
+    return None if msg is None else sync_done_from_msg(msg)
 
 
 def _sync_done(t: float, frame_id: str) -> tuple[float, str, int] | None:

@@ -4,7 +4,8 @@ more than the control law of a sample (docs/results.md, where a sample's time go
 deserializer reads them as the same message, and they are the bytes rclpy's serializer writes
 up to alignment padding, which it leaves uninitialised, and trailing bytes it may add
 (src/quad_msgs_util/test/test_sample_cdr.py): readers, the recorder and bags see no
-difference. ROS-free, like odometry_cdr.
+difference. The readers take the fields a node checks and uses from such bytes, and refuse
+bytes that are not the message. ROS-free, like odometry_cdr.
 
 Layout (little-endian CDR, offsets counted after the 4-byte encapsulation header): a uint32 or
 int32 aligned to 4, a float64 to 8; a string is its uint32 length counting the closing NUL, the

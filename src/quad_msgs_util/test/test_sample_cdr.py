@@ -100,3 +100,20 @@ def test_setpoints_read_from_bytes_as_from_the_message_in_any_order():
     good = interfaces.setpoint_to_cdr(sp, 2.0)
     for bad in (good[:20], good[:40], good[:-9], good[:12] + b'\xff\xff\xff\xff' + good[16:]):
         assert sample_cdr.read_joint_positions(bad) is None, bad
+
+
+def test_bytes_the_readers_do_not_take_go_through_rclpys_deserializer(monkeypatch):
+    # Another encoding (big-endian CDR from another machine) is what the fast readers refuse.
+    u = np.array([[9.5, 0.01, -0.02, 0.003]])
+    sp = np.array([[0.1, -0.2, 3.0, 15.5]])
+    raw_wrench, raw_setpoint = interfaces.wrench_to_cdr(u, 4.5), interfaces.setpoint_to_cdr(sp, 4.5)
+    raw_done = interfaces.sync_done_to_cdr(4.5, 'position_controller', 12)
+    fast = interfaces.wrench_fields(raw_wrench), interfaces.setpoint_fields(raw_setpoint)
+    fast_done = interfaces.sync_done_from_cdr(raw_done)
+    for name in ('read_wrench_stamped', 'read_joint_positions', 'read_header'):
+        monkeypatch.setattr(sample_cdr, name, lambda raw: None)
+    assert interfaces.wrench_fields(raw_wrench) == fast[0]
+    assert interfaces.setpoint_fields(raw_setpoint) == fast[1]
+    assert interfaces.sync_done_from_cdr(raw_done) == fast_done == (4.5, 'position_controller', 12)
+    assert interfaces.wrench_fields(b'\x00\x01\x00\x00\x01') is None
+    assert interfaces.setpoint_fields(b'') is None and interfaces.sync_done_from_cdr(b'\x00') is None

@@ -27,7 +27,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from quad_core.params import ParameterError
 from quad_core.timing import DurationHistogram
 from quad_core.vehicles import PER_AXIS_SCALES, SCALABLE, VEHICLES, get_vehicle
-from quad_msgs_util import interfaces, sample_cdr
+from quad_msgs_util import interfaces
 from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 from quad_msgs_util.odometry_cdr import OdometryEncoder
 
@@ -271,7 +271,7 @@ class PlantNode(QuadNode):
         return factors if len(factors) == 3 else factors[0]
 
     def on_control(self, raw: bytes) -> None:
-        fields = sample_cdr.read_wrench_stamped(raw)
+        fields = interfaces.wrench_fields(raw)
         if fields is None:
             self.drop('control')
             return
@@ -459,6 +459,8 @@ class PlantNode(QuadNode):
             'motors_off': self.motors_off_count,
             'fallback_descents': self.levelled_count,
             'crashed': self.crash_report(),
+            # Physics time of the last command taken (wall and paced time), on the clock of crashed.t_s.
+            'last_command_t_s': self.last_command_t if self.received else None,
             'odom_published': self.odom_published,
             'odom_published_idle': self.odom_published_idle,
             'started_at_s': self.started_at,
