@@ -64,7 +64,7 @@ def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_ag
     f = fly(
         get_scenario('demo'),
         'event',
-        16.0,
+        20.0,  # a restarted node took 5 s to start on a slow machine; 3 s of flight must follow it
         workdir=tmp_path / 'run',
         record=bag_dir,
         actions=[(3.0, kill_node('position_controller')), (8.0, restart_node('position_controller'))],
@@ -78,14 +78,16 @@ def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_ag
     assert states[:4] == ['nominal', 'descend', 'landed', 'nominal'], timeline
     assert states.count('landed') == 1, timeline
     t_descend, t_landed, t_nominal = (t for t, _ in timeline[1:4])
-    # The setpoint timeout is 0.5 s; the descent from 1 m at 0.5 m/s takes about 2 s.
-    assert 0.5 - 0.05 <= t_descend - t_kill <= 0.5 + SLACK_S, (t_kill, t_descend)
+    # The setpoint timeout is 0.5 s from the last setpoint, which a lagging position loop sent up
+    # to a few 20 ms periods before the kill; the descent from 1 m at 0.5 m/s takes about 2 s.
+    assert 0.5 - 0.1 <= t_descend - t_kill <= 0.5 + SLACK_S, (t_kill, t_descend)
     assert t_landed - t_descend < 4.0
     assert t_nominal > t_back
     times, z = _heights(bag)
     on_ground = (times > t_landed + 0.2) & (times < t_back)
     assert np.all(np.abs(z[on_ground]) < 0.02), z[on_ground]
-    assert np.max(z[times > t_nominal + 3.0]) > 0.7  # took off again towards the 1 m circle
+    later = z[times > t_nominal + 3.0]
+    assert later.size and np.max(later) > 0.7, (t_nominal, times[-1])  # took off again towards 1 m
     fs = f.report['failsafe']
     assert flew_to_the_end(fs['plant']), fs['plant']
     # An odometry blip while landed returns to landed and counts a second entry (once in CI, with

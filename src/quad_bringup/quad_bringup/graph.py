@@ -143,14 +143,20 @@ def stop(procs: list[Proc], timeout: float = 10.0, together: bool = False) -> di
     for p in procs:
         if p.popen.poll() is None and not together:
             p.popen.send_signal(signal.SIGINT)
-        try:
-            codes[p.name] = p.popen.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            p.popen.send_signal(signal.SIGUSR1)  # the node's stacks into its log (run_node), then kill it
-            time.sleep(0.5)
-            p.popen.kill()
-            codes[p.name] = p.popen.wait()
+        codes[p.name] = wait_exit(p, timeout)
     return codes
+
+
+def wait_exit(p: Proc, timeout: float = 10.0) -> int:
+    """The exit code of a process already asked to stop; after timeout its stacks into its log
+    (SIGUSR1, run_node), then SIGKILL."""
+    try:
+        return p.popen.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        p.popen.send_signal(signal.SIGUSR1)
+        time.sleep(0.5)
+        p.popen.kill()
+        return p.popen.wait()
 
 
 @dataclass
@@ -484,6 +490,10 @@ class MonitorSession:
         rclpy.try_shutdown(context=self.context)
 
 
+LOOP_STOP_WAIT_S = 3.0  # for the attitude loop's last command before the plant is stopped
+MTIME_SLACK_S = 0.05  # file times are coarser than time.time()
+
+
 class Launch:
     """The processes of one flight: started in order, watched, stopped by their own pids."""
 
@@ -624,11 +634,11 @@ class Launch:
         return done
 
     def stop_in_order(self, recording: bool) -> None:
-        """The attitude loop first (no command after the end), then position loop, plant and
-        companions at once (the plant's motor watchdog would cut the motors if it outlived the
-        last command by its timeout, and a position loop that outlived its planner by its
-        reference timeout would hold the reference as if the planner had failed), then the
-        recorder."""
+        """The attitude loop first, until its last command is out (no command after the end;
+        stop_commanding), then position loop, plant and companions at once (the plant's motor
+        watchdog would cut the motors if it outlived the last command by its timeout, and a
+        position loop that outlived its planner by its reference timeout would hold the
+        reference as if the planner had failed), then the recorder."""
         by_name = {p.name: p for p in self.procs}
         t_stop = time.monotonic()
         companions = [by_name[n] for n in self.companions if n in by_name]
@@ -636,12 +646,32 @@ class Launch:
         if VEHICLE_PROCESS in by_name:
             self.codes |= stop([by_name[VEHICLE_PROCESS], *companions], together=True)
         else:
-            self.codes |= stop([by_name['attitude_controller']])
+            attitude = by_name['attitude_controller']
+            self.stop_commanding(attitude)
             self.codes |= stop([by_name['position_controller'], by_name['plant'], *companions], together=True)
+            self.codes[attitude.name] = wait_exit(attitude)
         if recording:
             self.codes |= stop([by_name['recorder']])
         self.timings['stop_s'] = time.monotonic() - t_stop
         time.sleep(0.2)  # let the final transmission counters arrive
+
+    def stop_commanding(self, attitude: Proc) -> None:
+        """SIGINT the attitude loop and wait until it has sent its last command: its stats file is
+        written (close(), before the middleware's teardown, which on a slow machine took long
+        enough for the plant's watchdog and a fall from 1 m) or it exited; at most
+        LOOP_STOP_WAIT_S."""
+        stats = self.workdir / 'attitude_stats.json'
+        signalled = time.time()
+        if attitude.popen.poll() is None:
+            attitude.popen.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + LOOP_STOP_WAIT_S
+        while attitude.popen.poll() is None and time.monotonic() < deadline:
+            try:
+                if stats.stat().st_mtime >= signalled - MTIME_SLACK_S:
+                    return
+            except OSError:
+                pass  # not written yet
+            time.sleep(0.02)
 
     def stop_all(self) -> None:
         """Whatever still runs (after a failure too); keeps the codes of an orderly stop."""
