@@ -52,6 +52,11 @@ def _without_odom_blips(timeline: list[tuple[float, str]]) -> list[tuple[float, 
     return out
 
 
+def _log_times(bag, name: str) -> list[float]:
+    topic = report.find_topic(bag, name)
+    return [r.log_ns * 1e-9 for r, _ in iter_decoded(bag, topic)]
+
+
 def _heights(bag) -> tuple[np.ndarray, np.ndarray]:
     topic = report.find_topic(bag, 'odom')
     rows = [(r.log_ns * 1e-9, m.pose.pose.position.z) for r, m in iter_decoded(bag, topic)]
@@ -78,9 +83,15 @@ def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_ag
     assert states[:4] == ['nominal', 'descend', 'landed', 'nominal'], timeline
     assert states.count('landed') == 1, timeline
     t_descend, t_landed, t_nominal = (t for t, _ in timeline[1:4])
-    # The setpoint timeout is 0.5 s from the last setpoint, which a lagging position loop sent up
-    # to a few 20 ms periods before the kill; the descent from 1 m at 0.5 m/s takes about 2 s.
-    assert 0.5 - 0.1 <= t_descend - t_kill <= 0.5 + SLACK_S, (t_kill, t_descend)
+    # The setpoint timeout is 0.5 s from the last setpoint (in CI it came 0.11 s before the kill,
+    # whose time the runner takes once the signal is sent); the descent from 1 m at 0.5 m/s
+    # takes about 2 s.
+    last_setpoint = max(t for t in _log_times(bag, 'attitude_setpoint') if t < t_kill + 0.3)
+    assert t_descend - last_setpoint >= 0.5 - 0.05 and t_descend - t_kill <= 0.5 + SLACK_S, (
+        t_kill,
+        last_setpoint,
+        t_descend,
+    )
     assert t_landed - t_descend < 4.0
     assert t_nominal > t_back
     times, z = _heights(bag)

@@ -83,7 +83,8 @@ class Clock:
         return rclpy.time.Time(nanoseconds=int(round(now['t'] * 1e9)))
 node.get_clock = lambda: Clock()
 sent = []
-node.control_pub.publish = lambda msg: sent.append(list(interfaces.wrench_from_msg(msg)[0]))
+command_of = lambda raw: list(interfaces.wrench_from_values(interfaces.wrench_fields(raw)[2])[0])
+node.control_pub.publish = lambda raw: sent.append(command_of(raw))
 out = []
 for t, meas, sp, _reason, _held in calls['steps']:
     now['t'] = t0 + t
