@@ -83,8 +83,8 @@ def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_ag
     assert states[:4] == ['nominal', 'descend', 'landed', 'nominal'], timeline
     assert states.count('landed') == 1, timeline
     t_descend, t_landed, t_nominal = (t for t, _ in timeline[1:4])
-    # The setpoint timeout is 0.5 s from the last setpoint (in CI it came 0.11 s before the kill,
-    # whose time the runner takes once the signal is sent); the descent from 1 m at 0.5 m/s
+    # The setpoint timeout is 0.5 s from the last setpoint (in CI it came at least 0.1 s before the
+    # kill time the runner takes); the descent from 1 m at 0.5 m/s
     # takes about 2 s.
     last_setpoint = max(t for t in _log_times(bag, 'attitude_setpoint') if t < t_kill + 0.3)
     assert t_descend - last_setpoint >= 0.5 - 0.05 and t_descend - t_kill <= 0.5 + SLACK_S, (
