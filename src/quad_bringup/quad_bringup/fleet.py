@@ -28,6 +28,8 @@ from .graph import (
     graph_env,
     read_node_stats,
     stop,
+    stop_commanding,
+    wait_exit,
     write_parameters,
 )
 from .node_params import as_params_file
@@ -118,10 +120,13 @@ def fly_fleet(
                 probe.spin_and(lambda: False)
                 launch.check_alive('during the flight')
             by_name = {p.name: p for p in launch.procs}
-            # As Launch.stop_in_order: the attitude loops, then position loops and plants at once.
-            codes = stop([by_name[f'{ns}/attitude_controller'] for ns in namespaces], together=True)
+            # As Launch.stop_in_order: the attitude loops until their last commands, then position
+            # loops and plants at once.
+            loops = [by_name[f'{ns}/attitude_controller'] for ns in namespaces]
+            stop_commanding([(p, workdir / ns.strip('/') / 'attitude_stats.json') for p, ns in zip(loops, namespaces)])
             rest = [by_name[f'{ns}/{n}'] for ns in namespaces for n in ('position_controller', 'plant')]
-            codes |= stop(rest, together=True)
+            codes = stop(rest, together=True)
+            codes |= {p.name: wait_exit(p) for p in loops}
             if bag is not None:
                 codes |= stop([by_name['recorder']])
         finally:

@@ -132,6 +132,10 @@ def cpu_seconds(pid: int) -> float | None:
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
+LOOP_STOP_WAIT_S = 3.0  # for the attitude loops' last commands before the plants are stopped
+MTIME_SLACK_S = 0.05  # file times are coarser than time.time()
+
+
 def stop(procs: list[Proc], timeout: float = 10.0, together: bool = False) -> dict[str, int]:
     """SIGINT each process by its pid (in the order given) and wait for it, SIGKILL what is left;
     together: SIGINT them all first, then wait for each."""
@@ -145,6 +149,31 @@ def stop(procs: list[Proc], timeout: float = 10.0, together: bool = False) -> di
             p.popen.send_signal(signal.SIGINT)
         codes[p.name] = wait_exit(p, timeout)
     return codes
+
+
+def stop_commanding(loops: list[tuple[Proc, Path]]) -> None:
+    """SIGINT each attitude loop and wait until each has sent its last command: its stats file
+    (the path beside it) is written (close(), before the middleware's teardown, which on a slow
+    machine took long enough for the plant's watchdog and a fall from 1 m) or it exited; at most
+    LOOP_STOP_WAIT_S. The plants are stopped next."""
+    signalled = time.time()
+    for p, _ in loops:
+        if p.popen.poll() is None:
+            p.popen.send_signal(signal.SIGINT)
+    deadline = time.monotonic() + LOOP_STOP_WAIT_S
+    waiting = list(loops)
+    while waiting and time.monotonic() < deadline:
+        waiting = [
+            (p, stats) for p, stats in waiting if p.popen.poll() is None and not _written_since(stats, signalled)
+        ]
+        time.sleep(0.02)
+
+
+def _written_since(path: Path, t: float) -> bool:
+    try:
+        return path.stat().st_mtime >= t - MTIME_SLACK_S
+    except OSError:
+        return False  # not written yet
 
 
 def wait_exit(p: Proc, timeout: float = 10.0) -> int:
@@ -490,10 +519,6 @@ class MonitorSession:
         rclpy.try_shutdown(context=self.context)
 
 
-LOOP_STOP_WAIT_S = 3.0  # for the attitude loop's last command before the plant is stopped
-MTIME_SLACK_S = 0.05  # file times are coarser than time.time()
-
-
 class Launch:
     """The processes of one flight: started in order, watched, stopped by their own pids."""
 
@@ -647,31 +672,13 @@ class Launch:
             self.codes |= stop([by_name[VEHICLE_PROCESS], *companions], together=True)
         else:
             attitude = by_name['attitude_controller']
-            self.stop_commanding(attitude)
+            stop_commanding([(attitude, self.workdir / 'attitude_stats.json')])
             self.codes |= stop([by_name['position_controller'], by_name['plant'], *companions], together=True)
             self.codes[attitude.name] = wait_exit(attitude)
         if recording:
             self.codes |= stop([by_name['recorder']])
         self.timings['stop_s'] = time.monotonic() - t_stop
         time.sleep(0.2)  # let the final transmission counters arrive
-
-    def stop_commanding(self, attitude: Proc) -> None:
-        """SIGINT the attitude loop and wait until it has sent its last command: its stats file is
-        written (close(), before the middleware's teardown, which on a slow machine took long
-        enough for the plant's watchdog and a fall from 1 m) or it exited; at most
-        LOOP_STOP_WAIT_S."""
-        stats = self.workdir / 'attitude_stats.json'
-        signalled = time.time()
-        if attitude.popen.poll() is None:
-            attitude.popen.send_signal(signal.SIGINT)
-        deadline = time.monotonic() + LOOP_STOP_WAIT_S
-        while attitude.popen.poll() is None and time.monotonic() < deadline:
-            try:
-                if stats.stat().st_mtime >= signalled - MTIME_SLACK_S:
-                    return
-            except OSError:
-                pass  # not written yet
-            time.sleep(0.02)
 
     def stop_all(self) -> None:
         """Whatever still runs (after a failure too); keeps the codes of an orderly stop."""
