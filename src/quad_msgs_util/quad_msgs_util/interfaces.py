@@ -230,7 +230,7 @@ def setpoint_fields(raw: bytes) -> tuple[float, str, list[str], tuple[float, ...
     fields = sample_cdr.read_joint_positions(raw)
     if fields is not None:
         return fields
-    msg = _deserialized(raw, JointState)
+    msg = deserialized(raw, JointState)
     if msg is None:
         return None
     return stamp_to_sec(msg.header.stamp), msg.header.frame_id, list(msg.name), tuple(msg.position)
@@ -277,14 +277,14 @@ def wrench_fields(raw: bytes) -> tuple[float, str, tuple[float, ...]] | None:
     fields = sample_cdr.read_wrench_stamped(raw)
     if fields is not None:
         return fields
-    msg = _deserialized(raw, WrenchStamped)
+    msg = deserialized(raw, WrenchStamped)
     if msg is None:
         return None
     f, tq = msg.wrench.force, msg.wrench.torque
     return stamp_to_sec(msg.header.stamp), msg.header.frame_id, (f.x, f.y, f.z, tq.x, tq.y, tq.z)
 
 
-def _deserialized(raw: bytes, cls: type) -> object | None:
+def deserialized(raw: bytes, cls: type) -> object | None:
     """raw read by rclpy as a cls (the slow, general path), or None."""
     from rclpy.serialization import deserialize_message
 
@@ -428,7 +428,7 @@ def sync_done_from_cdr(raw: bytes) -> tuple[float, str, int] | None:
     header = sample_cdr.read_header(raw)
     if header is not None:
         return _sync_done(header[0], header[1])
-    msg = _deserialized(raw, Header)
+    msg = deserialized(raw, Header)
     return None if msg is None else sync_done_from_msg(msg)
 
 

@@ -387,14 +387,12 @@ CLOCK_JUMP_FORWARD_S = 5.0
 def odometry_fields_of(raw: bytes) -> Any:
     """OdometryFields of serialized Odometry in any encoding rclpy reads; None if it cannot."""
     from nav_msgs.msg import Odometry
-    from rclpy.serialization import deserialize_message
 
     from . import interfaces
     from .odometry_cdr import OdometryFields
 
-    try:
-        msg = deserialize_message(raw, Odometry)
-    except Exception:  # whatever the deserializer raises for bytes that are not an Odometry
+    msg = interfaces.deserialized(raw, Odometry)
+    if msg is None:
         return None
     stamp = interfaces.stamp_to_sec(msg.header.stamp)
     return OdometryFields(stamp, msg.header.frame_id, msg.child_frame_id, *interfaces.pose_twist_of(msg))

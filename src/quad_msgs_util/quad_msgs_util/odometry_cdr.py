@@ -64,20 +64,31 @@ def read_string(raw: bytes, at: int) -> tuple[str, int] | None:
 def parse_odometry(raw: bytes) -> OdometryFields | None:
     """The fields of a serialized little-endian Odometry, or None if the bytes are not one
     (too short, a string that does not fit, big-endian: the caller then drops the message)."""
-    if len(raw) < 4 + 8 or raw[:2] != LITTLE_ENDIAN_CDR:
+    header = read_header(raw)
+    if header is None:
         return None
-    sec, nanosec = _STAMP.unpack_from(raw, 4)
-    frame = read_string(raw, 8)
-    if frame is None:
-        return None
-    child = read_string(raw, frame[1])
+    stamp_s, frame_id, after = header
+    child = read_string(raw, after)
     if child is None:
         return None
     at = (child[1] + 7) & ~7
     if 4 + at + 8 * N_DOUBLES > len(raw):
         return None
     doubles = np.frombuffer(raw, '<f8', count=N_DOUBLES, offset=4 + at)
-    return OdometryFields(sec + nanosec * 1e-9, frame[0], child[0], doubles[POSE].copy(), doubles[TWIST].copy())
+    return OdometryFields(stamp_s, frame_id, child[0], doubles[POSE].copy(), doubles[TWIST].copy())
+
+
+def read_header(raw: bytes) -> tuple[float, str, int] | None:
+    """(stamp in s, frame_id, payload offset after it) of a serialized message that begins with a
+    std_msgs/Header, or None if the bytes are not one (too short, a string that does not fit,
+    big-endian: the caller drops the message)."""
+    if len(raw) < 4 + 8 or raw[:2] != LITTLE_ENDIAN_CDR:
+        return None
+    sec, nanosec = _STAMP.unpack_from(raw, 4)
+    frame = read_string(raw, 8)
+    if frame is None:
+        return None
+    return sec + nanosec * 1e-9, frame[0], frame[1]
 
 
 class OdometryEncoder:

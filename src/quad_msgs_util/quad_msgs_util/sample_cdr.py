@@ -16,7 +16,7 @@ from __future__ import annotations
 import struct
 from collections.abc import Sequence
 
-from .odometry_cdr import LITTLE_ENDIAN_CDR, read_string, split_stamp
+from .odometry_cdr import LITTLE_ENDIAN_CDR, read_header, read_string, split_stamp
 
 _U32 = struct.Struct('<I')
 _STAMP = struct.Struct('<iI')
@@ -77,10 +77,11 @@ class _Layout:
         return LITTLE_ENDIAN_CDR + b'\x00\x00' + bytes(self.payload)
 
 
-def _fill(template: bytes, stamp_at: int, t: float, doubles_at: int, values: Sequence[float]) -> bytes:
+def _fill(template: bytes, stamp_at: int, t: float, doubles: struct.Struct, at: int, values: Sequence[float]) -> bytes:
+    """template with stamp t and the values packed by doubles at offset at (a wrong count raises)."""
     buf = bytearray(template)
     _STAMP.pack_into(buf, stamp_at, *split_stamp(t))
-    struct.pack_into(f'<{len(values)}d', buf, doubles_at, *values)
+    doubles.pack_into(buf, at, *values)
     return bytes(buf)
 
 
@@ -94,7 +95,7 @@ class WrenchStampedEncoder:
         self._template = lay.template()
 
     def encode(self, t: float, force: Sequence[float], torque: Sequence[float]) -> bytes:
-        return _fill(self._template, self._stamp_at, t, self._wrench_at, (*force, *torque))
+        return _fill(self._template, self._stamp_at, t, _SIX, self._wrench_at, (*force, *torque))
 
 
 class JointStateEncoder:
@@ -109,6 +110,7 @@ class JointStateEncoder:
         lay = _Layout()
         self._stamp_at = lay.header(frame_id)
         lay.strings(names)
+        self._values = struct.Struct(f'<{len(names)}d')
         for f in self.FIELDS:
             at = lay.double_sequence(len(names) if f == field else 0)
             if f == field:
@@ -116,7 +118,7 @@ class JointStateEncoder:
         self._template = lay.template()
 
     def encode(self, t: float, values: Sequence[float]) -> bytes:
-        return _fill(self._template, self._stamp_at, t, self._values_at, values)
+        return _fill(self._template, self._stamp_at, t, self._values, self._values_at, values)
 
 
 class TrajectoryPointEncoder:
@@ -169,19 +171,6 @@ def header_cdr(t: float, frame_id: str) -> bytes:
 def clock_cdr(t: float) -> bytes:
     """rosgraph_msgs/Clock."""
     return LITTLE_ENDIAN_CDR + b'\x00\x00' + _STAMP.pack(*split_stamp(t))
-
-
-def read_header(raw: bytes) -> tuple[float, str, int] | None:
-    """(stamp in s, frame_id, payload offset after it) of a serialized message that begins with a
-    std_msgs/Header, or None if the bytes are not one (too short, a string that does not fit,
-    big-endian: the caller drops the message)."""
-    if len(raw) < 4 + 8 or raw[:2] != LITTLE_ENDIAN_CDR:
-        return None
-    sec, nanosec = _STAMP.unpack_from(raw, 4)
-    frame = read_string(raw, 8)
-    if frame is None:
-        return None
-    return sec + nanosec * 1e-9, frame[0], frame[1]
 
 
 def read_wrench_stamped(raw: bytes) -> tuple[float, str, tuple[float, ...]] | None:

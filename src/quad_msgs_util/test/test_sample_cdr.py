@@ -117,3 +117,10 @@ def test_bytes_the_readers_do_not_take_go_through_rclpys_deserializer(monkeypatc
     assert interfaces.sync_done_from_cdr(raw_done) == fast_done == (4.5, 'position_controller', 12)
     assert interfaces.wrench_fields(b'\x00\x01\x00\x00\x01') is None
     assert interfaces.setpoint_fields(b'') is None and interfaces.sync_done_from_cdr(b'\x00') is None
+
+
+def test_a_wrong_number_of_values_is_an_error_not_a_message_of_zeros():
+    import struct
+
+    with pytest.raises(struct.error):
+        interfaces.rotor_thrusts_to_cdr(np.ones(3), 1.0)
