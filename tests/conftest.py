@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import itertools
 import os
 import subprocess
 import sys
@@ -65,3 +66,15 @@ def fell_after_the_flight(plant: dict) -> bool:
 
 
 sys.path.insert(0, str(Path(__file__).parent))
+
+
+def command_stamps(messages: list) -> list[float]:
+    """The header stamps (s) of recorded stamped messages (bag.store.BagMessage), in log order."""
+    from quad_msgs_util.odometry_cdr import read_header
+
+    return [read_header(m.data)[0] for m in messages]
+
+
+def longest_stamp_gap(messages: list) -> float:
+    """The longest time between consecutive stamps: a message lost, where log times show only delay."""
+    return max(b - a for a, b in itertools.pairwise(command_stamps(messages)))

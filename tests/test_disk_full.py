@@ -3,11 +3,11 @@ holds the bag. One clear error line, writing stops, the flight goes on, the bag 
 chunk on disk is repairable, and the recorder exits 1 at the end. Mounting the tmpfs needs
 root (the test machines have it); a machine where it cannot be mounted fails this test."""
 
-import itertools
 import shutil
 import subprocess
 
 import pytest
+from conftest import longest_stamp_gap
 
 from quad_bringup.core.scenarios import get_scenario
 from quad_bringup.graph import fly
@@ -44,10 +44,10 @@ def test_a_full_disk_stops_the_recording_in_one_line_and_the_flight_goes_on(tmp_
     # Repair beside a copy (the small disk has no room for the finished copy).
     copy = tmp_path / 'bag'
     shutil.copytree(bag, copy)
-    control = [m.log_ns * 1e-9 for m in read_bag(repair(copy), allow_incomplete=False).of('/control')]
+    control = read_bag(repair(copy), allow_incomplete=False).of('/control')
     # How much of the flight fits depends on how long the plant's odometry ran alone before the
     # controllers came up (a CI run on 128 KiB kept 66 commands); a few tenths of a second is
     # enough to show the chunks on disk come back.
     assert len(control) > 20, len(control)
-    assert max(b - a for a, b in itertools.pairwise(control)) < 0.2  # a prefix: no chunk missing inside
+    assert longest_stamp_gap(control) < 0.2  # a prefix: no chunk missing inside
     assert len(control) < f.node_stats['attitude_controller']['sent']
