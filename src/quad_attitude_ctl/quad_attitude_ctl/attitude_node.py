@@ -207,10 +207,14 @@ class AttitudeNode(QuadNode):
         self.try_sync_sample()
 
     def sync_sample(self) -> None:
+        """Sample the pending instant and report done, unless a command went out: the plant
+        takes a command stamped t as this loop's done at t (docs/architecture.md)."""
         t, self.pending_t = self.pending_t, None
+        sent_before = self.sent
         if self.new_instant(t):
             self.sample(t)
-        self.sync_done(t, self.sent)
+        if self.sent == sent_before:
+            self.sync_done(t, self.sent)
 
     def all_counters(self) -> dict[str, int]:
         """Transmissions, dropped input and the loop's timing, as integers (jitter in us)."""

@@ -687,15 +687,16 @@ class Launch:
 
 def catch_up(monitor: Any, instants: int = 0) -> None:
     """On synchronous time, before any writer stops: wait while the monitor is still taking the
-    commands the attitude loop said it sent (sync/done) and the true state of every one of the
-    flight's instants. A busy machine can leave the monitor
+    commands the plant said it received (sync/done, once the flight is complete) and the true
+    state of every one of the flight's instants. A busy machine can leave the monitor
     far behind the flight, and a writer that exits takes with it what it had not delivered.
     Gives up once nothing arrives for STALL_S (the report then shows what is missing)."""
     taken, last_move = -1, time.monotonic()
 
     def missing() -> tuple[bool, int]:
         control, truth = monitor.count(interfaces.CONTROL), monitor.count(interfaces.GROUND_TRUTH)
-        behind = control < monitor.published_by('attitude_controller') or truth < instants
+        expected = monitor.commands_of_the_flight()
+        behind = expected is None or control < expected or truth < instants
         return behind, control + truth
 
     while (state := missing())[0]:

@@ -61,7 +61,7 @@ class Monitor(Node):
         self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
         self.odom_sub = None
         self.sync = sync
-        self.published: dict[str, int] = {}  # on sync: what each loop said it published (sync/done)
+        self.published: dict[str, int] = {}  # on sync: the counts on sync/done, by sender
         if sync:
             from std_msgs.msg import Header
 
@@ -149,10 +149,11 @@ class Monitor(Node):
             with self.lock:
                 self.published[loop] = max(n, self.published.get(loop, 0))
 
-    def published_by(self, loop: str) -> int:
-        """On sync: the messages loop said it had published by its last finished instant."""
+    def commands_of_the_flight(self) -> int | None:
+        """On sync: the commands the plant received in all, which it says once the last instant
+        is complete ("plant N" on sync/done); None before."""
         with self.lock:
-            return self.published.get(loop, 0)
+            return self.published.get('plant')
 
     def count(self, topic: str) -> int:
         with self.lock:

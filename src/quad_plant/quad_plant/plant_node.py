@@ -117,6 +117,8 @@ class PlantNode(QuadNode):
             from std_msgs.msg import Header
 
             self.create_subscription(Header, interfaces.SYNC_DONE, self.on_sync_done, interfaces.SYNC_QOS, raw=True)
+            # At the end of the flight: how many commands arrived (observers wait for as many).
+            self.sync_done_pub = self.create_publisher(Header, interfaces.SYNC_DONE, interfaces.SYNC_QOS)
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.t0_ros = self.get_clock().now().nanoseconds * 1e-9 if not self.use_sim_time else 0.0
         self.started = False
@@ -196,7 +198,7 @@ class PlantNode(QuadNode):
         if len(loops) != len(rates):
             raise StartupError(f'sync_loops has {len(loops)} names but sync_rates_hz {len(rates)} rates')
         try:
-            schedule = SyncSchedule(dict(zip(loops, rates)), self.dt, commanders=('attitude_controller',))
+            schedule = SyncSchedule(dict(zip(loops, rates)), self.dt, commander='attitude_controller')
         except ValueError as e:
             raise StartupError(str(e)) from None
         self.digest = SyncDigest()
@@ -209,7 +211,7 @@ class PlantNode(QuadNode):
         """t = 0 once every loop and observer listens (so nothing of the flight is missed)."""
         if self.odom_pub.get_subscription_count() < self.sync_subscribers:
             return
-        if self.count_publishers(interfaces.SYNC_DONE) < len(self.schedule.steps):
+        if self.count_publishers(interfaces.SYNC_DONE) < len(self.schedule.steps) + 1:  # the loops', and ours
             return
         self.sync_start_timer.cancel()
         self.started = True
@@ -227,10 +229,12 @@ class PlantNode(QuadNode):
         self.publish_state(self.plant.t)
 
     def finish_sync(self) -> None:
-        """The last instant is complete: the clock moves one step past it (the physics holds),
-        which tells observers that every command of the flight has arrived."""
+        """The last instant is complete: the plant says on sync/done how many commands arrived
+        ("plant N"), and the clock moves one step past it (the physics holds), which tells
+        observers that every command of the flight has arrived."""
         if not self.sync_finished:
             self.sync_finished = True
+            self.publish_counted(self.sync_done_pub, interfaces.sync_done_to_cdr(self.plant.t, 'plant', self.received))
             self.publish_final_clock()
             # rclpy's and rclcpp's time sources take /clock best effort, keep last 1: a busy
             # machine can drop the last messages, and with the clock held no later one would
@@ -297,6 +301,7 @@ class PlantNode(QuadNode):
             self.received += 1
             self.digest.command(stamp, u[0])
             self.plant.command(u)
+            self.schedule.command_arrived(stamp, self.received)
             self.sync_advance()
             return
         self.advance()

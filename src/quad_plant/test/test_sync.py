@@ -17,7 +17,7 @@ def test_instants_are_the_lockstep_schedule():
 
 
 def test_an_instant_completes_when_every_due_loop_is_done_and_its_commands_arrived():
-    s = SyncSchedule({'outer': 50.0, 'inner': 100.0}, 0.001, commanders=('inner',))
+    s = SyncSchedule({'outer': 50.0, 'inner': 100.0}, 0.001, commander='inner')
     assert not s.complete(received=0)
     s.done(0.0, 'inner', 1)
     assert not s.complete(received=1)  # the outer loop is due too
@@ -28,6 +28,20 @@ def test_an_instant_completes_when_every_due_loop_is_done_and_its_commands_arriv
     assert not s.complete(received=1)  # done at 0 does not complete 0.01
     s.done(0.01, 'inner', 1)  # nothing sent at 0.01: the count stays
     assert s.complete(received=1)
+
+
+def test_a_command_is_its_commanders_done():
+    s = SyncSchedule({'outer': 50.0, 'inner': 100.0}, 0.001, commander='inner')
+    s.done(0.0, 'outer', 1)
+    s.command_arrived(0.0, received=1)  # the inner loop sent at 0 and reports no done there
+    assert s.complete(received=1)
+    s.advance()
+    s.command_arrived(0.0, received=1)  # a command of an earlier instant completes nothing later
+    assert not s.complete(received=1)
+    s.command_arrived(0.01, received=2)
+    assert s.complete(received=2)
+    s.done(0.01, 'inner', 3)  # it said three: the third has not arrived
+    assert not s.complete(received=2)
 
 
 def test_a_rate_that_is_not_whole_physics_steps_is_refused():

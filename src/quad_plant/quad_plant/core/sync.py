@@ -4,7 +4,8 @@ The plant holds physics at an instant until every loop due there has finished it
 integrates to the next instant any loop is due. Loops are due at the multiples of their period,
 in whole physics steps, so the schedule is the headless lockstep's. A loop reports "done at t,
 having published n messages"; the instant is complete when each due loop reported done at t
-and every message the plant must hear (its commands) has arrived.
+and every message the plant must hear (its commands) has arrived. A command stamped t is its
+commander's done at t: the commander reports done only at the instants where it sent nothing.
 """
 
 from __future__ import annotations
@@ -15,10 +16,10 @@ import numpy as np
 class SyncSchedule:
     """Which loops are due at the current physics step, and what completes the instant.
 
-    loops: name -> rate (Hz); commanders: the loops whose published count the plant must have
+    loops: name -> rate (Hz); commander: the loop whose published count the plant must have
     received before it moves on (the attitude loop: its commands change the held input)."""
 
-    def __init__(self, loops: dict[str, float], dt: float, commanders: tuple[str, ...] = ()) -> None:
+    def __init__(self, loops: dict[str, float], dt: float, commander: str | None = None) -> None:
         if not loops:
             raise ValueError('synchronous time needs at least one loop to wait for')
         self.dt = dt
@@ -28,7 +29,7 @@ class SyncSchedule:
             if n < 1 or abs(n * dt * rate - 1.0) > 1e-6:
                 raise ValueError(f'loop {name} at {rate:g} Hz is not a whole number of physics steps of {dt:g} s')
             self.steps[name] = n
-        self.commanders = commanders
+        self.commander = commander
         self.k = 0
         self.done_t: dict[str, float] = {}
         self.published: dict[str, int] = {}
@@ -46,6 +47,12 @@ class SyncSchedule:
         self.done_t[loop] = max(t, self.done_t.get(loop, -1.0))
         self.published[loop] = published
 
+    def command_arrived(self, t: float, received: int) -> None:
+        """The commander's command stamped t arrived, the received-th: it sends nothing more at
+        t, so this is its done (one sync/done message fewer per instant that sends)."""
+        if self.commander is not None:
+            self.done(t, self.commander, received)
+
     def complete(self, received: int) -> bool:
         """Every due loop finished the current instant, and `received` commands have arrived of
         those the commanders published."""
@@ -53,8 +60,7 @@ class SyncSchedule:
         for loop in self.due():
             if self.done_t.get(loop, -1.0) < t - 0.5 * self.dt:
                 return False
-        expected = sum(self.published.get(c, 0) for c in self.commanders)
-        return received >= expected
+        return self.commander is None or received >= self.published.get(self.commander, 0)
 
     def advance(self) -> int:
         """Move to the next instant any loop is due; the physics steps to integrate."""
