@@ -122,8 +122,7 @@ class AttitudeNode(QuadNode):
         self.sent = 0
         self.t_start: float | None = None
         self.timing = LoopTiming(period)
-        if not self.sync:
-            self.create_timer(period, self.on_sample)
+        self.sample_timer = None if self.sync else self.create_timer(period, self.on_sample)
         self.create_timer(1.0, self.publish_stats)
         self.get_logger().info(
             f'controller {name} at {self.rate:g} Hz, mode {self.mode}'
@@ -239,7 +238,7 @@ class AttitudeNode(QuadNode):
         if self.meas is None or self.setpoint is None or not self.outputs_matched(self.control_pub):
             return
         now = self.get_clock().now().nanoseconds * 1e-9
-        if not self.new_instant(now):
+        if not self.new_instant(now, self.sample_timer):
             return
         self.sample(now)
 

@@ -2,11 +2,17 @@
 the sampling jitter, in constant memory (docs/results.md: missed samples are measured, never
 hidden).
 
-A loop of period T that samples at t_k should see t_k - t_{k-1} = T. An interval of about n T
-(n >= 2, rounded) means n - 1 instants were skipped; a sample that comes more than
-LATE_FRACTION of a period after its instant, without skipping one, is late; the jitter is
-|t_k - t_{k-1} - T|. Percentiles are over the newest WINDOW intervals,
-so a long flight costs no more memory than a short one.
+A loop of period T that samples at t_k should see t_k - t_{k-1} = T; the jitter is
+|t_k - t_{k-1} - T|. Where the loop's timer keeps a grid of instants (an rcl timer does: it
+moves its next call by whole periods, past any it skipped), a sample belongs to the latest
+instant at or before it; the instants from the first sample's to the latest one's, less the
+samples taken, were missed, and a sample more than LATE_ON_GRID of a period after its instant
+is late (the executor's dispatch alone puts every sample of a 1 kHz loop a few tenths of a
+period after its instant; the jitter shows that). Without a grid the intervals say it: an
+interval of about n T (n >= 2, rounded) counts n - 1 skipped, which also takes a sample more
+than half a period late for a skip, and one more than LATE_FRACTION of a period after the last
+is late. Percentiles are over the newest WINDOW intervals, so a long flight costs no more
+memory than a short one.
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ import numpy as np
 
 WINDOW = 4096
 LATE_FRACTION = 0.1
+LATE_ON_GRID = 0.5  # what the intervals would have taken for a skip
 
 
 class LoopTiming:
@@ -30,21 +37,39 @@ class LoopTiming:
         self.skipped = 0
         self.late = 0
         self.last_t: float | None = None
+        self.grid_at: float | None = None  # one instant of the timer's grid
+        self.first_instant: int | None = None
+        self.last_instant = 0
         self._jitter = np.zeros(WINDOW)
         self._count = 0
+
+    def set_grid(self, instant: float) -> None:
+        """The sampling timer's instants are instant + k T (its next call, say)."""
+        self.grid_at = instant
 
     def sample(self, t: float) -> None:
         """A sample was taken at time t (s, the loop's clock)."""
         self.samples += 1
+        if self.grid_at is not None:
+            self._on_grid(t)
         if self.last_t is not None:
             interval = t - self.last_t
-            steps = max(1, int(round(interval / self.period)))
-            self.skipped += steps - 1
-            deviation = abs(interval - self.period)
-            self.late += int(steps == 1 and interval - self.period > LATE_FRACTION * self.period)
-            self._jitter[self._count % WINDOW] = deviation
+            if self.grid_at is None:
+                steps = max(1, int(round(interval / self.period)))
+                self.skipped += steps - 1
+                self.late += int(steps == 1 and interval - self.period > LATE_FRACTION * self.period)
+            self._jitter[self._count % WINDOW] = abs(interval - self.period)
             self._count += 1
         self.last_t = t
+
+    def _on_grid(self, t: float) -> None:
+        """Missed and late against the timer's grid (a microsecond of slack for rounding)."""
+        k = int(np.floor((t - self.grid_at) / self.period + 1e-6 / self.period))
+        if self.first_instant is None:
+            self.first_instant = self.last_instant = k
+        self.last_instant = max(k, self.last_instant)
+        self.late += int(t - (self.grid_at + k * self.period) > LATE_ON_GRID * self.period)
+        self.skipped = max(0, self.last_instant - self.first_instant + 1 - self.samples)
 
     @property
     def missed_share(self) -> float:

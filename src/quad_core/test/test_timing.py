@@ -35,6 +35,29 @@ def test_a_sample_more_than_a_tenth_of_a_period_after_its_instant_is_late():
     assert timing.late == 2 and timing.skipped == 0
 
 
+def test_on_the_timers_grid_a_late_sample_is_late_and_only_a_skipped_instant_is_missed():
+    times = (0.0002, 0.0161, 0.0203, 0.0545, 0.0601)  # instant 1 6.1 ms late, 5 4.5 ms; 3 and 4 skipped
+    timing = LoopTiming(0.01)
+    timing.set_grid(0.0)
+    for t in times:
+        timing.sample(t)
+    r = timing.report()
+    assert (r['samples'], r['missed'], r['late']) == (5, 2, 1)
+    assert r['missed_share'] == pytest.approx(2 / 7)
+    intervals_only = LoopTiming(0.01)
+    for t in times:
+        intervals_only.sample(t)
+    assert intervals_only.skipped == 3  # the late sample's 1.59-period interval counts as a skip
+
+
+def test_on_the_grid_a_sample_caught_up_after_a_period_is_not_missed():
+    timing = LoopTiming(0.01)
+    timing.set_grid(0.05)  # any instant of the grid
+    for t in (0.0001, 0.0103, 0.0312, 0.0315, 0.0401):  # instant 2 taken after instant 3 began
+        timing.sample(t)
+    assert timing.skipped == 0 and timing.late == 0  # both in instant 3's slot, 1.2 and 1.5 ms after it
+
+
 def test_jitter_percentiles_of_a_known_distribution():
     rng = np.random.default_rng(2)
     deviations = rng.uniform(0.0, 0.002, 3000)  # intervals of 10 ms + U[0, 2] ms

@@ -547,14 +547,19 @@ class QuadNode(Node):
                 return DiagnosticStatus.WARN, f'{t["missed"]} samples missed'
         return DiagnosticStatus.OK, 'ok'
 
-    def new_instant(self, now: float) -> bool:
+    def new_instant(self, now: float, timer: Any = None) -> bool:
         """True once per clock reading: on simulated time a late timer can fire twice at one
         reading, and a second sample would integrate a controller twice on one measurement.
-        Each sample taken is timed (self.timing: missed and late samples, jitter)."""
+        Each sample taken is timed (self.timing: missed and late samples, jitter), against the
+        grid of the sampling timer when there is one (quad_core.timing)."""
         if self._last_sample_t is not None and now <= self._last_sample_t:
             return False
         self._last_sample_t = now
         if self.timing is not None:
+            if timer is not None and self.timing.grid_at is None:
+                left_ns = timer.time_until_next_call()  # to its next call, which is on its grid
+                if left_ns is not None:
+                    self.timing.set_grid(now + left_ns * 1e-9)
             self.timing.sample(now)
         return True
 

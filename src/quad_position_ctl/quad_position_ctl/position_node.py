@@ -124,8 +124,7 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         self.declare_planner_inputs()
         self.declare_visuals()
         self.timing = LoopTiming(1.0 / self.rate)
-        if not self.sync:
-            self.create_timer(1.0 / self.rate, self.on_timer)
+        self.sample_timer = None if self.sync else self.create_timer(1.0 / self.rate, self.on_timer)
         self.get_logger().info(f'controller {name} at {self.rate:g} Hz, reference {ref_name}')
 
     def retune_controller(self, params: object) -> None:
@@ -225,7 +224,7 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         if self.meas is None or not self.outputs_matched(*self.outputs()):
             return
         now = self.get_clock().now().nanoseconds * 1e-9
-        if not self.new_instant(now) or self.odometry_lost(now):
+        if not self.new_instant(now, self.sample_timer) or self.odometry_lost(now):
             return
         self.sample(now)
 
