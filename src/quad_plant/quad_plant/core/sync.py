@@ -55,7 +55,7 @@ class SyncSchedule:
 
     def complete(self, received: int) -> bool:
         """Every due loop finished the current instant, and `received` commands have arrived of
-        those the commanders published."""
+        those the commander published."""
         t = self.t
         for loop in self.due():
             if self.done_t.get(loop, -1.0) < t - 0.5 * self.dt:
