@@ -132,7 +132,9 @@ def test_every_loop_reports_its_sampling_and_accounts_for_every_instant(flights,
         assert loop['jitter_p50_s'] is not None and loop['jitter_p99_s'] is not None
     attitude, control = r['loops']['attitude_controller'], r['control']
     assert attitude['samples'] >= control['sender_sent']
-    # In periodic mode every sample is sent and stamped with its instant: a gap of 1.5 periods or
-    # more between two stamps the monitor received is a skipped sample the loop must have counted.
-    if mode == 'periodic' and control['max_inter_event_s'] >= 1.5 / s.inner_rate_hz:
-        assert attitude['missed'] >= 1, (attitude, control)
+    # In periodic mode every sample is sent and stamped when it was taken. A sample late by less
+    # than a period still takes its instant of the timer's grid, so two stamps up to two periods
+    # apart can skip none; a gap of two periods or more has a whole instant in it that no sample
+    # took on time: missed, or caught up late, and the loop must have counted it.
+    if mode == 'periodic' and control['max_inter_event_s'] >= 2.0 / s.inner_rate_hz + 1e-6:
+        assert attitude['missed'] + attitude['late'] >= 1, (attitude, control)

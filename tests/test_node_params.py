@@ -77,8 +77,9 @@ def test_plant_takes_the_model_uncertainty_of_a_scenario(scenario, tmp_path):
             text=True,
         )
         try:
-            time.sleep(2.0)
-            assert p.poll() is None, p.stdout.read()
+            # Up once it logs its start: the imports alone took over 2 s beside four busy processes.
+            first = _first_line(p, 60.0)
+            assert p.poll() is None and 'holding until the first control command' in first, first
             p.send_signal(signal.SIGINT)
             log, _ = p.communicate(timeout=15)
         finally:

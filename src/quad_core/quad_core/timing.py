@@ -6,13 +6,13 @@ A loop of period T that samples at t_k should see t_k - t_{k-1} = T; the jitter 
 |t_k - t_{k-1} - T|. Where the loop's timer keeps a grid of instants (an rcl timer does: it
 moves its next call by whole periods, past any it skipped), a sample belongs to the latest
 instant at or before it; the instants from the first sample's to the latest one's, less the
-samples taken, were missed, and a sample more than LATE_ON_GRID of a period after its instant
-is late (the executor's dispatch alone puts every sample of a 1 kHz loop a few tenths of a
-period after its instant; the jitter shows that). Without a grid the intervals say it: an
-interval of about n T (n >= 2, rounded) counts n - 1 skipped, which also takes a sample more
-than half a period late for a skip, and one more than LATE_FRACTION of a period after the last
-is late. Percentiles are over the newest WINDOW intervals, so a long flight costs no more
-memory than a short one.
+samples taken, were missed. A sample more than LATE_ON_GRID of a period after its instant is
+late, as is one that came after the next instant and was caught up (the executor's dispatch
+alone puts every sample of a 1 kHz loop a few tenths of a period after its instant; the jitter
+shows that). Without a grid the intervals say it: an interval of about n T (n >= 2, rounded)
+counts n - 1 skipped, which also takes a sample more than half a period late for a skip, and
+one more than LATE_FRACTION of a period after the last is late. Percentiles are over the
+newest WINDOW intervals, so a long flight costs no more memory than a short one.
 """
 
 from __future__ import annotations
@@ -66,10 +66,11 @@ class LoopTiming:
         """Missed and late against the timer's grid (a microsecond of slack for rounding)."""
         k = int(np.floor((t - self.grid_at) / self.period + 1e-6 / self.period))
         if self.first_instant is None:
-            self.first_instant = self.last_instant = k
+            self.first_instant = self.last_instant = k - 1
+        caught_up = k <= self.last_instant  # the sample before this one was a period or more late
         self.last_instant = max(k, self.last_instant)
-        self.late += int(t - (self.grid_at + k * self.period) > LATE_ON_GRID * self.period)
-        self.skipped = max(0, self.last_instant - self.first_instant + 1 - self.samples)
+        self.late += int(caught_up or t - (self.grid_at + k * self.period) > LATE_ON_GRID * self.period)
+        self.skipped = max(0, self.last_instant - self.first_instant - self.samples)
 
     @property
     def missed_share(self) -> float:

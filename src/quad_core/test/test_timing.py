@@ -55,7 +55,7 @@ def test_on_the_grid_a_sample_caught_up_after_a_period_is_not_missed():
     timing.set_grid(0.05)  # any instant of the grid
     for t in (0.0001, 0.0103, 0.0312, 0.0315, 0.0401):  # instant 2 taken after instant 3 began
         timing.sample(t)
-    assert timing.skipped == 0 and timing.late == 0  # both in instant 3's slot, 1.2 and 1.5 ms after it
+    assert timing.skipped == 0 and timing.late == 1  # both in instant 3's slot: the first was late
 
 
 def test_jitter_percentiles_of_a_known_distribution():
