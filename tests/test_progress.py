@@ -13,6 +13,9 @@ import termios
 from conftest import ROOT, run_quad
 
 MONTE_CARLO = ('montecarlo', '--runs', '20', '--duration', '4', '--chunk-runs', '5')
+# Chunks that last several of the bar's half-second polls: beside four busy processes the bar of
+# 4 s chunks of 5 runs once showed only counts at chunk ends (0, 15, ... of 20).
+LONG_CHUNKS = ('montecarlo', '--runs', '20', '--duration', '30', '--chunk-runs', '5')
 
 
 def _stderr_on_a_terminal(*args: str) -> str:
@@ -36,7 +39,7 @@ def _stderr_on_a_terminal(*args: str) -> str:
 
 
 def test_a_monte_carlo_on_a_terminal_shows_runs_done_rate_and_time_left():
-    lines = [line for line in _stderr_on_a_terminal(*MONTE_CARLO).splitlines() if line.startswith('Monte Carlo:')]
+    lines = [line for line in _stderr_on_a_terminal(*LONG_CHUNKS).splitlines() if line.startswith('Monte Carlo:')]
     assert lines and '20/20 runs' in lines[-1] and 'runs/s' in lines[-1], lines
     # It moves within a chunk's flight, not only when chunks end (chunks of 5 runs: 5, 10, 15).
     assert any(f'{n}/20 runs' in line for line in lines for n in range(1, 20) if n % 5), lines
