@@ -61,7 +61,7 @@ class Monitor(Node):
         self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
         self.odom_sub = None
         self.sync = sync
-        self.published: dict[str, int] = {}  # on sync: the counts on sync/done, by sender
+        self.plant_received: int | None = None  # on sync: the plant's "plant N" on sync/done
         if sync:
             from std_msgs.msg import Header
 
@@ -144,16 +144,15 @@ class Monitor(Node):
 
     def _on_sync_done(self, msg: Any) -> None:
         done = interfaces.sync_done_from_msg(msg)
-        if done is not None:
-            _, loop, n = done
+        if done is not None and done[1] == 'plant':  # the loops' own counts are the plant's business
             with self.lock:
-                self.published[loop] = max(n, self.published.get(loop, 0))
+                self.plant_received = done[2]
 
     def commands_of_the_flight(self) -> int | None:
         """On sync: the commands the plant received in all, which it says once the last instant
         is complete ("plant N" on sync/done); None before."""
         with self.lock:
-            return self.published.get('plant')
+            return self.plant_received
 
     def count(self, topic: str) -> int:
         with self.lock:
