@@ -62,14 +62,17 @@ def test_trigger_interface(name):
     sp = np.tile([0.0, 0.0, 0.0, 15.0], (2, 1))
     loop.reset(meas, sp)
     rng = np.random.default_rng(1)
-    reasons = []
+    reasons, lowest, highest = [], np.full((2, 4), np.inf), np.full((2, 4), -np.inf)
     for k in range(200):
         u = np.tile([15.0, 0.0, 0.0, 0.0], (2, 1)) + rng.normal(0, [0.3, 0.01, 0.01, 0.01], (2, 4))
         controller.next_command = u
+        lowest, highest = np.minimum(lowest, u), np.maximum(highest, u)
         before = loop.held.copy()
         r = loop.step(k * 0.01, meas, sp)
         assert r.shape == (2,) and set(r.tolist()) <= {NONE, EVENT, HEARTBEAT}
-        assert np.array_equal(loop.held[r != 0], u[r != 0])
+        # What a trigger transmits is the command or a smoothing of the commands so far.
+        assert np.all((loop.command >= lowest - 1e-12) & (loop.command <= highest + 1e-12))
+        assert np.array_equal(loop.held[r != 0], loop.command[r != 0])
         assert np.array_equal(loop.held[r == 0], before[r == 0])  # the hold keeps the last send
         assert np.array_equal(controller.applied_to, loop.held)
         reasons.append(r)

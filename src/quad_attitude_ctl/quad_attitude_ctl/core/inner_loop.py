@@ -3,11 +3,12 @@
 
     sp     = envelope.clamp(setpoint)                   roll, pitch, thrust within the vehicle's
     u      = controller.update(meas, sp)                every sample, sent or not
+    u      = trigger.transmitted(u)                     u, or a smoothed u (lowpass)
     reason = trigger.decide(t, u, held, ...)            NONE, EVENT or HEARTBEAT per row
     held   = u where reason != NONE                     the zero-order hold of the actuator
     controller.applied(held, sent)                      what the plant really holds
 
-The loop owns the hold and the transmission counters; the trigger only decides.
+The loop owns the hold and the transmission counters; the trigger decides (and may smooth).
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ class InnerLoop:
         self.envelope = Envelope(controller.vehicle, envelope)
         self.batch = controller.batch
         self.held = np.zeros((self.batch, 4))
+        self.command = np.zeros((self.batch, 4))
         self.counts = {k: np.zeros(self.batch, int) for k in COUNTERS}
 
     def reset(self, meas: Measurement, setpoint: np.ndarray) -> None:
@@ -50,10 +52,12 @@ class InnerLoop:
         self.trigger.reset()
 
     def step(self, t: float, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
-        """One sample at loop time t: the reason per row; ``held`` is then what the actuator
-        holds (on rows that sent, this sample's command)."""
+        """One sample at loop time t: the reason per row; ``command`` is then what the trigger
+        judged (the controller's command, or the trigger's smoothing of it) and ``held`` what the
+        actuator holds (on rows that sent, ``command``)."""
         setpoint, clamped = self.envelope.clamp(setpoint)
-        u = self.controller.update(meas, setpoint)
+        u = self.trigger.transmitted(self.controller.update(meas, setpoint))
+        self.command = u
         reason = self.trigger.decide(t, u, self.held, meas, setpoint, self.controller.trigger_terms())
         sent = reason != NONE
         self.held = np.where(sent[:, None], u, self.held)

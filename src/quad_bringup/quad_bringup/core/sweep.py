@@ -101,6 +101,14 @@ DEFAULT_AXES = {
         'min_inter_event_s': (0.04, 0.1),
         'max_silence_s': (0.5,),
     },
+    'lowpass': {
+        'tau_s': (0.03, 0.035, 0.04),
+        'margin_thrust': (0.5,),
+        'margin_torque': (0.0125, 0.015, 0.0175, 0.02, 0.025),
+        'theta': (0.3, 1.0),
+        'beta': (5.0,),
+        'max_silence_s': (0.5,),
+    },
     'state_error': {'sigma0': (1e-4, 3e-4, 1e-3, 3e-3), 'max_silence_s': (0.5,)},
     'adaptive': {'sigma0': (1e-5, 5e-5, 2e-4, 1e-3), 'max_silence_s': (0.5,)},
 }

@@ -1,11 +1,12 @@
 """The trigger interface: when the attitude loop transmits its command (docs/triggers.md).
 
-A trigger only decides; the inner loop (inner_loop.py) owns the command the actuator holds and
-the transmission counters. Every trigger keeps a minimum inter-event time (no Zeno behaviour:
-within it nothing is sent) and a maximum silence (after it a heartbeat is sent even if the rule
-has not fired; real autopilots fail safe after 0.25-0.5 s without commands). The first sample
-always sends. Each decision is a reason per row, so rule sends and heartbeats are counted
-apart. One file per rule in this folder; every file is imported on first use of TRIGGERS.
+A trigger decides, and may smooth the command it judges and transmits (``transmitted``); the
+inner loop (inner_loop.py) owns the command the actuator holds and the transmission counters.
+Every trigger keeps a minimum inter-event time (no Zeno behaviour: within it nothing is sent)
+and a maximum silence (after it a heartbeat is sent even if the rule has not fired; real
+autopilots fail safe after 0.25-0.5 s without commands). The first sample always sends. Each
+decision is a reason per row, so rule sends and heartbeats are counted apart. One file per rule
+in this folder; every file is imported on first use of TRIGGERS.
 """
 
 from __future__ import annotations
@@ -64,6 +65,12 @@ class Trigger:
         b = self.batch
         self.last_send = np.full(b, -np.inf)
         self.held_x = np.zeros((b, 6))
+
+    def transmitted(self, u: np.ndarray) -> np.ndarray:
+        """The command this trigger judges and, when it sends, transmits, from the controller's
+        u of this sample: u itself here; a rule may smooth it first (``lowpass``). Called once per
+        sample, before decide()."""
+        return u
 
     def fires(self, u: np.ndarray, held: np.ndarray, x: np.ndarray, error: np.ndarray) -> np.ndarray:
         """Per row: the rule asks to send u (held: the command the actuator holds)."""
