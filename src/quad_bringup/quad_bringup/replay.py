@@ -86,8 +86,11 @@ def _samples(odom: tuple, ctl: tuple, period: float) -> tuple[str, list]:
         ]
     if _regular(ctl_ns, period) and len(ctl_ns) >= 0.95 * ((ctl_ns[-1] - ns0) / 1e9 / period + 1):
         # command_stamp:=sample and a command at every sample: each command's stamp is the
-        # instant the loop sampled the latest odometry and setpoint it had received.
-        sampled = t0 + (ctl_ns - ns0) / 1e9
+        # instant the loop sampled the latest odometry and setpoint it had received. That
+        # instant in log time: the stamp plus the quickest any command reached the recorder
+        # (the first command alone may have come late, and would shift every sample).
+        lag = np.min((ctl_t - t0) - (ctl_ns - ns0) / 1e9)
+        sampled = t0 + lag + (ctl_ns - ns0) / 1e9
         return 'sample_stamps', [
             (_latest(odom_t, w), (int(ns) - ns0) / 1e9, w, k) for k, (ns, w) in enumerate(zip(ctl_ns, sampled))
         ]
