@@ -38,3 +38,19 @@ def test_demo_records_both_flights_and_builds_its_table_from_the_bags(tmp_path):
     compare = run_quad('bag', 'compare', result['bags']['periodic'], result['bags']['event'], '--json')
     assert compare.returncode == 0, compare.stderr
     assert json.loads(compare.stdout)['reduction_pct'] == result['reduction_pct']
+
+
+def test_demo_on_synchronous_time_sends_what_the_headless_run_sends(tmp_path):
+    from quad_bringup.core.lockstep import simulate
+    from quad_bringup.core.scenarios import get_scenario
+
+    out = run_quad('demo', '--sync', '--duration', '6', '--out', str(tmp_path / 'demo'), '--json', timeout=300)
+    assert out.returncode == 0, out.stderr[-3000:]
+    result = json.loads(out.stdout)
+    for mode in ('periodic', 'event'):
+        headless = simulate(get_scenario('demo'), mode, duration_s=6.0).report()
+        control = result[mode]['control']
+        # Sample for sample the headless run: the same commands, and the bag holds every one.
+        assert control['sender_sent'] == headless['control']['sent'], mode
+        assert result[mode]['topics']['control']['count'] == headless['control']['sent'], mode
+    assert result['reduction_pct'] > 90

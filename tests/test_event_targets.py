@@ -20,24 +20,19 @@ def _event_and_periodic(name, runs, draws=False, duration_s=None):
     return sweep.score(event, periodic)
 
 
-# What ./quad tune-trigger chose for the demo (docs/results.md, "The trade-off"; not shipped).
-TUNED_DEMO = {
-    'delta': 0.0,
-    'margin_thrust': 0.25,
-    'margin_torque': 0.01,
-    'min_inter_event_s': 0.08,
-    'max_silence_s': 0.5,
-}
-
-
-def test_the_tuned_demo_point_saves_most_messages_within_its_tracking_bounds():
-    # The 20 runs of seed 1 that ./quad tune-trigger chose it on: 88.0 % at 1.086x, worst run 1.193x.
+def test_the_shipped_demo_trigger_saves_most_messages_within_its_tracking_bounds():
+    # What ./quad tune-trigger chose on 120 runs of seed 1 (docs/results.md, "The trade-off"):
+    # 94.3 % at 1.049x, worst run 1.183x; on 20 fresh runs of seed 2, 94.4 % at 1.064x, 1.189x.
     s = get_scenario('demo')
-    point = sweep.Point('relative', TUNED_DEMO)
-    sc = sweep.score(sweep.fly_rows(s, point, 20, 1), sweep.fly_rows(s, None, 20, 1))
-    assert sc['saving_pct'] >= 87.5
+    assert s.trigger == 'lowpass'
+    sc = sweep.score(
+        sweep.fly_rows(s, sweep.Point(s.trigger, dict(s.trigger_params)), 20, 2), sweep.fly_rows(s, None, 20, 2)
+    )
+    assert sc['saving_pct'] >= 94.0
     assert sc['rms_ratio'] <= 1.10 and sc['rms_ratio_max'] <= 1.20
-    assert sc['min_inter_event_s'] >= 0.08 - 1e-9
+    # The same band on the raw command (no filter) fires on the noise: far fewer are saved.
+    raw = sweep.Point(s.trigger, {**s.trigger_params, 'tau_s': 0.0})
+    assert sweep.score(sweep.fly_rows(s, raw, 20, 2), sweep.fly_rows(s, None, 20, 2))['saving_pct'] < 85.0
 
 
 @pytest.mark.slow
@@ -51,9 +46,10 @@ def test_paper001_monte_carlo_in_event_mode_keeps_every_run_within_spec():
 
 @pytest.mark.slow
 def test_paper002_in_event_mode_keeps_its_steady_state_errors():
+    # bench, 10 runs of seed 2: 80.9 % saved, steady x/y/z at most 0.192/0.204/0.018 m
     sc = _event_and_periodic('paper002', runs=1)
     assert all(v <= bound for v, bound in zip(sc['steady_xyz_m_max'], (0.2, 0.3, 0.04)))
-    assert sc['saving_pct'] > 5.0
+    assert sc['saving_pct'] >= 79.5
 
 
 def test_montecarlo_reports_the_traffic_of_event_mode():

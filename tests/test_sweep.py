@@ -46,16 +46,17 @@ def test_a_bad_axis_is_refused_with_its_reason(text, message):
 
 def test_grid_combines_axes_per_trigger_over_the_scenario_values_and_drops_refused_points():
     axes = [
-        sweep.parse_axis('relative.margin_torque=0.01,0.02'),
-        sweep.parse_axis('relative.min_inter_event_s=0.02,0.6'),  # 0.6 > the heartbeat 0.5: refused
+        sweep.parse_axis('lowpass.margin_torque=0.01,0.02'),
+        sweep.parse_axis('lowpass.min_inter_event_s=0.02,0.6'),  # 0.6 > the heartbeat 0.5: refused
         sweep.parse_axis('state_error.sigma0=1e-4,1e-3'),
     ]
-    points = sweep.grid(DEMO, axes, ['relative', 'state_error'])
-    assert [p.trigger for p in points] == ['relative'] * 2 + ['state_error'] * 2
+    assert DEMO.trigger == 'lowpass'
+    points = sweep.grid(DEMO, axes, ['lowpass', 'state_error'])
+    assert [p.trigger for p in points] == ['lowpass'] * 2 + ['state_error'] * 2
     assert points[0].values == {**DEMO.trigger_params, 'margin_torque': 0.01, 'min_inter_event_s': 0.02}
     assert points[2].values == {'sigma0': 1e-4}  # not the scenario's trigger: its defaults
     with pytest.raises(ParameterError, match='not swept: state_error'):
-        sweep.grid(DEMO, axes, ['relative'])
+        sweep.grid(DEMO, axes, ['lowpass'])
 
 
 def _score(saving, ratio, worst=None, steady=None, within=None):
@@ -82,7 +83,7 @@ def test_pareto_front_and_choice_under_bounds():
 
 def test_one_run_scores_as_the_headless_flight_of_the_same_seed():
     s = DEMO.with_changes(seed=5)
-    point = sweep.Point('relative', dict(DEMO.trigger_params))
+    point = sweep.Point(DEMO.trigger, dict(DEMO.trigger_params))
     rows = sweep.fly_rows(s, point, runs=1, seed=5, duration_s=4.0)
     periodic = sweep.fly_rows(s, None, runs=1, seed=5, duration_s=4.0)
     event = simulate(s, 'event', duration_s=4.0).report()

@@ -46,9 +46,13 @@
     rate_hz: 100.0
     mode: event
     sync_outer_rate_hz: 50.0
-    trigger: relative
-    relative.min_inter_event_s: 0.02
-    relative.max_silence_s: 0.3
-    relative.delta: 0.0
-    relative.margin_thrust: 0.25
-    relative.margin_torque: 0.02
+    trigger: lowpass
+    lowpass.min_inter_event_s: 0.0
+    lowpass.max_silence_s: 0.5
+    lowpass.tau_s: 0.035
+    lowpass.delta: 0.0
+    lowpass.margin_thrust: 0.5
+    lowpass.margin_torque: 0.0125
+    lowpass.theta: 0.3
+    lowpass.beta: 5.0
+    lowpass.eta0: 0.0

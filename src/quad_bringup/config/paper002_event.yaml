@@ -48,12 +48,13 @@
     rate_hz: 100.0
     mode: event
     sync_outer_rate_hz: 33.333333333333336
-    trigger: dynamic
-    dynamic.min_inter_event_s: 0.0
-    dynamic.max_silence_s: 0.3
-    dynamic.delta: 0.0
-    dynamic.margin_thrust: 0.25
-    dynamic.margin_torque: 0.02
-    dynamic.theta: 0.3
-    dynamic.beta: 3.0
-    dynamic.eta0: 0.0
+    trigger: lowpass
+    lowpass.min_inter_event_s: 0.0
+    lowpass.max_silence_s: 0.3
+    lowpass.tau_s: 0.2
+    lowpass.delta: 0.0
+    lowpass.margin_thrust: 1.5
+    lowpass.margin_torque: 0.08
+    lowpass.theta: 0.3
+    lowpass.beta: 5.0
+    lowpass.eta0: 0.0

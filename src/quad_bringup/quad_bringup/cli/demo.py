@@ -24,6 +24,12 @@ def register(sub: Any) -> None:
     )
     add_scenario_options(p, mode=False)
     p.add_argument('--out', metavar='DIR', help='new folder for the two bags (default: out/demo_<time>)')
+    p.add_argument(
+        '--sync',
+        action='store_true',
+        help='both flights on synchronous simulated time: each is then the headless run of the '
+        'scenario, sample for sample, whatever the machine (default: wall time)',
+    )
 
 
 def demo_table(periodic: dict[str, Any], event: dict[str, Any]) -> str:
@@ -78,12 +84,14 @@ def run(args: argparse.Namespace) -> int:
     results, codes_ok = {}, True
     for mode in MODES:
         if not args.json:
+            clock = 'synchronous simulated time' if args.sync else 'wall time'
             print(
-                f'[demo] flying {s.name} over ROS 2, attitude loop {mode}, {duration:g} s, recording {out / mode} ...',
+                f'[demo] flying {s.name} over ROS 2 on {clock}, attitude loop {mode}, {duration:g} s, '
+                f'recording {out / mode} ...',
                 file=sys.stderr,
             )
         with RunsProgress(duration, 's', f'{mode} flight', False if args.json else None) as bar:
-            flight = fly(s, mode, duration, record=out / mode, progress=bar.fraction)
+            flight = fly(s, mode, duration, record=out / mode, sync=args.sync, progress=bar.fraction)
         codes_ok &= report_failed_nodes(mode, flight)
         results[mode] = bag_flight(read_bag(out / mode, allow_incomplete=False), s.transient_s)
         results[mode].update(scenario=s.name, mode=mode)

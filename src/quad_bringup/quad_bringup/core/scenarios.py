@@ -67,27 +67,32 @@ def _add(s: Scenario) -> None:
 
 
 _CIRCLE = {'start': (0.0, 0.0, 1.0), 'radius': 1.0, 'period': 20.0, 'ramp_s': 4.0}
-# The demo's threshold on the command, set by hand and measured over the graph (docs/results.md):
-# 0.25 N of thrust (1.6 % of hover), 0.02 N m per torque, at most one send per 0.02 s. delta = 0:
-# a relative term acts on |thrust| ~ 16 N, so even delta = 0.1 left a 2 N dead band on thrust and
-# cost 10-22 % of tracking RMS over the graph. ./quad tune-trigger's point (0.01 N m, 0.08 s
-# floor, 88 % headless) is not shipped: over the graph one 6 s flight with it diverged.
+# The demo's trigger is what ./quad tune-trigger chose over 120 runs of seed 1 (docs/results.md,
+# "The trade-off"): Girard's dynamic rule on the command low-passed with 35 ms, 0.5 N of thrust
+# and 0.0125 N m per torque, heartbeat after 0.5 s. The filter is what lets it save 94 %: the
+# sensor noise the PD law passes to its torque no longer crosses the band.
 _DEMO_TRIGGER = {
+    'tau_s': 0.035,
     'delta': 0.0,
-    'margin_thrust': 0.25,
-    'margin_torque': 0.02,
-    'min_inter_event_s': 0.02,
-    'max_silence_s': 0.3,
+    'margin_thrust': 0.5,
+    'margin_torque': 0.0125,
+    'theta': 0.3,
+    'beta': 5.0,
+    'eta0': 0.0,
+    'min_inter_event_s': 0.0,
+    'max_silence_s': 0.5,
 }
 # Paper 002's RCT cascade: the point ./quad tune-trigger chose within paper 002's steady-state
-# bounds (docs/results.md, "The trade-off"). Its loop loses x/y accuracy as soon as it skips
-# samples, so little is saved there.
+# bounds over 10 runs (docs/results.md, "The trade-off"). Its robust filter passes the angle
+# noise to the torque with a gain of f g, so only a long low-pass (0.2 s) lets it skip samples
+# without losing x/y accuracy; the 1.5 N thrust band keeps z within its 4 cm.
 _TRIGGER_002 = {
+    'tau_s': 0.2,
     'delta': 0.0,
-    'margin_thrust': 0.25,
-    'margin_torque': 0.02,
+    'margin_thrust': 1.5,
+    'margin_torque': 0.08,
     'theta': 0.3,
-    'beta': 3.0,
+    'beta': 5.0,
     'eta0': 0.0,
     'min_inter_event_s': 0.0,
     'max_silence_s': 0.3,
@@ -115,7 +120,7 @@ _add(
         reference='helix',
         outer='pd',
         inner='pd',
-        trigger='relative',
+        trigger='lowpass',
         duration_s=20.0,
         transient_s=5.0,
         outer_rate_hz=50.0,
@@ -134,8 +139,8 @@ _add(
         outer='rct002',
         inner='rct002',
         description='paper-002 RCT cascade (both loops) on the demo circle, same noise and wind',
-        # The demo's former threshold on the command (0.25 N, 1.6 % of hover; 0.02 N m per
-        # torque): with the tuned demo trigger's 0.08 s floor the RCT's tracking RMS is 3.7x.
+        # The demo's former hand-set threshold on the command (0.25 N, 1.6 % of hover; 0.02 N m
+        # per torque, at most one send per 0.02 s), kept for the comparison of docs/results.md.
         trigger='relative',
         trigger_params={
             'delta': 0.0,
@@ -177,7 +182,7 @@ _add(
         reference='paper002',
         outer='rct002',
         inner='rct002',
-        trigger='dynamic',
+        trigger='lowpass',
         duration_s=200.0,
         transient_s=50.0,
         outer_rate_hz=100.0 / 3.0,
