@@ -2,7 +2,8 @@
 the event trigger it ships with (docs/results.md, "The trade-off"; the tests check the same at
 reduced size).
 
-    ./quad python bench/event_targets.py [--runs-demo 20] [--seed-demo 2] [--runs-001 1000] [--out FILE.json]
+    ./quad python bench/event_targets.py [--runs-demo 20] [--seed-demo 2] [--runs-001 1000]
+        [--runs-002 10] [--seed-002 2] [--out FILE.json]
 
 - demo: saving and tracking RMS ratio to periodic over RUNS realisations of noise and wind
   (mean, worst run) on a seed the trigger was not tuned on; target >= 95 % at <= 1.10x, no run
@@ -11,7 +12,8 @@ reduced size).
   (< 0.03 m).
 - paper001: the Monte Carlo in event mode, saving and share of runs within 5 cm / 2 deg
   (>= 90 %, >= 0.99).
-- paper002: saving and the steady-state mean |e| per axis (>= 80 %, within 0.2 / 0.3 / 0.04 m).
+- paper002: saving and the steady-state mean |e| per axis (>= 80 %, within 0.2 / 0.3 / 0.04 m),
+  over RUNS realisations of noise on a seed the trigger was not tuned on.
 - paper000: saving, and the RISE loop's steady-state height error next to periodic (no target;
   paper 000 controls height and attitude, x and y drift).
 """
@@ -78,7 +80,9 @@ def table(results: dict, args: argparse.Namespace) -> list[str]:
         f'| largest error after 3 s {after3:.4f} m | < 778 per 10,000, < 0.03 m |',
         f'| paper001 Monte Carlo, {args.runs_001} runs | {p1["saving_pct"]:.1f} % | within 5 cm / 2 deg: {within} '
         '| >= 90 %, >= 0.99 |',
-        f'| paper002, {args.runs_002} runs | {p2["saving_pct"]:.1f} % | steady mean abs e xyz (worst run) {steady2} m '
+        f'| paper002, {args.runs_002} runs of seed {args.seed_002} '
+        f'| {p2["saving_pct"]:.1f} % (worst run {p2["saving_pct_min"]:.1f} %) '
+        f'| steady mean abs e xyz (worst run) {steady2} m '
         '| >= 80 %, within 0.2/0.3/0.04 m |',
         f'| paper000 (height and attitude only) | {p0["saving_pct"]:.1f} % | steady mean abs e z {z0:.4f} m '
         f'(periodic {z0_periodic:.4f} m) | - |',
@@ -90,7 +94,8 @@ def main() -> int:
     ap.add_argument('--runs-demo', type=int, default=20)
     ap.add_argument('--seed-demo', type=int, default=2, help='not the seed the trigger was tuned on (1)')
     ap.add_argument('--runs-001', type=int, default=1000)
-    ap.add_argument('--runs-002', type=int, default=5)
+    ap.add_argument('--runs-002', type=int, default=10)
+    ap.add_argument('--seed-002', type=int, default=2, help='not the seed the trigger was tuned on (1)')
     ap.add_argument('--out', default=str(Path(__file__).resolve().parent / 'event_targets.json'))
     args = ap.parse_args()
     results = {
@@ -98,7 +103,7 @@ def main() -> int:
         'demo': measure('demo', args.runs_demo, seed=args.seed_demo),
         'paper003': measure('paper003', 1),
         'paper001': measure('paper001', args.runs_001, draws=True),
-        'paper002': measure('paper002', args.runs_002),
+        'paper002': measure('paper002', args.runs_002, seed=args.seed_002),
         'paper000': measure('paper000', 1),
     }
     Path(args.out).write_text(json.dumps(results, indent=1) + '\n')
