@@ -64,7 +64,7 @@ def test_replay_of_a_periodic_flight():
     assert periodic['would_send']['sent'] >= 0.95 * periodic['samples']
     # Each recorded command's stamp is its sampling instant: the same controller on the inputs
     # logged before it gives the same command, bit for bit but where two topics raced (measured
-    # 2004 of 2006 samples in the example bags of 2026-12-21).
+    # 2005 of 2007 samples in the example bags of 2026-12-21).
     assert periodic['alignment'] == 'sample_stamps'
     difference = periodic['command_difference']
     assert difference['identical_samples'] >= 0.99 * periodic['samples'], difference

@@ -18,7 +18,7 @@ REFUSED = [
     ({'mode': 'bogus'}, "mode='bogus' is not one of periodic, event"),
     ({'controller': 'pd'}, 'read-only'),
     ({'rate_hz': 50.0}, 'read-only'),
-    ({'lowpass.min_inter_event_s': 0.6}, 'max_silence_s (0.5) is below min_inter_event_s (0.6)'),
+    ({'lowpass.min_inter_event_s': 0.6}, 'max_silence_s (0.3) is below min_inter_event_s (0.6)'),
     ({'lowpass.margin_thrust': -1.0}, 'margin_thrust'),
     ({'lowpass.margin_thrust': math.nan}, 'margin_thrust'),
     # One bad value refuses the whole request: the good margin must not be taken either.
@@ -34,8 +34,8 @@ def _refuse_all(view):
 
 
 def _tighten(view):
-    # A tenth of the demo's margins: headless, 75 sends/s instead of 5.6 (seed 1, after 5 s).
-    results = view.client.set('attitude_controller', {'lowpass.margin_thrust': 0.05, 'lowpass.margin_torque': 0.00125})
+    # A tenth of the demo's margins: headless, 53 sends/s instead of 5.0 (seed 1, after 5 s).
+    results = view.client.set('attitude_controller', {'lowpass.margin_thrust': 0.05, 'lowpass.margin_torque': 0.00175})
     return view.now(), [r.successful for r in results]
 
 
@@ -71,10 +71,10 @@ def test_param_set_changes_thresholds_and_mode_mid_flight_and_refuses_bad_values
     before = rate(t_tight - 2.0, t_tight)
     tight = rate(t_tight + 0.5, t_periodic)
     periodic = rate(t_periodic + 0.5, arrivals[-1])
-    # Headless: 5.6 sends/s before, 75 after; periodic 100 Hz (a loaded machine may miss
+    # Headless: 5.0 sends/s before, 53 after; periodic 100 Hz (a loaded machine may miss
     # samples, never double them).
     assert tight > 4.0 * before, (before, tight)
-    assert periodic > max(60.0, tight + 10.0), (tight, periodic)
+    assert periodic > max(60.0, tight + 20.0), (tight, periodic)
     modes = report.traffic(bag)['control']['modes']
     assert [m['mode'] for m in modes] == ['event', 'periodic'], modes
     switch = bag.start_ns * 1e-9 + modes[1]['from_s']

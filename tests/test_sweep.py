@@ -47,7 +47,7 @@ def test_a_bad_axis_is_refused_with_its_reason(text, message):
 def test_grid_combines_axes_per_trigger_over_the_scenario_values_and_drops_refused_points():
     axes = [
         sweep.parse_axis('lowpass.margin_torque=0.01,0.02'),
-        sweep.parse_axis('lowpass.min_inter_event_s=0.02,0.6'),  # 0.6 > the heartbeat 0.5: refused
+        sweep.parse_axis('lowpass.min_inter_event_s=0.02,0.6'),  # 0.6 > the heartbeat 0.3: refused
         sweep.parse_axis('state_error.sigma0=1e-4,1e-3'),
     ]
     assert DEMO.trigger == 'lowpass'

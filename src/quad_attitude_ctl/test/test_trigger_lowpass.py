@@ -104,3 +104,15 @@ def test_timing_bounds_hold_on_the_lowpassed_command(tau):
     reasons, _ = _drive(make_trigger('lowpass', {'tau_s': tau, 'max_silence_s': 0.25}, PERIOD), quiet)
     assert reasons[0] == EVENT and np.all(reasons[1:][reasons[1:] != NONE] == HEARTBEAT)
     assert np.max(np.diff(np.nonzero(reasons)[0] * PERIOD)) <= 0.25 + 1e-9
+
+
+def test_a_steady_command_arrives_exactly():
+    # Zero thrust on the ground must reach the motors as zero, not as a tail of 1e-60 N.
+    trig = make_trigger('lowpass', {'tau_s': 0.04}, PERIOD)
+    trig.transmitted(np.array([[15.0, 0.01, 0.0, 0.0]]))
+    zero = np.zeros((1, 4))
+    out = [trig.transmitted(zero) for _ in range(200)]
+    assert np.array_equal(out[-1], zero)
+    first_exact = next(k for k, v in enumerate(out) if np.array_equal(v, zero))
+    # 15 N (1 - a)^k <= 1e-9 N first at k = ln(1.5e10) / -ln(1 - a) = 94 samples; not before.
+    assert first_exact == math.ceil(math.log(15.0 / 1e-9) / -math.log(math.exp(-PERIOD / 0.04))) - 1

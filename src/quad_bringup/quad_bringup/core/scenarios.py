@@ -68,19 +68,20 @@ def _add(s: Scenario) -> None:
 
 _CIRCLE = {'start': (0.0, 0.0, 1.0), 'radius': 1.0, 'period': 20.0, 'ramp_s': 4.0}
 # The demo's trigger is what ./quad tune-trigger chose over 120 runs of seed 1 (docs/results.md,
-# "The trade-off"): Girard's dynamic rule on the command low-passed with 35 ms, 0.5 N of thrust
-# and 0.0125 N m per torque, heartbeat after 0.5 s. The filter is what lets it save 94 %: the
-# sensor noise the PD law passes to its torque no longer crosses the band.
+# "The trade-off"): Girard's dynamic rule on the command low-passed with 40 ms, 0.5 N of thrust
+# and 0.0175 N m per torque, heartbeat after 0.3 s (below the 0.5 s after which a Crazyflie
+# levels itself). The filter is what lets it save 94.7 %: the sensor noise the PD law passes to
+# its torque no longer crosses the band.
 _DEMO_TRIGGER = {
-    'tau_s': 0.035,
+    'tau_s': 0.04,
     'delta': 0.0,
     'margin_thrust': 0.5,
-    'margin_torque': 0.0125,
+    'margin_torque': 0.0175,
     'theta': 0.3,
     'beta': 5.0,
     'eta0': 0.0,
     'min_inter_event_s': 0.0,
-    'max_silence_s': 0.5,
+    'max_silence_s': 0.3,
 }
 # Paper 002's RCT cascade: the point ./quad tune-trigger chose within paper 002's steady-state
 # bounds over 10 runs (docs/results.md, "The trade-off"). Its robust filter passes the angle

@@ -77,8 +77,8 @@ def _spaced(lo: float, hi: float, n: int) -> tuple[float, ...]:
 
 # The grid a trigger gets when the command line gives none for it, sized for the demo's vehicle
 # (paper 002's, hover thrust 15.7 N; its PD attitude loop diverges when every command is held
-# 0.2 s, docs/results.md): thresholds around the ones that matter there and heartbeats below the
-# 0.5 s after which the Crazyflie's commander levels the vehicle. No zero torque margin: without
+# 0.2 s, docs/results.md): thresholds around the ones that matter there and a heartbeat of 0.3 s,
+# below the 0.5 s after which the Crazyflie's commander levels the vehicle. No zero torque margin: without
 # sensor noise a zero band fires on rounding and never lets the heartbeat speak.
 DEFAULT_AXES = {
     'relative': {
@@ -86,20 +86,20 @@ DEFAULT_AXES = {
         'margin_thrust': (0.25,),
         'margin_torque': (0.01, 0.02, 0.03),
         'min_inter_event_s': (0.02, 0.08, 0.13, 0.16),
-        'max_silence_s': (0.5,),
+        'max_silence_s': (0.3,),
     },
     'noise_aware': {
         'margin_torque': (0.002, 0.01),
         'k_sigma': (2.0, 3.0, 4.0),
         'min_inter_event_s': (0.02, 0.1, 0.15),
-        'max_silence_s': (0.5,),
+        'max_silence_s': (0.3,),
     },
     'dynamic': {
         'margin_torque': (0.015, 0.025),
         'theta': (0.3, 1.0),
         'beta': (1.0, 5.0),
         'min_inter_event_s': (0.04, 0.1),
-        'max_silence_s': (0.5,),
+        'max_silence_s': (0.3,),
     },
     'lowpass': {
         'tau_s': (0.03, 0.035, 0.04),
@@ -107,10 +107,10 @@ DEFAULT_AXES = {
         'margin_torque': (0.0125, 0.015, 0.0175, 0.02, 0.025),
         'theta': (0.3, 1.0),
         'beta': (5.0,),
-        'max_silence_s': (0.5,),
+        'max_silence_s': (0.3,),
     },
-    'state_error': {'sigma0': (1e-4, 3e-4, 1e-3, 3e-3), 'max_silence_s': (0.5,)},
-    'adaptive': {'sigma0': (1e-5, 5e-5, 2e-4, 1e-3), 'max_silence_s': (0.5,)},
+    'state_error': {'sigma0': (1e-4, 3e-4, 1e-3, 3e-3), 'max_silence_s': (0.3,)},
+    'adaptive': {'sigma0': (1e-5, 5e-5, 2e-4, 1e-3), 'max_silence_s': (0.3,)},
 }
 
 

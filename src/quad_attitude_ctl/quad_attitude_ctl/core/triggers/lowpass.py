@@ -5,11 +5,13 @@ actuator holds; Girard's dynamic rule (dynamic.py) decides on the filtered comma
 
     a       = 1 - exp(-T / tau)                                        exact for a held input
     v_k     = v_k-1 + a (u_k - v_k-1),   v_0 = u_0                     the transmitted command
+    v_k     = u_k  where |u_k - v_k| <= 1e-9                           reaches a steady command
     m_k     = 1 - max_i |v_i - u_held,i| / (delta |v_i| + m_i)
     send v  when eta_k + theta m_k < 0;  eta as in dynamic.py
 
 tau adds about tau of lag to the command. tau = 0 is the dynamic rule; with beta = 1/T as well,
-the relative rule.
+the relative rule. The snap makes a constant command (zero thrust on the ground) arrive exactly,
+not as an exponential tail that never ends.
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ from quad_core.params import param
 
 from .base import TRIGGERS, TriggerParams
 from .dynamic import DynamicThreshold
+
+SNAP = 1e-9  # N or N m: far below any band, far above rounding
 
 
 @TRIGGERS.register
@@ -42,7 +46,7 @@ class LowPassDynamic(DynamicThreshold):
         beta: float = param(5.0, 'decay rate of eta (1/s); large = forgets fast, the static rule', 0.0, 1e6)
         eta0: float = param(0.0, 'eta at the start (s)', 0.0, 1e6)
         min_inter_event_s: float = param(0.0, 'shortest time between two sends (s); 0 = one sample', 0.0, 60.0)
-        max_silence_s: float = param(0.5, 'longest time without a send before a heartbeat (s)', 0.0, 3600.0)
+        max_silence_s: float = param(0.3, 'longest time without a send before a heartbeat (s)', 0.0, 3600.0)
 
     def reset(self) -> None:
         super().reset()
@@ -57,5 +61,6 @@ class LowPassDynamic(DynamicThreshold):
         if self.filtered is None:
             self.filtered = np.array(u, float)
         else:
-            self.filtered = self.filtered + self.smoothing() * (u - self.filtered)
+            v = self.filtered + self.smoothing() * (u - self.filtered)
+            self.filtered = np.where(np.abs(u - v) <= SNAP, u, v)
         return self.filtered
