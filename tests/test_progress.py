@@ -40,13 +40,14 @@ def _stderr_on_a_terminal(*args: str) -> str:
 
 def test_a_monte_carlo_on_a_terminal_shows_runs_done_rate_and_time_left():
     lines = [line for line in _stderr_on_a_terminal(*LONG_CHUNKS).splitlines() if line.startswith('Monte Carlo:')]
-    assert lines and '20/20 runs' in lines[-1] and 'runs/s' in lines[-1], lines
+    # tqdm shows the rate as runs/s, or as s/runs below one run a second (a busy machine).
+    assert lines and '20/20 runs' in lines[-1] and ('runs/s' in lines[-1] or 's/runs' in lines[-1]), lines
     # It moves within a chunk's flight, not only when chunks end (chunks of 5 runs: 5, 10, 15).
     assert any(f'{n}/20 runs' in line for line in lines for n in range(1, 20) if n % 5), lines
 
 
 def test_nothing_is_drawn_off_a_terminal_or_with_json():
     piped = run_quad(*MONTE_CARLO)
-    assert piped.returncode == 0 and 'runs/s' not in piped.stderr, piped.stderr
+    assert piped.returncode == 0 and 'runs/s' not in piped.stderr and 's/runs' not in piped.stderr, piped.stderr
     as_json = _stderr_on_a_terminal(*MONTE_CARLO, '--json')
-    assert 'runs/s' not in as_json, as_json
+    assert 'runs/s' not in as_json and 's/runs' not in as_json, as_json
