@@ -49,10 +49,10 @@
     trigger: lowpass
     lowpass.min_inter_event_s: 0.0
     lowpass.max_silence_s: 0.3
-    lowpass.tau_s: 0.04
     lowpass.delta: 0.0
     lowpass.margin_thrust: 0.5
     lowpass.margin_torque: 0.0175
     lowpass.theta: 0.3
     lowpass.beta: 5.0
     lowpass.eta0: 0.0
+    lowpass.tau_s: 0.04

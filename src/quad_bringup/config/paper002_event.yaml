@@ -51,10 +51,10 @@
     trigger: lowpass
     lowpass.min_inter_event_s: 0.0
     lowpass.max_silence_s: 0.3
-    lowpass.tau_s: 0.2
     lowpass.delta: 0.0
     lowpass.margin_thrust: 1.5
     lowpass.margin_torque: 0.08
     lowpass.theta: 0.3
     lowpass.beta: 5.0
     lowpass.eta0: 0.0
+    lowpass.tau_s: 0.2

@@ -77,9 +77,9 @@ def _spaced(lo: float, hi: float, n: int) -> tuple[float, ...]:
 
 # The grid a trigger gets when the command line gives none for it, sized for the demo's vehicle
 # (paper 002's, hover thrust 15.7 N; its PD attitude loop diverges when every command is held
-# 0.2 s, docs/results.md): thresholds around the ones that matter there and a heartbeat of 0.3 s,
-# below the 0.5 s after which the Crazyflie's commander levels the vehicle. No zero torque margin: without
-# sensor noise a zero band fires on rounding and never lets the heartbeat speak.
+# 0.2 s, docs/results.md): thresholds around the ones that matter there and a heartbeat of
+# 0.3 s, below the 0.5 s after which the Crazyflie's commander levels the vehicle. No zero torque
+# margin: without sensor noise a zero band fires on rounding and never lets the heartbeat speak.
 DEFAULT_AXES = {
     'relative': {
         'delta': (0.0,),

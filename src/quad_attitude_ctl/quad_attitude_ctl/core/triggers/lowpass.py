@@ -23,7 +23,7 @@ import numpy as np
 
 from quad_core.params import param
 
-from .base import TRIGGERS, TriggerParams
+from .base import TRIGGERS
 from .dynamic import DynamicThreshold
 
 SNAP = 1e-9  # N or N m: far below any band, far above rounding
@@ -37,16 +37,11 @@ class LowPassDynamic(DynamicThreshold):
     description = 'dynamic rule on the low-passed command v, which is what it sends'
 
     @dataclass
-    class Params(TriggerParams):
+    class Params(DynamicThreshold.Params):
+        """The dynamic rule's parameters, its band measured on the low-passed command, and tau."""
+
+        margin_thrust: float = param(0.5, 'absolute threshold on thrust (N)', 1e-9, 1e4)
         tau_s: float = param(0.03, 'time constant of the low-pass on the command (s); 0 = none', 0.0, 10.0)
-        delta: float = param(0.0, 'relative threshold on each command component', 0.0, 10.0)
-        margin_thrust: float = param(0.5, 'absolute threshold on the low-passed thrust (N)', 1e-9, 1e4)
-        margin_torque: float = param(0.02, 'absolute threshold on each low-passed torque (N m)', 1e-9, 1e4)
-        theta: float = param(1.0, 'weight of the margin now against the banked eta (dimensionless)', 1e-6, 1e6)
-        beta: float = param(5.0, 'decay rate of eta (1/s); large = forgets fast, the static rule', 0.0, 1e6)
-        eta0: float = param(0.0, 'eta at the start (s)', 0.0, 1e6)
-        min_inter_event_s: float = param(0.0, 'shortest time between two sends (s); 0 = one sample', 0.0, 60.0)
-        max_silence_s: float = param(0.3, 'longest time without a send before a heartbeat (s)', 0.0, 3600.0)
 
     def reset(self) -> None:
         super().reset()
