@@ -6,6 +6,8 @@ subscription best effort some are lost (counted) but none arrives late, and the 
 without loss. Needs root, ip and nft (apt install nftables; .ci/run installs it): without them
 this test fails and says so (the full table: bench/packet_loss.py)."""
 
+import json
+
 import pytest
 
 from quad_bringup.faults import NetworkError, fly_over_lossy_network
@@ -25,6 +27,8 @@ def _fly(reliability, workdir):
 def test_over_a_lossy_link_best_effort_commands_stay_fresh_and_reliable_ones_wait(tmp_path):
     best_effort = _fly('best_effort', tmp_path / 'best_effort')
     reliable = _fly('reliable', tmp_path / 'reliable')
+    # Every field in a failure's message (a dict's repr is cut short), to read a CI run's failure.
+    print(json.dumps({'best_effort': best_effort, 'reliable': reliable}))
     for r in (best_effort, reliable):
         assert set(r['exit_codes'].values()) == {0}, r
         assert min(r['packets_dropped'].values()) > 20, r  # the loss is real, in every namespace

@@ -307,8 +307,8 @@ def _wait_for_text(path: Path, text: str, timeout_s: float) -> None:
 
 
 # A vehicle that starts more than LATE_START_S behind its reference is scored from CATCH_UP_S after
-# its start: the PD cascade of the demo closes a gap of 3 s of the circle in about 2 s
-# (docs/reliability.md, packet loss).
+# its start, or from as long after it as it started late: the demo's PD cascade, started up to 6 s
+# behind its reference, tracks within 0.016 m RMS so scored (docs/reliability.md, packet loss).
 LATE_START_S = 0.5
 CATCH_UP_S = 2.0
 
@@ -327,9 +327,11 @@ def fly_over_lossy_network(mode: str, loss_pct: float, reliability: str, seconds
 
     workdir.mkdir(parents=True, exist_ok=True)
     s = get_scenario('demo')
-    # No runner's monitor here: each loop's first sample waits for its next stage and the recorder.
+    # No runner's monitor here: each loop's first sample waits for its next stage and the recorder;
+    # control has one reader more, the position loop, which starts its reference at the first
+    # command: without waiting for all three, the plant could hear the flight seconds after it began.
     extra = {
-        'attitude_controller': {'wait_readers': 2},
+        'attitude_controller': {'wait_readers': 3},
         'position_controller': {'wait_readers': 2},
     }
     if reliability != 'reliable':
@@ -362,7 +364,7 @@ def fly_over_lossy_network(mode: str, loss_pct: float, reliability: str, seconds
     scored_from = started
     if lag is not None and lag > LATE_START_S:
         # The reference has moved on by `lag` seconds: the catch-up is the late start, not tracking.
-        scored_from = started + CATCH_UP_S
+        scored_from = started + max(CATCH_UP_S, lag)
     rms = report.flight(read_bag(workdir / 'bag'), start_s=scored_from)['tracking'].get('rms_m')
     return {
         'mode': mode,

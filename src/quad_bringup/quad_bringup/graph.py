@@ -432,9 +432,14 @@ def write_parameters(
     params['attitude_controller']['stats_path'] = str(workdir / 'attitude_stats.json')
     params['position_controller']['stats_path'] = str(workdir / 'position_stats.json')
     # Each loop's first sample waits for its output's readers: the next loop or the plant, the
-    # runner's monitor and the recorder, so none of them misses the start of the flight.
+    # runner's monitor and the recorder, so none of them misses the start of the flight. control
+    # has one more off sync, a built-in reference's start signal in the position loop: counted, so
+    # that it cannot stand in for the plant's reader and start the reference before the vehicle.
+    position_extra = (extra_params or {}).get('position_controller', {})
+    reference = position_extra.get('reference', params['position_controller'].get('reference'))
+    starts_on_control = not sync and reference != 'topic'
     params['position_controller']['wait_readers'] = 2 + int(recording)
-    params['attitude_controller']['wait_readers'] = 2 + int(recording)
+    params['attitude_controller']['wait_readers'] = 2 + int(recording) + int(starts_on_control)
     if rtf is not None:
         for node in params.values():
             node['use_sim_time'] = True
