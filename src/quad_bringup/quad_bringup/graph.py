@@ -383,6 +383,8 @@ def fly(
             done = launch.fly_until(monitor, end, duration_s, rtf, sync, scheduled, view, progress)
             if sync:
                 catch_up(monitor, sync_instants(s, duration_s))
+                if record is not None:
+                    recorder_catch_up(monitor)
             launch.stop_in_order(record is not None)
         finally:
             launch.stop_all()
@@ -708,6 +710,31 @@ def catch_up(monitor: Any, instants: int = 0) -> None:
         if state[1] > taken:
             taken, last_move = state[1], time.monotonic()
         if time.monotonic() - last_move > STALL_S:
+            return
+        time.sleep(0.05)
+
+
+# What a sync flight's bag must hold before its writers stop: at least what the monitor took.
+RECORDED_TOPICS = (interfaces.CONTROL, interfaces.REFERENCE, interfaces.ATTITUDE_SETPOINT, interfaces.ODOM)
+RECORDER_STALL_S = 10.0  # ten of the recorder's reports without a new message: it has stopped
+
+
+def recorder_catch_up(monitor: Any) -> None:
+    """On synchronous time, after catch_up: wait while the recorder's count (its /diagnostics,
+    once a second) of a vehicle topic is below the monitor's. A flight faster than real time
+    can leave the recorder's readers behind as it ends (seen: a 6 s bag without its last 1.8 s
+    of control and reference, nothing counted as missed), and a writer that exits takes with it
+    what it had not delivered. Gives up after RECORDER_STALL_S without progress (the bag's own
+    counts then show what is missing)."""
+    recorded, last_move = -1, time.monotonic()
+    while True:
+        counts = [(monitor.recorder_recorded(t), monitor.count(t)) for t in RECORDED_TOPICS]
+        if all(have >= want for have, want in counts):
+            return
+        total = sum(have for have, _ in counts)
+        if total > recorded:
+            recorded, last_move = total, time.monotonic()
+        if time.monotonic() - last_move > RECORDER_STALL_S:
             return
         time.sleep(0.05)
 

@@ -142,6 +142,12 @@ class Monitor(Node):
             status = dict(self.recorder_status)
         return all(int(status.get(f'publishers {self.resolve_topic_name(t)}', '0')) > 0 for t in topics)
 
+    def recorder_recorded(self, topic: str) -> int:
+        """How many messages of topic the recorder said (on /diagnostics) it has recorded."""
+        with self.lock:
+            status = dict(self.recorder_status)
+        return int(status.get(f'recorded {self.resolve_topic_name(topic)}', '0'))
+
     def _on_sync_done(self, msg: Any) -> None:
         done = interfaces.sync_done_from_msg(msg)
         if done is not None and done[1] == 'plant':  # the loops' own counts are the plant's business

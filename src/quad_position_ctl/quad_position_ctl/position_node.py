@@ -137,14 +137,14 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         self.reference_offset = np.array(offset)
 
     def on_first_control(self, msg: WrenchStamped) -> None:
+        # The subscription stays after the first command: an attitude loop that restarts counts
+        # it among the readers it waits for (wait_readers), as the first one did.
+        if self.t_start is not None:
+            return
         if interfaces.wrench_from_msg(msg) is None or msg.header.frame_id != interfaces.BODY_FRAME:
             return  # not a command of the attitude loop (docs/reliability.md)
-        if self.t_start is None:
-            self.t_start = self.get_clock().now().nanoseconds * 1e-9
-            self.get_logger().info('vehicle flying: reference clock started')
-        if self.armed_sub is not None:
-            self.destroy_subscription(self.armed_sub)
-            self.armed_sub = None
+        self.t_start = self.get_clock().now().nanoseconds * 1e-9
+        self.get_logger().info('vehicle flying: reference clock started')
 
     def on_clock_jump(self, delta_s: float) -> None:
         self.initialised = False  # the next sample re-initialises the controller

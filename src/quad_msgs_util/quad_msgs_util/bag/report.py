@@ -120,14 +120,15 @@ def flight(bag: Bag, transient_s: float = DEFAULT_TRANSIENT_S, start_s: float | 
 
     Window: from the first control message (or start_s, a log time, if later: the instant the
     plant took its first command) to the last reference message (the runner stops the attitude
-    loop, then the position loop)."""
+    loop, then the position loop), or the last control message if it was logged later: on
+    synchronous time log times are the recorder's clock, which can lag the stamps by a sample."""
     data = flight_data(bag)
     ctl = data['control'][0]
     ref = data['reference'][0]
     if len(ctl) == 0:
         raise BagError(f'{bag.path}: no control messages: not a recorded flight')
     t_start = max(float(ctl[0]), start_s if start_s is not None else -float('inf'))
-    t_end = float(ref[-1]) if len(ref) and ref[-1] > t_start else float(bag.end_ns / 1e9)
+    t_end = float(max(ref[-1], ctl[-1])) if len(ref) and ref[-1] > t_start else float(bag.end_ns / 1e9)
     tx = _transmissions(bag)
     mode = 'periodic' if tx and tx.get('sent') == tx.get('samples') else ('event' if tx else 'unknown')
     report = flight_report(data, tx, transient_s, mode, t_start, t_end)
