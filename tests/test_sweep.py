@@ -6,7 +6,7 @@ import json
 import re
 import signal
 import subprocess
-import time
+import threading
 
 import numpy as np
 import pytest
@@ -202,9 +202,19 @@ def test_tuned_file_starts_the_attitude_node_as_it_is(tmp_path):
             '__ns:=/uav7',
         ]
         p = subprocess.Popen(cmd, env=graph_env(dom), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        time.sleep(2.5)
+        # Stopped once it has started (a fixed 2.5 s stopped it inside rclpy's import, beside
+        # four busy processes), or killed after 60 s.
+        killer = threading.Timer(60.0, p.kill)
+        killer.start()
+        started = []
+        for line in p.stdout:
+            started.append(line)
+            if 'mode event' in line:
+                break
+        killer.cancel()
         p.send_signal(signal.SIGINT)
-        log, _ = p.communicate(timeout=15)
+        rest, _ = p.communicate(timeout=15)
+        log = ''.join(started) + rest
     assert p.returncode == 0, log
     assert f'mode event (trigger {params["trigger"]})' in log
 

@@ -361,7 +361,34 @@ def _finish(nodes: list[Node]) -> list[Exception]:
             node.close()
         except Exception as e:  # raised by run_node after the teardown
             errors.append(e)
+    _deliver(nodes)
     return errors
+
+
+DELIVERY_WAIT_S = 0.5  # for all of a process's reliable publishers together
+
+
+def _deliver(nodes: list[Node]) -> None:
+    """Give reliable readers up to DELIVERY_WAIT_S to acknowledge what this process sent: a
+    writer that exits takes with it what it had not delivered, and a sample lost on the way is
+    repaired only while its writer lives (seen: a bag one setpoint short of a two-minute flight
+    beside four busy processes, with nothing counted as missed)."""
+    import time
+
+    from rclpy.duration import Duration
+    from rclpy.qos import ReliabilityPolicy
+
+    deadline = time.monotonic() + DELIVERY_WAIT_S
+    for node in nodes:
+        for pub in list(node.publishers):
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return
+            try:
+                if pub.qos_profile.reliability == ReliabilityPolicy.RELIABLE:
+                    pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
+            except Exception:  # a publisher already destroyed, or a context shut down
+                continue
 
 
 def _destroy(nodes: list[Node], executor: Any) -> None:
