@@ -1,6 +1,9 @@
 """Baseline PD attitude loop: tau = I (Kp wrap(eta_d - eta) - Kd eta_dot) + omega x I omega.
 
-The thrust of the setpoint passes through unchanged.
+With a lookahead h > 0 the law is evaluated at the state predicted h ahead under the torque it
+commands (docs/triggers.md, "A PD law that knows its torque is held"), which gives the same law
+with gains Kp / D and (Kd + Kp h) / D, D = 1 + Kd h + Kp h^2 / 2. The thrust of the setpoint
+passes through unchanged.
 """
 
 from __future__ import annotations
@@ -28,13 +31,24 @@ class PDAttitude(InnerController):
         kd_rp: float = param(12.0, 'roll/pitch rate gain (1/s)', 0.0, 1e4)
         kp_yaw: float = param(16.0, 'yaw angle gain (1/s^2)', 0.0, 1e5)
         kd_yaw: float = param(8.0, 'yaw rate gain (1/s)', 0.0, 1e4)
+        lookahead_s: float = param(
+            0.0, 'evaluate the law this far ahead under the torque it commands (s), 0 = plain PD', 0.0, 1.0
+        )
 
     def update(self, meas: Measurement, setpoint: np.ndarray) -> np.ndarray:
         p = self.p
-        gains = np.array([p.kp_rp, p.kd_rp, p.kp_yaw, p.kd_yaw])
+        gains = np.array([*held_gains(p.kp_rp, p.kd_rp, p.lookahead_s), *held_gains(p.kp_yaw, p.kd_yaw, p.lookahead_s)])
         out = np.empty((len(setpoint), 4))
         pd_attitude_rows(setpoint, meas.euler, meas.euler_rates, meas.omega, self.inertia_diag, gains, out)
         return out
+
+
+def held_gains(kp: float, kd: float, lookahead_s: float) -> tuple[float, float]:
+    """(Kp, Kd) of the PD law evaluated lookahead_s ahead under its own constant torque: solving
+    a = Kp (e - w h - a h^2 / 2) - Kd (w + a h) for the angular acceleration a (module docstring)."""
+    h = lookahead_s
+    d = 1.0 + kd * h + 0.5 * kp * h * h
+    return kp / d, (kd + kp * h) / d
 
 
 @kernel(signature='void(f8[:, :], f8[:, :], f8[:, :], f8[:, :], f8[:], f8[:], f8[:, :])')
