@@ -99,3 +99,13 @@ def test_cli_json_and_bad_arguments(tmp_path):
         # argparse's usage lines, then one line naming the culprit (and nothing ran).
         assert bad.returncode == 2 and args[1] in bad.stderr.strip().splitlines()[-1], bad.stderr
         assert bad.stdout == '' and 'Traceback' not in bad.stderr
+
+
+def test_other_controllers_fly_with_their_defaults_not_the_scenarios_parameters():
+    # The demo's PD has a lookahead the RCT does not know; each law keeps its own parameters.
+    assert get_scenario('demo').inner_params
+    out = run_quad(
+        'montecarlo', '--scenario', 'demo', '--runs', '2', '--duration', '0.3', '--controllers', 'pd,rct002', '--json'
+    )
+    assert out.returncode == 0, out.stderr
+    assert set(json.loads(out.stdout)['controllers']) == {'pd', 'rct002'}

@@ -310,7 +310,13 @@ def run_chunk(
     }
     sink = MetricsSink(s.transient_s, 1.0 / s.inner_rate_hz)
     simulate(
-        s.with_changes(outer=outer, inner=inner),
+        s.with_changes(
+            outer=outer,
+            inner=inner,
+            # A scenario's controller parameters are its own controllers'; another law gets its defaults.
+            outer_params=s.outer_params if outer == s.outer else {},
+            inner_params=s.inner_params if inner == s.inner else {},
+        ),
         mode,
         seed=[run_seed(seed, first_run + i) for i in range(len(draws))],
         duration_s=duration_s,
