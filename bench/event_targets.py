@@ -2,7 +2,7 @@
 the event trigger it ships with (docs/results.md, "The trade-off"; the tests check the same at
 reduced size).
 
-    ./quad python bench/event_targets.py [--runs-demo 20] [--seed-demo 2] [--runs-001 1000]
+    ./quad python bench/event_targets.py [--runs-demo 1440] [--seed-demo 2] [--runs-001 1000]
         [--runs-002 10] [--seed-002 2] [--out FILE.json]
 
 - demo: saving and tracking RMS ratio to periodic over RUNS realisations of noise and wind
@@ -91,7 +91,7 @@ def table(results: dict, args: argparse.Namespace) -> list[str]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument('--runs-demo', type=int, default=20)
+    ap.add_argument('--runs-demo', type=int, default=1440)
     ap.add_argument('--seed-demo', type=int, default=2, help='not the seed the trigger was tuned on (1)')
     ap.add_argument('--runs-001', type=int, default=1000)
     ap.add_argument('--runs-002', type=int, default=10)

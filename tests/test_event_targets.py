@@ -21,19 +21,24 @@ def _event_and_periodic(name, runs, draws=False, duration_s=None):
 
 
 def test_the_shipped_demo_trigger_saves_most_messages_within_its_tracking_bounds():
-    # What ./quad tune-trigger chose on 120 runs of seed 1 (docs/results.md, "The trade-off"):
-    # 94.7 % at 1.055x, worst run 1.176x; on 20 fresh runs of seed 2, 94.7 % at 1.061x, 1.176x.
+    # What ./quad tune-trigger chose on 1440 runs of seed 1 (docs/results.md, "The trade-off"):
+    # 95.3 % at 1.038x, worst run 1.169x; on 1440 runs of seed 2 95.3 % at 1.038x, worst 1.196x;
+    # on these 20 runs of seed 2 95.3 % at 1.044x, worst 1.119x.
     s = get_scenario('demo')
-    assert s.trigger == 'lowpass'
-    sc = sweep.score(
-        sweep.fly_rows(s, sweep.Point(s.trigger, dict(s.trigger_params)), 20, 2), sweep.fly_rows(s, None, 20, 2)
-    )
-    assert sc['saving_pct'] >= 94.5
+    assert s.trigger == 'lowpass' and s.inner_params['lookahead_s'] > 0.0
+    periodic = sweep.fly_rows(s, None, 20, 2)
+    sc = sweep.score(sweep.fly_rows(s, sweep.Point(s.trigger, dict(s.trigger_params)), 20, 2), periodic)
+    assert sc['saving_pct'] >= 95.0
     assert sc['rms_ratio'] <= 1.10 and sc['rms_ratio_max'] <= 1.20
-    # The same band on the raw command (no filter) fires on the noise: 85.1 % saved on these runs.
+    # The same band on the raw command (no filter) fires on the noise: 88.2 % saved on these runs.
     raw = sweep.Point(s.trigger, {**s.trigger_params, 'tau_s': 0.0})
-    unfiltered = sweep.score(sweep.fly_rows(s, raw, 20, 2), sweep.fly_rows(s, None, 20, 2))
+    unfiltered = sweep.score(sweep.fly_rows(s, raw, 20, 2), periodic)
     assert unfiltered['saving_pct'] < sc['saving_pct'] - 5.0
+    # The plain PD law (no lookahead) under the same trigger sends more: 93.2 % saved.
+    plain = s.with_changes(inner_params={**s.inner_params, 'lookahead_s': 0.0})
+    point = sweep.Point(s.trigger, dict(s.trigger_params))
+    without = sweep.score(sweep.fly_rows(plain, point, 20, 2), sweep.fly_rows(plain, None, 20, 2))
+    assert without['saving_pct'] < sc['saving_pct'] - 1.0
 
 
 @pytest.mark.slow

@@ -68,9 +68,10 @@ def test_replay_of_a_periodic_flight():
     assert periodic['alignment'] == 'sample_stamps'
     difference = periodic['command_difference']
     assert difference['identical_samples'] >= 0.99 * periodic['samples'], difference
-    # A 10 % change of one gain is far from that: the replay tells controllers apart.
+    # A 20 % change of one gain is far from that (the few raced samples of this bag differ by up
+    # to 4 mN m): the replay tells controllers apart.
     detuned = json.loads(
-        run_quad('replay', str(PERIODIC), '--trigger', 'periodic', '--controller-param', 'kp_rp=66', '--json').stdout
+        run_quad('replay', str(PERIODIC), '--trigger', 'periodic', '--controller-param', 'kp_rp=72', '--json').stdout
     )
     assert detuned['command_difference']['identical_samples'] < 0.1 * detuned['samples']
     assert detuned['command_difference']['rms']['tau_x'] > 3 * difference['rms']['tau_x']

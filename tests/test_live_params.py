@@ -14,11 +14,12 @@ from quad_msgs_util.bag.store import read_bag
 
 pytestmark = pytest.mark.graph
 
+HEARTBEAT_S = get_scenario('demo').trigger_params['max_silence_s']
 REFUSED = [
     ({'mode': 'bogus'}, "mode='bogus' is not one of periodic, event"),
     ({'controller': 'pd'}, 'read-only'),
     ({'rate_hz': 50.0}, 'read-only'),
-    ({'lowpass.min_inter_event_s': 0.6}, 'max_silence_s (0.3) is below min_inter_event_s (0.6)'),
+    ({'lowpass.min_inter_event_s': 0.6}, f'max_silence_s ({HEARTBEAT_S:g}) is below min_inter_event_s (0.6)'),
     ({'lowpass.margin_thrust': -1.0}, 'margin_thrust'),
     ({'lowpass.margin_thrust': math.nan}, 'margin_thrust'),
     # One bad value refuses the whole request: the good margin must not be taken either.

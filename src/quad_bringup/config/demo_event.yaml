@@ -48,11 +48,12 @@
     sync_outer_rate_hz: 50.0
     trigger: lowpass
     lowpass.min_inter_event_s: 0.0
-    lowpass.max_silence_s: 0.3
+    lowpass.max_silence_s: 0.25
     lowpass.delta: 0.0
     lowpass.margin_thrust: 0.5
-    lowpass.margin_torque: 0.0175
-    lowpass.theta: 0.3
+    lowpass.margin_torque: 0.0125
+    lowpass.theta: 1.0
     lowpass.beta: 5.0
     lowpass.eta0: 0.0
-    lowpass.tau_s: 0.04
+    lowpass.tau_s: 0.06
+    pd.lookahead_s: 0.05

@@ -66,22 +66,28 @@ def _add(s: Scenario) -> None:
     SCENARIOS[s.name] = s
 
 
+# The demo's PD attitude law looks 50 ms ahead under the torque it commands (docs/triggers.md, "A
+# PD law that knows its torque is held"): in event mode the plant holds a torque 0.04-0.3 s, and
+# the plain law (60 s^-2, 12 s^-1) diverges when every torque is held 0.2 s. Periodic mode flies
+# the same law (its RMS is 2.5 % below the plain PD's), so a ratio to periodic compares one law.
+_DEMO_PD = {'lookahead_s': 0.05}
 _CIRCLE = {'start': (0.0, 0.0, 1.0), 'radius': 1.0, 'period': 20.0, 'ramp_s': 4.0}
-# The demo's trigger is what ./quad tune-trigger chose over 120 runs of seed 1 (docs/results.md,
-# "The trade-off"): Girard's dynamic rule on the command low-passed with 40 ms, 0.5 N of thrust
-# and 0.0175 N m per torque, heartbeat after 0.3 s (below the 0.5 s after which a Crazyflie
-# levels itself). The filter is what lets it save 94.7 %: the sensor noise the PD law passes to
-# its torque no longer crosses the band.
+# The demo's trigger is what ./quad tune-trigger chose over 1440 runs of seed 1 with every run
+# within 1.18x periodic (docs/results.md, "The trade-off"): a band of 0.5 N of thrust and
+# 0.0125 N m per torque on the command low-passed with 60 ms, heartbeat after 0.25 s (below the
+# 0.5 s after which a Crazyflie levels itself). The filter keeps the sensor noise the PD law
+# passes to its torque inside the band; the PD's lookahead (_DEMO_PD) keeps the loop stable
+# while a torque is held.
 _DEMO_TRIGGER = {
-    'tau_s': 0.04,
+    'tau_s': 0.06,
     'delta': 0.0,
     'margin_thrust': 0.5,
-    'margin_torque': 0.0175,
-    'theta': 0.3,
+    'margin_torque': 0.0125,
+    'theta': 1.0,
     'beta': 5.0,
     'eta0': 0.0,
     'min_inter_event_s': 0.0,
-    'max_silence_s': 0.3,
+    'max_silence_s': 0.25,
 }
 # Paper 002's RCT cascade: the point ./quad tune-trigger chose within paper 002's steady-state
 # bounds over 10 runs (docs/results.md, "The trade-off"). Its robust filter passes the angle
@@ -130,6 +136,7 @@ _add(
         noise=_LIGHT_NOISE,
         disturbance={'force_std': 0.05, 'hold_s': 0.05},
         reference_params=_CIRCLE,
+        inner_params=_DEMO_PD,
         trigger_params=_DEMO_TRIGGER,
     )
 )
@@ -139,6 +146,7 @@ _add(
         name='rct002_circle',
         outer='rct002',
         inner='rct002',
+        inner_params={},
         description='paper-002 RCT cascade (both loops) on the demo circle, same noise and wind',
         # The demo's former hand-set threshold on the command (0.25 N, 1.6 % of hover; 0.02 N m
         # per torque, at most one send per 0.02 s), kept for the comparison of docs/results.md.

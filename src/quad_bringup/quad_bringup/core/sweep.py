@@ -76,9 +76,9 @@ def _spaced(lo: float, hi: float, n: int) -> tuple[float, ...]:
 
 
 # The grid a trigger gets when the command line gives none for it, sized for the demo's vehicle
-# (paper 002's, hover thrust 15.7 N; its PD attitude loop diverges when every command is held
-# 0.2 s, docs/results.md): thresholds around the ones that matter there and a heartbeat of
-# 0.3 s, below the 0.5 s after which the Crazyflie's commander levels the vehicle. No zero torque
+# (paper 002's, hover thrust 15.7 N; the plain PD attitude loop diverges when every command is
+# held 0.2 s, docs/results.md): thresholds around the ones that matter there and heartbeats of
+# 0.25-0.3 s, below the 0.5 s after which the Crazyflie's commander levels the vehicle. No zero torque
 # margin: without sensor noise a zero band fires on rounding and never lets the heartbeat speak.
 DEFAULT_AXES = {
     'relative': {
@@ -102,12 +102,12 @@ DEFAULT_AXES = {
         'max_silence_s': (0.3,),
     },
     'lowpass': {
-        'tau_s': (0.03, 0.035, 0.04),
+        'tau_s': (0.035, 0.04, 0.05, 0.06),
         'margin_thrust': (0.5,),
-        'margin_torque': (0.0125, 0.015, 0.0175, 0.02, 0.025),
+        'margin_torque': (0.0075, 0.01, 0.0125, 0.015, 0.0175, 0.025),
         'theta': (0.3, 1.0),
         'beta': (5.0,),
-        'max_silence_s': (0.3,),
+        'max_silence_s': (0.25, 0.3),
     },
     'state_error': {'sigma0': (1e-4, 3e-4, 1e-3, 3e-3), 'max_silence_s': (0.3,)},
     'adaptive': {'sigma0': (1e-5, 5e-5, 2e-4, 1e-3), 'max_silence_s': (0.3,)},
