@@ -67,7 +67,7 @@ def _add(s: Scenario) -> None:
 
 
 # The demo's PD attitude law looks 50 ms ahead under the torque it commands (docs/triggers.md, "A
-# PD law that knows its torque is held"): in event mode the plant holds a torque 0.04-0.3 s, and
+# PD law that knows its torque is held"): in event mode the plant holds a torque 0.07-0.25 s, and
 # the plain law (60 s^-2, 12 s^-1) diverges when every torque is held 0.2 s. Periodic mode flies
 # the same law (its RMS is 2.5 % below the plain PD's), so a ratio to periodic compares one law.
 _DEMO_PD = {'lookahead_s': 0.05}
