@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 
 import pytest
@@ -57,3 +58,16 @@ def test_a_node_that_hangs_in_teardown_exits_with_its_code_and_its_stacks(holds_
     assert ('Timeout (0:00:05)!' if holds_gil else 'teardown did not finish in 4 s') in out, out
     assert 'destroy_node' in out  # the stack shows where it hung
     assert took < 9.0, took
+
+
+def test_the_runner_gives_up_on_a_node_whose_destruction_hangs(capsys):
+    from quad_bringup.graph import destroy_within
+
+    released = threading.Event()
+    started = time.monotonic()
+    assert not destroy_within(released.wait, 'a stuck node', wait_s=0.3)
+    assert time.monotonic() - started < 5.0
+    assert 'destroying a stuck node did not finish within 0.3 s' in capsys.readouterr().err
+    released.set()
+    assert destroy_within(lambda: None, 'a node', wait_s=5.0)
+    assert capsys.readouterr().err == ''

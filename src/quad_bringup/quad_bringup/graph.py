@@ -13,6 +13,7 @@ import json
 import os
 import signal
 import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -298,8 +299,28 @@ class GraphClient:
         import rclpy
 
         self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
+        if destroy_within(self.node.destroy_node, 'the graph client'):
+            rclpy.try_shutdown(context=self.context)
+
+
+# Fast DDS 2.14 can deadlock deleting a writer while its event thread expires the lease of a
+# killed peer (eProsima/Fast-DDS issue 6502, seen once here beside four busy processes, 12 s
+# after test_failsafes killed the plant): a runner gives up on such a node rather than hang.
+DESTROY_WAIT_S = 10.0
+
+
+def destroy_within(destroy: Callable[[], None], what: str, wait_s: float = DESTROY_WAIT_S) -> bool:
+    """Run destroy (a node's destroy_node) in a daemon thread; False, with one line on stderr,
+    if it has not returned within wait_s (the node is then left to the process's exit)."""
+    worker = threading.Thread(target=destroy, daemon=True, name=f'destroy {what}')
+    worker.start()
+    worker.join(wait_s)
+    if worker.is_alive():
+        print(
+            f'quad: destroying {what} did not finish within {wait_s:g} s (a DDS deadlock); left behind', file=sys.stderr
+        )
+        return False
+    return True
 
 
 @dataclass
@@ -522,8 +543,8 @@ class MonitorSession:
         self.spinning.clear()
         self.spinner.join(timeout=2.0)
         self.executor.shutdown()
-        self.monitor.destroy_node()
-        rclpy.try_shutdown(context=self.context)
+        if destroy_within(self.monitor.destroy_node, 'the monitor'):
+            rclpy.try_shutdown(context=self.context)
 
 
 class Launch:
