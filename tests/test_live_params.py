@@ -35,8 +35,11 @@ def _refuse_all(view):
 
 
 def _tighten(view):
-    # A tenth of the demo's margins: headless, 53 sends/s instead of 5.0 (seed 1, after 5 s).
-    results = view.client.set('attitude_controller', {'lowpass.margin_thrust': 0.05, 'lowpass.margin_torque': 0.00175})
+    # A fifteenth of the demo's margins: headless, 50 sends/s instead of 5.0 over a 10 s flight
+    # (a tenth gave 31, and 19.5 over the graph beside four busy processes).
+    demo = get_scenario('demo').trigger_params
+    tight = {'lowpass.margin_thrust': demo['margin_thrust'] / 15, 'lowpass.margin_torque': demo['margin_torque'] / 15}
+    results = view.client.set('attitude_controller', tight)
     return view.now(), [r.successful for r in results]
 
 
@@ -72,7 +75,7 @@ def test_param_set_changes_thresholds_and_mode_mid_flight_and_refuses_bad_values
     before = rate(t_tight - 2.0, t_tight)
     tight = rate(t_tight + 0.5, t_periodic)
     periodic = rate(t_periodic + 0.5, arrivals[-1])
-    # Headless: 5.0 sends/s before, 53 after; periodic 100 Hz (a loaded machine may miss
+    # Headless: 5.0 sends/s before, 50 after; periodic 100 Hz (a loaded machine may miss
     # samples, never double them).
     assert tight > 4.0 * before, (before, tight)
     assert periodic > max(60.0, tight + 20.0), (tight, periodic)
