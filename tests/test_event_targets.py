@@ -26,8 +26,9 @@ def test_the_shipped_demo_trigger_saves_most_messages_within_its_tracking_bounds
     # on these 20 runs of seed 2 95.3 % at 1.044x, worst 1.119x.
     s = get_scenario('demo')
     assert s.trigger == 'lowpass' and s.inner_params['lookahead_s'] > 0.0
+    point = sweep.Point(s.trigger, dict(s.trigger_params))
     periodic = sweep.fly_rows(s, None, 20, 2)
-    sc = sweep.score(sweep.fly_rows(s, sweep.Point(s.trigger, dict(s.trigger_params)), 20, 2), periodic)
+    sc = sweep.score(sweep.fly_rows(s, point, 20, 2), periodic)
     assert sc['saving_pct'] >= 95.0
     assert sc['rms_ratio'] <= 1.10 and sc['rms_ratio_max'] <= 1.20
     # The same band on the raw command (no filter) fires on the noise: 88.2 % saved on these runs.
@@ -36,7 +37,6 @@ def test_the_shipped_demo_trigger_saves_most_messages_within_its_tracking_bounds
     assert unfiltered['saving_pct'] < sc['saving_pct'] - 5.0
     # The plain PD law (no lookahead) under the same trigger sends more: 93.2 % saved.
     plain = s.with_changes(inner_params={**s.inner_params, 'lookahead_s': 0.0})
-    point = sweep.Point(s.trigger, dict(s.trigger_params))
     without = sweep.score(sweep.fly_rows(plain, point, 20, 2), sweep.fly_rows(plain, None, 20, 2))
     assert without['saving_pct'] < sc['saving_pct'] - 1.0
 

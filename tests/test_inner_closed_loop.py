@@ -3,15 +3,13 @@ commanded, no drag) against a constant body torque: the steady state each law mu
 derived by hand. At rest the body torque balances directly: a PD on the angles settles at
 e = tau_d / (I kp); a law with integral or robust action removes the error."""
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
+from rigid_attitude import attitude_errors
 
 from quad_attitude_ctl.core.base import make_inner
 from quad_core.vehicles import PAPER002
 from quad_plant.core.disturbances import DisturbanceParams
-from quad_plant.core.dynamics import QuadrotorPlant
 
 TORQUE = np.array([0.002, -0.003, 0.001])  # N m, body frame, from t = 0
 SETPOINT = np.array([[0.1, -0.05, 0.3, PAPER002.hover_thrust]])
@@ -21,20 +19,8 @@ INERTIA = np.array(PAPER002.inertia[:3])
 
 def _fly(name: str, seconds: float = 20.0) -> np.ndarray:
     """Attitude errors (N, 3) while holding SETPOINT from level flight at yaw 0.2."""
-    rigid = replace(PAPER002, actuator='wrench', drag_angular=(0.0, 0.0, 0.0), drag_linear=(0.0, 0.0, 0.0))
     torque = DisturbanceParams(step_torque=tuple(TORQUE), step_torque_time=0.0)
-    plant = QuadrotorPlant(rigid, dt=1e-3, disturbance=torque)
-    plant.reset([0.0, 0.0, 10.0], yaw=0.2)
-    ctl = make_inner(name, PAPER002, {}, PERIOD)
-    ctl.reset(plant.measure(), SETPOINT)
-    errors = []
-    for _ in range(int(seconds / PERIOD)):
-        u = ctl.update(plant.measure(), SETPOINT)
-        ctl.applied(u, np.ones(1, bool))
-        plant.command(u)
-        plant.step(int(round(PERIOD / 1e-3)))
-        errors.append(plant.true_state().euler[0] - SETPOINT[0, :3])
-    return np.array(errors)
+    return attitude_errors(make_inner(name, PAPER002, {}, PERIOD), SETPOINT, seconds, PERIOD, torque)
 
 
 def _settled(errors: np.ndarray) -> np.ndarray:

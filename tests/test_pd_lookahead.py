@@ -1,10 +1,9 @@
 """The PD law evaluated ahead under its own held torque (docs/triggers.md, "A PD law that knows
 its torque is held"): the gains it amounts to, and what they buy when every torque is held."""
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
+from rigid_attitude import attitude_errors
 
 from quad_attitude_ctl.core.base import make_inner
 from quad_attitude_ctl.core.controllers.pd import held_gains
@@ -46,19 +45,7 @@ def test_the_controller_flies_the_gains_of_its_lookahead():
 
 def _largest_error_when_every_torque_is_held(lookahead_s: float, hold_s: float, seconds: float = 6.0) -> float:
     """Largest attitude error of the last second, the torque recomputed and sent every hold_s."""
-    rigid = replace(PAPER002, actuator='wrench', drag_angular=(0.0, 0.0, 0.0), drag_linear=(0.0, 0.0, 0.0))
-    plant = QuadrotorPlant(rigid, dt=1e-3)
-    plant.reset([0.0, 0.0, 10.0], yaw=0.2)
-    ctl = _pd(lookahead_s)
-    ctl.reset(plant.measure(), SETPOINT)
-    errors = []
-    for _ in range(int(seconds / hold_s)):
-        u = ctl.update(plant.measure(), SETPOINT)
-        ctl.applied(u, np.ones(1, bool))
-        plant.command(u)
-        plant.step(int(round(hold_s / 1e-3)))
-        errors.append(np.max(np.abs(plant.true_state().euler[0] - SETPOINT[0, :3])))
-    tail = errors[-int(1.0 / hold_s) :]
+    tail = np.abs(attitude_errors(_pd(lookahead_s), SETPOINT, seconds, hold_s)[-int(1.0 / hold_s) :])
     return float(np.max(tail)) if np.all(np.isfinite(tail)) else np.inf
 
 
