@@ -18,7 +18,7 @@ import time
 import tracemalloc
 from pathlib import Path
 
-from quad_msgs_util.bag.store import BagWriter
+from quad_bag.store import BagWriter
 
 TOPICS = [f'/topic_{k}' for k in range(9)]
 MESSAGE = b'\x00\x01\x00\x00\x05\x00\x00\x00data\x00'

@@ -26,8 +26,8 @@ import sys
 import time
 from pathlib import Path
 
-from quad_bringup.core import sweep
-from quad_bringup.core.scenarios import get_scenario
+from quad_lab.core import sweep
+from quad_lab.core.scenarios import get_scenario
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from run_all import machine

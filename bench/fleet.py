@@ -17,8 +17,8 @@ import os
 import platform
 from pathlib import Path
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.fleet import fly_fleet
+from quad_lab.core.scenarios import get_scenario
+from quad_runner.fleet import fly_fleet
 
 KEEPS_UP = 0.01
 

@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from quad_attitude_ctl.core.controllers.pd import PDAttitude, held_gains
-from quad_bringup.core import sweep
-from quad_bringup.core.scenarios import get_scenario
+from quad_lab.core import sweep
+from quad_lab.core.scenarios import get_scenario
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from run_all import machine

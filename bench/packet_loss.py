@@ -22,7 +22,7 @@ from pathlib import Path
 
 from run_all import machine
 
-from quad_bringup.faults import NetworkError, fly_over_lossy_network
+from quad_testkit.faults import NetworkError, fly_over_lossy_network
 
 
 def main() -> int:

@@ -10,7 +10,7 @@ Back to back (--back-to-back): the synchronous-time pattern without any simulati
 an Odometry (as the plant sends odometry), pong answers with a WrenchStamped (as the attitude
 loop answers with a command) stamped with its receive time, and ping sends the next Odometry
 from the callback that receives the answer. Both sides spin the executor the nodes use
-(quad_msgs_util.node_support.make_executor), with the nodes' QoS. The round trip is then the
+(quad_node_framework.node_support.make_executor), with the nodes' QoS. The round trip is then the
 floor of one synchronous instant; the one-way time is pong's receive stamp minus ping's send.
 """
 
@@ -61,7 +61,7 @@ def pong(domain: int) -> None:
 
 
 def ping(domain: int, rate: float, seconds: float) -> dict:
-    from quad_bringup.graph import graph_env
+    from quad_runner.graph import graph_env
 
     env = graph_env(domain)
     child = subprocess.Popen([sys.executable, __file__, '--role', 'pong', '--domain', str(domain)], env=env)
@@ -113,7 +113,7 @@ def pong_back_to_back(domain: int) -> None:
     from nav_msgs.msg import Odometry
 
     from quad_msgs_util.interfaces import COMMAND_PUB_QOS, STATE_QOS
-    from quad_msgs_util.node_support import make_executor
+    from quad_node_framework.node_support import make_executor
 
     rclpy.init(domain_id=domain)
     node = rclpy.create_node('pong')
@@ -143,9 +143,9 @@ def pong_back_to_back(domain: int) -> None:
 def ping_back_to_back(domain: int, seconds: float) -> dict:
     from nav_msgs.msg import Odometry
 
-    from quad_bringup.graph import graph_env
     from quad_msgs_util.interfaces import COMMAND_QOS, STATE_QOS
-    from quad_msgs_util.node_support import make_executor
+    from quad_node_framework.node_support import make_executor
+    from quad_runner.graph import graph_env
 
     env = graph_env(domain)
     cmd = [sys.executable, __file__, '--role', 'pong', '--back-to-back', '--domain', str(domain)]
@@ -216,7 +216,7 @@ def main() -> None:
         return
     import os
 
-    from quad_bringup.graph import domain_lease
+    from quad_runner.graph import domain_lease
 
     with domain_lease(a.domain) as dom:
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'

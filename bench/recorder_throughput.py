@@ -62,8 +62,8 @@ def cpu_seconds(pid: int) -> float:
 
 
 def run(rate: float, seconds: float) -> dict:
-    from quad_bringup.graph import domain_lease, executable, graph_env
-    from quad_msgs_util.bag.store import read_bag
+    from quad_bag.store import read_bag
+    from quad_runner.graph import domain_lease, executable, graph_env
 
     work = Path(tempfile.mkdtemp(prefix='quad-rec-bench-'))
     with domain_lease() as dom:
@@ -72,7 +72,7 @@ def run(rate: float, seconds: float) -> dict:
         rec = subprocess.Popen(
             prefix
             + [
-                executable('quad_msgs_util', 'recorder'),
+                executable('quad_bag', 'recorder'),
                 '--ros-args',
                 '-p',
                 f'output:={work / "bag"}',

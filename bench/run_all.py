@@ -19,11 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-from quad_bringup.core.lockstep import simulate
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.graph import fly
 from quad_core.vehicles import PAPER002
+from quad_lab.core.lockstep import simulate
+from quad_lab.core.scenarios import get_scenario
 from quad_plant.core.dynamics import QuadrotorPlant
+from quad_runner.graph import fly
 
 HERE = Path(__file__).resolve().parent
 

@@ -16,9 +16,9 @@ import resource
 import sys
 from pathlib import Path
 
-from quad_bringup import mc_runner
-from quad_bringup.core.montecarlo import parse_controllers
-from quad_bringup.core.scenarios import get_scenario
+from quad_lab import mc_runner
+from quad_lab.core.montecarlo import parse_controllers
+from quad_lab.core.scenarios import get_scenario
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from run_all import machine

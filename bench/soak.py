@@ -19,7 +19,7 @@ from pathlib import Path
 
 from run_all import machine
 
-from quad_bringup.soak import RSS_GROWTH_LIMIT_B, fly_soak
+from quad_testkit.soak import RSS_GROWTH_LIMIT_B, fly_soak
 
 
 def main() -> int:

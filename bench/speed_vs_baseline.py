@@ -28,8 +28,8 @@ from run_all import machine
 ROOT = Path(__file__).resolve().parent.parent
 DEMO = """
 import json, statistics, time
-from quad_bringup.core.lockstep import simulate
-from quad_bringup.core.scenarios import get_scenario
+from quad_lab.core.lockstep import simulate
+from quad_lab.core.scenarios import get_scenario
 s = get_scenario('demo')
 simulate(s, 'periodic', duration_s=0.1)  # imports and compilations are not what is measured
 out = {}

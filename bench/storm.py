@@ -2,7 +2,7 @@
 
     ./quad python bench/storm.py [--rates 300,1000] [--repeats 3] [--mode periodic] [--out bench/storm.json]
 
-For each rate, --repeats pairs of 12 s demo flights: one clean, one with quad_bringup.faults'
+For each rate, --repeats pairs of 12 s demo flights: one clean, one with quad_testkit.faults'
 InputStorm (NaN, Inf, huge values, wrong frames and names, stale and future stamps) on
 control, attitude_setpoint, odom and reference at RATE messages/s each, from 3 s to 8 s. Per
 flight: tracking RMS on the true state, the attitude and position loops' missed samples,
@@ -18,9 +18,9 @@ from pathlib import Path
 
 from run_all import machine
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.faults import InputStorm
-from quad_bringup.graph import fly
+from quad_lab.core.scenarios import get_scenario
+from quad_runner.graph import fly
+from quad_testkit.faults import InputStorm
 
 
 def one(mode: str, rate_hz: float | None) -> dict:

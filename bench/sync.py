@@ -24,8 +24,8 @@ import sys
 import time
 from pathlib import Path
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.graph import fly
+from quad_lab.core.scenarios import get_scenario
+from quad_runner.graph import fly
 
 HERE = Path(__file__).resolve().parent
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import rclpy
 
-from quad_bringup.graph import domain_lease, executable, graph_env
+from quad_runner.graph import domain_lease, executable, graph_env
 
 
 @contextmanager

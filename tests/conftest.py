@@ -66,6 +66,7 @@ def fell_after_the_flight(plant: dict) -> bool:
 
 
 sys.path.insert(0, str(Path(__file__).parent))
+sys.path.insert(0, str(ROOT / 'testkit'))  # the fault injectors and soak drivers (not installed)
 
 
 def command_stamps(messages: list) -> list[float]:

@@ -12,8 +12,8 @@ import pytest
 from bagtools import tree_state
 from conftest import run_quad
 
-from quad_bringup.graph import domain_lease, executable, graph_env
-from quad_msgs_util.bag.store import BagWriter, read_bag
+from quad_bag.store import BagWriter, read_bag
+from quad_runner.graph import domain_lease, executable, graph_env
 
 
 def _good_bag(path):
@@ -123,7 +123,7 @@ def test_player_fails_in_one_line(inputs, case):
     before = tree_state(root)
     with domain_lease() as dom:
         out = subprocess.run(
-            [executable('quad_msgs_util', 'player'), '--ros-args', '-p', f'bag:={cases[case]}'],
+            [executable('quad_bag', 'player'), '--ros-args', '-p', f'bag:={cases[case]}'],
             env=graph_env(dom),
             capture_output=True,
             text=True,

@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 from conftest import ROOT
 
-from quad_bringup.cli import main as quad_main
-from quad_bringup.graph import domain_lease, executable, graph_env
-from quad_msgs_util.bag.store import BagWriter, read_bag
+from quad_bag.store import BagWriter, read_bag
+from quad_lab.cli import main as quad_main
+from quad_runner.graph import domain_lease, executable, graph_env
 
 BOUND_S = 30.0  # per reader call; a clean read of this bag takes well under a second
 SEED = 13
@@ -167,7 +167,7 @@ def test_the_player_answers_damaged_bags_in_one_line(fuzzed):
         bag, _ = cases[name]
         with domain_lease() as dom:
             out = subprocess.run(
-                [executable('quad_msgs_util', 'player'), '--ros-args', '-p', f'bag:={bag}']
+                [executable('quad_bag', 'player'), '--ros-args', '-p', f'bag:={bag}']
                 + ['-p', 'rate:=20.0', '-p', 'wait_timeout_s:=0.0'],
                 env=graph_env(dom),
                 capture_output=True,

@@ -4,7 +4,7 @@ and every reader reads it."""
 
 from rosbags.highlevel import AnyReader
 
-from quad_msgs_util.bag.store import BagWriter, read_bag
+from quad_bag.store import BagWriter, read_bag
 
 TOPICS = [f'/t{k}' for k in range(9)]
 

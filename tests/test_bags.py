@@ -17,9 +17,9 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
+from quad_bag.qos import parse_profiles
+from quad_bag.store import read_bag
 from quad_msgs_util import interfaces
-from quad_msgs_util.bag.qos import parse_profiles
-from quad_msgs_util.bag.store import read_bag
 
 pytestmark = pytest.mark.graph
 
@@ -68,7 +68,7 @@ def recorded(tmp_path_factory):
             )
             for t, _ in TOPICS
         }
-        rec = start(dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'topics': [t for t, _ in TOPICS]})
+        rec = start(dom, 'quad_bag', 'recorder', {'output': str(out), 'topics': [t for t, _ in TOPICS]})
         wait_subscribed(node, [t for t, _ in TOPICS], 'recorder', rec)
         sent = {t: [] for t in MAKERS}
         t0 = time.monotonic()
@@ -179,7 +179,7 @@ def test_player_publishes_every_message_in_order_with_the_recorded_timing(record
         node.create_subscription(
             WrenchStamped, '/control', lambda m: got.append((time.monotonic(), m)), interfaces.MONITOR_QOS
         )
-        player = start(dom, 'quad_msgs_util', 'player', {'bag': str(out), 'topics': ['/control']})
+        player = start(dom, 'quad_bag', 'player', {'bag': str(out), 'topics': ['/control']})
         out_text = spin_until_exit(node, player)
     assert player.returncode == 0, out_text
     assert len(got) == len(rec) == COUNTS['/control']
@@ -206,7 +206,7 @@ def test_a_1_khz_topic_recorded_for_10_s_loses_nothing(tmp_path):
     out = tmp_path / 'khz'
     with ros_domain() as (dom, node):
         pub = node.create_publisher(WrenchStamped, '/fast', interfaces.COMMAND_QOS)
-        rec = start(dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'topics': ['/fast']})
+        rec = start(dom, 'quad_bag', 'recorder', {'output': str(out), 'topics': ['/fast']})
         wait_subscribed(node, ['/fast'], 'recorder', rec)
         t0 = time.monotonic()
         n = 10000
@@ -228,9 +228,7 @@ def test_sigkill_then_repair_gives_a_finished_copy_with_every_complete_chunk(tmp
     out = tmp_path / 'killed'
     with ros_domain() as (dom, node):
         pub = node.create_publisher(WrenchStamped, '/control', interfaces.COMMAND_QOS)
-        rec = start(
-            dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'topics': ['/control'], 'flush_period_s': 0.2}
-        )
+        rec = start(dom, 'quad_bag', 'recorder', {'output': str(out), 'topics': ['/control'], 'flush_period_s': 0.2})
         wait_subscribed(node, ['/control'], 'recorder', rec)
         for k in range(300):
             pub.publish(_wrench(k))
@@ -279,7 +277,7 @@ def _play(out, params: dict, topics=('/control', '/attitude_setpoint', '/odom'),
             node.create_subscription(
                 Clock, '/clock', lambda m: clocks.append(m.clock.sec * 10**9 + m.clock.nanosec), 100
             )
-        player = start(dom, 'quad_msgs_util', 'player', {'bag': str(out), **params})
+        player = start(dom, 'quad_bag', 'player', {'bag': str(out), **params})
         if until is None:
             text = spin_until_exit(node, player)
         else:
@@ -343,7 +341,7 @@ def test_recorder_on_simulated_time_logs_the_sim_clock_and_honours_exclude(tmp_p
         clock = node.create_publisher(Clock, '/clock', 10)
         control = node.create_publisher(WrenchStamped, '/control', interfaces.COMMAND_QOS)
         odom = node.create_publisher(Odometry, '/odom', interfaces.STATE_QOS)
-        rec = start(dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'use_sim_time': True, 'exclude': ['/odom']})
+        rec = start(dom, 'quad_bag', 'recorder', {'output': str(out), 'use_sim_time': True, 'exclude': ['/odom']})
         wait_subscribed(node, ['/clock'], 'recorder', rec)
 
         def tick(sec: int) -> None:
@@ -395,7 +393,7 @@ def test_the_recorder_counts_what_was_sent_before_it_matched_and_reports_its_pub
         for k in range(50):
             pub.publish(_wrench(k))
         params = {'output': str(out), 'topics': ['/late'], 'types': ['geometry_msgs/msg/WrenchStamped']}
-        rec = start(dom, 'quad_msgs_util', 'recorder', {**params, 'stats_path': str(stats_path)})
+        rec = start(dom, 'quad_bag', 'recorder', {**params, 'stats_path': str(stats_path)})
         from rclpy.executors import SingleThreadedExecutor
 
         ex = SingleThreadedExecutor(context=node.context)

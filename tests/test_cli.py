@@ -25,8 +25,8 @@ def test_sim_json_has_the_shared_keys():
     for key in ('sent', 'events', 'heartbeats', 'min_inter_event_s', 'mean_inter_event_s'):
         assert key in r['control']
     # The CLI prints what the lockstep computes: the same run through the library.
-    from quad_bringup.core.lockstep import simulate
-    from quad_bringup.core.scenarios import get_scenario
+    from quad_lab.core.lockstep import simulate
+    from quad_lab.core.scenarios import get_scenario
 
     direct = simulate(get_scenario('demo'), 'event', duration_s=4.0).report()
     assert r['control'] == direct['control'] and r['tracking']['rms_m'] == direct['tracking']['rms_m']
@@ -65,8 +65,8 @@ def test_bad_arguments_fail_before_anything_runs_with_the_culprit_named(args, na
 
 
 def test_demo_names_a_node_that_failed_and_shows_the_end_of_its_log(tmp_path, capsys):
-    from quad_bringup.cli.demo import report_failed_nodes
-    from quad_bringup.graph import Flight
+    from quad_runner.cli.demo import report_failed_nodes
+    from quad_runner.graph import Flight
 
     (tmp_path / 'plant.log').write_text('started\nTraceback (most recent call last):\nRCLError: refused\n')
     flight = Flight({}, {'attitude_controller': 0, 'plant': 1}, {}, tmp_path)

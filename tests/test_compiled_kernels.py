@@ -13,8 +13,8 @@ from quad_core import compiled
 
 CHUNK = """
 import json, sys
-from quad_bringup.core import montecarlo as mc
-from quad_bringup.core.scenarios import get_scenario
+from quad_lab.core import montecarlo as mc
+from quad_lab.core.scenarios import get_scenario
 from quad_core import compiled
 s = get_scenario(sys.argv[1])
 arrays = mc.run_chunk(s, s.outer, s.inner, mc.draw(12, 3), 3, 0, sys.argv[3], duration_s=float(sys.argv[2]))

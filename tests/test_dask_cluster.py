@@ -18,10 +18,10 @@ import numpy as np
 import pytest
 from conftest import run_quad
 
-from quad_bringup import mc_runner
-from quad_bringup.chunk_backends import BackendError, run_chunks
-from quad_bringup.core import montecarlo as mc
-from quad_bringup.core.scenarios import get_scenario
+from quad_lab import mc_runner
+from quad_lab.chunk_backends import BackendError, run_chunks
+from quad_lab.core import montecarlo as mc
+from quad_lab.core.scenarios import get_scenario
 
 DASK = str(Path(sys.executable).with_name('dask'))
 RUNS, SEED, DURATION_S = 200, 7, 3.0

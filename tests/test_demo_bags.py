@@ -41,8 +41,8 @@ def test_demo_records_both_flights_and_builds_its_table_from_the_bags(tmp_path):
 
 
 def test_demo_on_synchronous_time_sends_what_the_headless_run_sends(tmp_path):
-    from quad_bringup.core.lockstep import simulate
-    from quad_bringup.core.scenarios import get_scenario
+    from quad_lab.core.lockstep import simulate
+    from quad_lab.core.scenarios import get_scenario
 
     out = run_quad('demo', '--sync', '--duration', '6', '--out', str(tmp_path / 'demo'), '--json', timeout=300)
     assert out.returncode == 0, out.stderr[-3000:]

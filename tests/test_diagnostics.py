@@ -5,9 +5,9 @@ keeps it in the bag (README, "Topics")."""
 import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.graph import fly
-from quad_msgs_util.bag.store import iter_decoded, read_bag
+from quad_bag.store import iter_decoded, read_bag
+from quad_lab.core.scenarios import get_scenario
+from quad_runner.graph import fly
 
 pytestmark = pytest.mark.graph
 

@@ -9,9 +9,9 @@ import subprocess
 import pytest
 from conftest import longest_stamp_gap
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.graph import fly
-from quad_msgs_util.bag.store import read_bag, repair
+from quad_bag.store import read_bag, repair
+from quad_lab.core.scenarios import get_scenario
+from quad_runner.graph import fly
 
 
 @pytest.fixture

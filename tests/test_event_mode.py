@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from quad_attitude_ctl.core.triggers import make_trigger
-from quad_bringup.core.lockstep import simulate
-from quad_bringup.core.scenarios import get_scenario
+from quad_lab.core.lockstep import simulate
+from quad_lab.core.scenarios import get_scenario
 
 
 @pytest.fixture(scope='module')

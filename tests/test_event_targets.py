@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from conftest import run_quad
 
-from quad_bringup.core import sweep
-from quad_bringup.core.scenarios import get_scenario
+from quad_lab.core import sweep
+from quad_lab.core.scenarios import get_scenario
 
 
 def _event_and_periodic(name, runs, draws=False, duration_s=None):

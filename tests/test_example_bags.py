@@ -10,9 +10,9 @@ import pytest
 from bagtools import ros_domain, start, stop, wait_subscribed
 from conftest import ROOT, run_quad
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_msgs_util.bag.qos import parse_profiles
-from quad_msgs_util.bag.store import read_bag
+from quad_bag.qos import parse_profiles
+from quad_bag.store import read_bag
+from quad_lab.core.scenarios import get_scenario
 
 PERIODIC, EVENT = ROOT / 'bags' / 'demo' / 'periodic', ROOT / 'bags' / 'demo' / 'event'
 
@@ -92,7 +92,7 @@ def test_recorder_records_every_topic_as_it_appears_with_the_offered_qos(tmp_pat
 
     out = tmp_path / 'all'
     with ros_domain() as (dom, node):
-        rec = start(dom, 'quad_msgs_util', 'recorder', {'output': str(out), 'discovery_period_s': 0.1})
+        rec = start(dom, 'quad_bag', 'recorder', {'output': str(out), 'discovery_period_s': 0.1})
         time.sleep(1.5)
         pub = node.create_publisher(WrenchStamped, '/late_best_effort', qos_profile_sensor_data)
         wait_subscribed(node, ['/late_best_effort'], 'recorder', rec)

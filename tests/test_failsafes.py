@@ -10,12 +10,12 @@ import pytest
 import yaml
 from conftest import flew_to_the_end, kill_node, restart_node, run_quad
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.graph import fly
-from quad_bringup.launch_checks import check_params_file
+from quad_bag import report
+from quad_bag.store import iter_decoded, read_bag
+from quad_cascade.launch_checks import check_params_file
 from quad_core.params import ParameterError
-from quad_msgs_util.bag import report
-from quad_msgs_util.bag.store import iter_decoded, read_bag
+from quad_lab.core.scenarios import get_scenario
+from quad_runner.graph import fly
 
 SLACK_S = 0.5  # a loaded machine's scheduling delay on top of a timeout
 

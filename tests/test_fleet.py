@@ -6,10 +6,10 @@ import json
 import pytest
 from conftest import flew_to_the_end, run_quad
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.fleet import fly_fleet
-from quad_msgs_util.bag import report
-from quad_msgs_util.bag.store import iter_decoded, read_bag
+from quad_bag import report
+from quad_bag.store import iter_decoded, read_bag
+from quad_lab.core.scenarios import get_scenario
+from quad_runner.fleet import fly_fleet
 
 pytestmark = pytest.mark.graph
 

@@ -54,7 +54,7 @@ def test_player_plays_a_foreign_bag(foreign_bag):
         node.create_subscription(
             WrenchStamped, '/control', lambda m: got.append(m.wrench.force.z), interfaces.MONITOR_QOS
         )
-        player = start(dom, 'quad_msgs_util', 'player', {'bag': str(foreign_bag), 'rate': 4.0})
+        player = start(dom, 'quad_bag', 'player', {'bag': str(foreign_bag), 'rate': 4.0})
         log = spin_until_exit(node, player)
     assert player.returncode == 0, log
     assert got == [10.0 + k for k in range(100)]

@@ -8,7 +8,7 @@ import json
 
 from conftest import ROOT
 
-from quad_bringup.graph import RECORDED
+from quad_runner.graph import RECORDED
 
 LAYOUT = ROOT / 'docs' / 'foxglove' / 'quad_cascade_layout.json'
 

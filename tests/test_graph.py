@@ -19,9 +19,9 @@ import math
 import numpy as np
 import pytest
 
-from quad_bringup.core.lockstep import simulate
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.graph import fly
+from quad_lab.core.lockstep import simulate
+from quad_lab.core.scenarios import get_scenario
+from quad_runner.graph import fly
 
 pytestmark = pytest.mark.graph
 

@@ -14,10 +14,10 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.graph import domain_lease, executable, fly, graph_env
 from quad_core.state import RefSample
+from quad_lab.core.scenarios import get_scenario
 from quad_msgs_util import interfaces
+from quad_runner.graph import domain_lease, executable, fly, graph_env
 
 pytestmark = pytest.mark.graph
 
@@ -57,7 +57,7 @@ def test_one_process_hosts_the_three_nodes_under_a_namespace(tmp_path):
 def test_a_bad_parameter_of_a_composed_node_names_the_node(tmp_path):
     with domain_lease() as dom:
         out = subprocess.run(
-            [executable('quad_bringup', 'vehicle'), '--ros-args', '-p', 'plant:physics_dt:=-5.0'],
+            [executable('quad_cascade', 'vehicle'), '--ros-args', '-p', 'plant:physics_dt:=-5.0'],
             env=graph_env(dom),
             capture_output=True,
             text=True,

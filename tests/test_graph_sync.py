@@ -13,9 +13,9 @@ import pytest
 
 from quad_attitude_ctl.core.inner_loop import InnerLoop
 from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, NONE
-from quad_bringup.core.lockstep import simulate
-from quad_bringup.core.scenarios import SCENARIOS, get_scenario
-from quad_bringup.graph import fly
+from quad_lab.core.lockstep import simulate
+from quad_lab.core.scenarios import SCENARIOS, get_scenario
+from quad_runner.graph import fly
 
 pytestmark = pytest.mark.graph
 
@@ -129,8 +129,8 @@ def test_the_nodes_may_start_in_any_order(tmp_path):
 @pytest.mark.parametrize('mode', ['periodic', 'event'])
 def test_the_bag_of_a_sync_flight_holds_the_headless_commands(mode, tmp_path):
     """Recorded over the topics, message for message: the instants and values the headless run sent."""
-    from quad_msgs_util.bag.report import flight_data
-    from quad_msgs_util.bag.store import read_bag
+    from quad_bag.report import flight_data
+    from quad_bag.store import read_bag
 
     s = get_scenario('demo')
     f = fly(s, mode, 2.0, workdir=tmp_path / 'work', sync=True, record=tmp_path / 'bag')
@@ -144,7 +144,7 @@ def test_the_bag_of_a_sync_flight_holds_the_headless_commands(mode, tmp_path):
 
 
 def test_one_process_flies_the_headless_run(tmp_path):
-    # The three nodes composed in one process (quad_bringup vehicle) keep the barrier's order.
+    # The three nodes composed in one process (quad_cascade vehicle) keep the barrier's order.
     s = get_scenario('demo')
     f = fly(s, 'event', 3.0, workdir=tmp_path, sync=True, one_process=True)
     assert set(f.exit_codes) == {'vehicle'}
@@ -158,8 +158,8 @@ def test_a_finished_sync_flight_repeats_its_last_clock_for_readers_that_lost_it(
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
 
-    from quad_bringup.graph import GraphClient, Launch, domain_lease, graph_env, node_commands, stop, write_parameters
     from quad_msgs_util import interfaces
+    from quad_runner.graph import GraphClient, Launch, domain_lease, graph_env, node_commands, stop, write_parameters
 
     s, stop_s = get_scenario('demo'), 0.2
     alone = {  # no runner's monitor here: each loop's output has one reader, the plant two

@@ -13,11 +13,11 @@ import pytest
 from quad_attitude_ctl.core.base import make_inner
 from quad_attitude_ctl.core.inner_loop import InnerLoop
 from quad_attitude_ctl.core.triggers import NONE, make_trigger
-from quad_bringup.core.lockstep import simulate
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.graph import domain_lease, graph_env
-from quad_bringup.node_params import node_parameters
 from quad_core.vehicles import get_vehicle
+from quad_lab.core.lockstep import simulate
+from quad_lab.core.scenarios import get_scenario
+from quad_lab.node_params import node_parameters
+from quad_runner.graph import domain_lease, graph_env
 
 DURATION_S = 4.0
 

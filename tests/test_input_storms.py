@@ -10,10 +10,10 @@ import time
 import pytest
 from conftest import flew_to_the_end
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.faults import STORM_TOPICS, InputStorm
-from quad_bringup.graph import domain_lease, fly
+from quad_lab.core.scenarios import get_scenario
 from quad_msgs_util import interfaces
+from quad_runner.graph import domain_lease, fly
+from quad_testkit.faults import STORM_TOPICS, InputStorm
 
 STORM_HZ = 1000.0
 STORM_START_S = 3.0  # to start a storm process and let it be discovered, generously
@@ -123,7 +123,7 @@ def test_a_storm_on_wall_time_is_dropped_and_counted_and_the_flight_goes_on(tmp_
 def _diagnostic_errors(bag_dir):
     from diagnostic_msgs.msg import DiagnosticStatus
 
-    from quad_msgs_util.bag.store import iter_decoded, read_bag
+    from quad_bag.store import iter_decoded, read_bag
 
     out = set()
     for _, msg in iter_decoded(read_bag(bag_dir), '/diagnostics'):

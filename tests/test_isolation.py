@@ -5,10 +5,10 @@ import threading
 
 import pytest
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.faults import InputStorm
-from quad_bringup.graph import domain_lease, fly
+from quad_lab.core.scenarios import get_scenario
 from quad_msgs_util import interfaces
+from quad_runner.graph import domain_lease, fly
+from quad_testkit.faults import InputStorm
 
 
 class Listener:

@@ -10,8 +10,9 @@ from pathlib import Path
 import pytest
 from ament_index_python.packages import get_package_share_directory
 
-from quad_bringup.core.scenarios import SCENARIOS, get_scenario
-from quad_bringup.graph import domain_lease, executable, graph_env
+from quad_cascade.nodes import CASCADE, RECORDER
+from quad_lab.core.scenarios import SCENARIOS, get_scenario
+from quad_runner.graph import domain_lease, executable, graph_env
 
 SHARE = Path(get_package_share_directory('quad_bringup'))
 
@@ -20,7 +21,7 @@ SHARE = Path(get_package_share_directory('quad_bringup'))
 @pytest.mark.parametrize('scenario', sorted(SCENARIOS))
 def test_shipped_parameter_files_are_the_scenarios(scenario, mode, capsys):
     """scenario:=S mode:=M of the launch files picks config/S_M.yaml: ./quad params of it."""
-    from quad_bringup.cli import main
+    from quad_lab.cli import main
 
     assert main(['params', '--scenario', scenario, '--mode', mode, '--namespace', '**']) == 0
     shipped = (SHARE / 'config' / f'{scenario}_{mode}.yaml').read_text()
@@ -39,19 +40,20 @@ def _declared_params(node: str) -> set[str]:
     return {line.split('`')[1] for line in table.splitlines() if line.startswith('| `')} | {'use_sim_time'}
 
 
-def test_launch_file_starts_the_installed_executables_with_parameters_they_declare():
+def test_launch_file_starts_the_nodes_of_the_one_list_with_parameters_they_declare():
+    """Every Node() of the launch file takes package, executable and name from a NodeSpec of
+    quad_cascade.nodes (no literal: a node listed a second time here fails), each installed."""
     calls = [n for n in ast.walk(_python_launch()) if isinstance(n, ast.Call) and getattr(n.func, 'id', '') == 'Node']
-    found = {(kw_value(c, 'package'), kw_value(c, 'executable')): c for c in calls}
-    assert set(found) == {
-        ('quad_plant', 'plant'),
-        ('quad_position_ctl', 'position_controller'),
-        ('quad_attitude_ctl', 'attitude_controller'),
-        ('quad_msgs_util', 'recorder'),
-    }
-    for (pkg, exe), call in found.items():
-        assert os.access(executable(pkg, exe), os.X_OK)
-        keys = {k.value for d in ast.walk(call) if isinstance(d, ast.Dict) for k in d.keys}
-        assert keys <= _declared_params(kw_value(call, 'name')), (exe, keys)
+    assert len(calls) == 2  # the cascade's nodes, in a loop over CASCADE, and the recorder
+    for call in calls:
+        for field in ('package', 'executable', 'name'):
+            value = next(k.value for k in call.keywords if k.arg == field)
+            assert isinstance(value, ast.Attribute) and value.attr == field, ast.unparse(value)
+    for spec in (*CASCADE, RECORDER):
+        assert os.access(executable(spec.package, spec.executable), os.X_OK), spec
+    literal_keys = {k.value for d in ast.walk(_python_launch()) if isinstance(d, ast.Dict) for k in d.keys if k}
+    declared = set().union(*(_declared_params(spec.name) for spec in (*CASCADE, RECORDER)))
+    assert literal_keys - {spec.name for spec in CASCADE} <= declared, literal_keys
 
 
 def _launch_args_py() -> set[str]:
@@ -96,10 +98,6 @@ def test_xml_launch_file_takes_the_same_arguments_and_includes_the_python_one():
             assert Path(resolved).is_file(), resolved
 
 
-def kw_value(call, name):
-    return next(k.value.value for k in call.keywords if k.arg == name)
-
-
 @pytest.mark.graph
 def test_parameter_file_applies_under_any_namespace():
     with domain_lease() as dom:
@@ -124,7 +122,7 @@ def test_parameter_file_applies_under_any_namespace():
 def test_the_launch_file_checks_the_heartbeat_of_its_parameter_file_before_it_starts(mode):
     """launch is not on PyPI: the check it runs (an OpaqueFunction) is called here on the shipped
     files, and the launch file is read to see that it runs it, before the nodes."""
-    from quad_bringup.launch_checks import check_params_file
+    from quad_cascade.launch_checks import check_params_file
 
     check_params_file(str(SHARE / 'config' / f'demo_{mode}.yaml'), mode)
     tree = ast.parse((SHARE / 'launch' / 'cascade.launch.py').read_text())

@@ -1,6 +1,7 @@
-"""The package layout a maintainer relies on (docs/architecture.md): every ``core`` and all of
-quad_core are pure numpy, the controllers do not depend on the plant, quad_core installs alone,
-and nothing cites a file that is not in the repository."""
+"""The package layout a maintainer relies on (docs/architecture.md, "Where things live"): every
+``core``, all of quad_core and all of quad_lab are ROS-free, each package does one job and
+imports only what its job needs, the node list and the parameter rule exist once, quad_core
+installs alone, and nothing cites a file that is not in the repository."""
 
 import ast
 import re
@@ -33,7 +34,7 @@ def _imports(path: Path) -> list[str]:
 
 def test_every_code_package_has_a_pure_core():
     names = {d.parent.name for d in PURE_DIRS}
-    assert {'quad_core', 'quad_plant', 'quad_position_ctl', 'quad_attitude_ctl', 'quad_bringup'} <= names
+    assert {'quad_core', 'quad_plant', 'quad_position_ctl', 'quad_attitude_ctl', 'quad_lab'} <= names
 
 
 def test_no_pure_module_names_rclpy_or_ros_messages():
@@ -68,9 +69,134 @@ def test_controllers_and_messages_do_not_depend_on_the_plant(package):
     assert 'quad_plant' not in deps and 'quad_core' in deps
 
 
+PACKAGES = sorted(p.name for p in (ROOT / 'src').iterdir() if (p / 'package.xml').is_file())
+NODE_PACKAGES = ('quad_plant', 'quad_position_ctl', 'quad_attitude_ctl')
+
+
+def _source_files(package: str) -> list[Path]:
+    """The installed Python of a package: its sources without its tests."""
+    return [p for p in sorted((ROOT / 'src' / package).rglob('*.py')) if 'test' not in p.relative_to(ROOT).parts[2:-1]]
+
+
+def _imported_packages(package: str) -> dict[str, Path]:
+    """Top-level names the package imports anywhere in its sources -> a file that imports it."""
+    out = {}
+    for path in _source_files(package):
+        for name in _imports(path):
+            out.setdefault(name.split('.')[0], path)
+    return out
+
+
+@pytest.mark.parametrize('package', PACKAGES)
+def test_no_installed_package_imports_the_test_kit(package):
+    """Fault injectors and soak drivers exist for tests and benches (testkit/), not the product."""
+    imported = _imported_packages(package)
+    assert 'quad_testkit' not in imported, imported.get('quad_testkit')
+
+
+@pytest.mark.parametrize('package', [*NODE_PACKAGES, 'quad_msgs_util', 'quad_node_framework'])
+def test_node_packages_import_no_runner_lab_bag_or_composition(package):
+    imported = _imported_packages(package)
+    for above in ('quad_runner', 'quad_lab', 'quad_bag', 'quad_cascade', 'quad_bringup', 'quad_testkit'):
+        assert above not in imported, f'{imported[above]} imports {above}'
+
+
+def test_quad_bringup_holds_launch_and_config_only():
+    base = ROOT / 'src/quad_bringup'
+    allowed = ('package.xml', 'setup.py', 'setup.cfg', 'resource/*', 'launch/*.launch.py', 'launch/*.launch.xml')
+    for path in base.rglob('*'):
+        if path.is_file() and '__pycache__' not in path.parts:
+            rel = path.relative_to(base)
+            assert any(rel.match(a) for a in allowed) or rel.match('config/*.yaml'), rel
+
+
+def test_no_package_holds_more_than_a_third_of_the_source_lines():
+    lines = {p: sum(len(f.read_text().splitlines()) for f in _source_files(p)) for p in PACKAGES}
+    total = sum(lines.values())
+    for package, n in lines.items():
+        assert n <= total / 3, f'{package}: {n} of {total} source lines'
+
+
+def test_the_lab_imports_no_ros():
+    """quad_lab is the ROS-free experiment platform: importing every module of it (its own
+    commands included) loads no rclpy and no message package."""
+    base = ROOT / 'src/quad_lab'
+    modules = [
+        '.'.join(p.relative_to(base).with_suffix('').parts).removesuffix('.__init__') for p in _source_files('quad_lab')
+    ]
+    modules = [m for m in modules if m != 'setup' and not m.endswith('__main__')]
+    code = (
+        'import importlib, sys\n'
+        f'for m in {modules!r}: importlib.import_module(m)\n'
+        'print(",".join(sorted(m for m in sys.modules if m.split(".")[0] == "rclpy" or m.endswith("_msgs"))))'
+    )
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == '', out.stdout
+    assert 'quad_lab.core.lockstep' in modules and 'quad_lab.cli.sim' in modules
+
+
+def _string_constants(node: ast.AST) -> set[str]:
+    """The strings of a tuple, list or set literal (a dict keyed by node names is a parameter
+    table, not a list of nodes to start)."""
+    elts = getattr(node, 'elts', [])
+    return {e.value for e in elts if isinstance(e, ast.Constant) and isinstance(e.value, str)}
+
+
+def test_the_cascade_nodes_are_listed_once():
+    """quad_cascade/nodes.py is the one list of the cascade's nodes: no other source of the
+    product names a node's package and executable together (a launch file that starts a node not
+    taken from the list, say) or lists all of the cascade's nodes."""
+    from quad_cascade.nodes import BAG_NODES, CASCADE, VEHICLE
+
+    one_list = ROOT / 'src/quad_cascade/quad_cascade/nodes.py'
+    names = {spec.name for spec in CASCADE}
+    pairs = {(spec.package, spec.executable) for spec in (*CASCADE, *BAG_NODES, VEHICLE)}
+    sources = [p for pkg in PACKAGES for p in _source_files(pkg)] + sorted((ROOT / 'src').glob('*/launch/*.py'))
+    for path in sources:
+        if path == one_list:
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call):
+                found = [k.value for k in node.keywords] + list(node.args)
+                found = {v.value for v in found if isinstance(v, ast.Constant) and isinstance(v.value, str)}
+            else:
+                found = _string_constants(node)
+            assert not names <= found, f'{path.relative_to(ROOT)}:{node.lineno} lists the cascade'
+            assert not any({a, b} <= found for a, b in pairs), f'{path.relative_to(ROOT)}:{node.lineno} names a node'
+    assert [s.name for s in CASCADE] == ['plant', 'attitude_controller', 'position_controller']  # start order
+
+
+def test_a_parameter_rule_is_read_in_one_place():
+    """The range, choices and length of a parameter are checked by quad_core.params.check_value
+    alone; the other modules that read a field's rule describe it (the node's descriptor, the
+    docs table) or test it (the contract helper), and none compares against it."""
+    readers = {
+        'src/quad_core/quad_core/params.py',
+        'src/quad_core/quad_core/testing.py',
+        'src/quad_node_framework/quad_node_framework/node_support.py',
+        'src/quad_runner/quad_runner/describe.py',
+    }
+    rule = re.compile(r"\[\s*'(lo|hi|choices|length)'\s*\]|\.get\(\s*'(lo|hi|choices|length)'")
+    for package in PACKAGES:
+        for path in _source_files(package):
+            rel = str(path.relative_to(ROOT))
+            if rule.search(path.read_text()):
+                assert rel in readers, f'{rel} reads a parameter rule: check it with quad_core.params.check_value'
+
+
+def test_the_layout_table_of_the_docs_is_the_tree():
+    """docs/architecture.md's "Where things live" names each package under src/ once."""
+    text = (ROOT / 'docs/architecture.md').read_text().split('### Where things live', 1)[1].split('\n## ', 1)[0]
+    rows = re.findall(r'^\| `([a-z_]+)` \|', text, flags=re.M)
+    assert sorted(rows) == PACKAGES and len(rows) == len(set(rows)), rows
+    assert (ROOT / 'testkit/quad_testkit').is_dir() and 'testkit/quad_testkit/' in text
+
+
 def test_quad_core_declares_no_ros_dependency():
     deps = [e.text for e in ET.parse(ROOT / 'src/quad_core/package.xml').getroot() if e.tag.endswith('depend')]
-    assert set(deps) <= {'python3-numpy', 'python3-numba', 'python3-pytest'}, deps  # none of them ROS
+    assert set(deps) <= {'python3-numpy', 'python3-numba', 'python3-pytest', 'python3-hypothesis'}, (
+        deps
+    )  # none of them ROS
 
 
 def test_sources_cite_only_files_in_the_repository():

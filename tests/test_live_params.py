@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.graph import fly
-from quad_msgs_util.bag import report
-from quad_msgs_util.bag.store import read_bag
+from quad_bag import report
+from quad_bag.store import read_bag
+from quad_lab.core.scenarios import get_scenario
+from quad_runner.graph import fly
 
 pytestmark = pytest.mark.graph
 

@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 from conftest import run_quad
 
-from quad_bringup import mc_runner
-from quad_bringup.core import montecarlo as mc
-from quad_bringup.core.lockstep import simulate
-from quad_bringup.core.scenarios import get_scenario
 from quad_core import metrics
 from quad_core.vehicles import get_vehicle
+from quad_lab import mc_runner
+from quad_lab.core import montecarlo as mc
+from quad_lab.core.lockstep import simulate
+from quad_lab.core.scenarios import get_scenario
 
 
 def test_draws_are_uniform_within_50_percent_and_reproducible():

@@ -11,22 +11,17 @@ from pathlib import Path
 import pytest
 from conftest import run_quad
 
-from quad_bringup.graph import domain_lease, executable, graph_env
+from quad_cascade.nodes import cascade_node
+from quad_runner.graph import domain_lease, executable, graph_env
 
 pytestmark = pytest.mark.graph
 
-NODES = {
-    'plant': ('quad_plant', 'plant'),
-    'position_controller': ('quad_position_ctl', 'position_controller'),
-    'attitude_controller': ('quad_attitude_ctl', 'attitude_controller'),
-}
-
 
 def _run(node: str, *params: str, timeout: float = 30) -> subprocess.CompletedProcess:
-    pkg, exe = NODES[node]
+    spec = cascade_node(node)
     with domain_lease() as dom:
         return subprocess.run(
-            [executable(pkg, exe), '--ros-args', *[a for p in params for a in ('-p', p)]],
+            [executable(spec.package, spec.executable), '--ros-args', *[a for p in params for a in ('-p', p)]],
             env=graph_env(dom),
             capture_output=True,
             text=True,
@@ -117,7 +112,7 @@ def test_every_installed_executable_starts_and_stops_cleanly(tmp_path):
     from conftest import ROOT
 
     found = _installed_executables()
-    assert ('quad_bringup', 'vehicle') in found and ('quad_msgs_util', 'player') in found and len(found) == 7
+    assert ('quad_cascade', 'vehicle') in found and ('quad_bag', 'player') in found and len(found) == 7
     args = {
         'recorder': ['--ros-args', '-p', f'output:={tmp_path / "rec"}'],
         'player': ['--ros-args', '-p', f'bag:={ROOT / "bags" / "demo" / "event"}', '-p', 'loop:=true'],

@@ -10,7 +10,7 @@ import json
 
 import pytest
 
-from quad_bringup.faults import NetworkError, fly_over_lossy_network
+from quad_testkit.faults import NetworkError, fly_over_lossy_network
 
 pytestmark = pytest.mark.graph
 

@@ -7,10 +7,10 @@ state is checked from 10 s), about 8 s per case here."""
 import numpy as np
 import pytest
 
-from quad_bringup.core.lockstep import simulate
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.reproduce import settling_000
 from quad_core.rise import RULES_BETA, RULES_K, RiseChannels, fuzzy_gains
+from quad_lab.core.lockstep import simulate
+from quad_lab.core.scenarios import get_scenario
+from quad_lab.reproduce import settling_000
 
 DURATION_S = 15.0
 

@@ -6,8 +6,8 @@ One deterministic run (the 1000-run Monte Carlo is tests/test_montecarlo.py and 
 import numpy as np
 import pytest
 
-from quad_bringup.core.lockstep import simulate
-from quad_bringup.core.scenarios import get_scenario
+from quad_lab.core.lockstep import simulate
+from quad_lab.core.scenarios import get_scenario
 
 
 @pytest.fixture(scope='module')

@@ -6,8 +6,8 @@ Full 200 s scenario (about 12 s per run here)."""
 import numpy as np
 import pytest
 
-from quad_bringup.core.lockstep import simulate
-from quad_bringup.core.scenarios import get_scenario
+from quad_lab.core.lockstep import simulate
+from quad_lab.core.scenarios import get_scenario
 
 PAPER_STEADY_STATE_M = (0.2, 0.3, 0.04)
 

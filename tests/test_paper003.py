@@ -8,10 +8,10 @@ import pytest
 
 from quad_attitude_ctl.core.base import make_inner
 from quad_attitude_ctl.core.triggers import make_trigger
-from quad_bringup.core.lockstep import simulate
-from quad_bringup.core.scenarios import get_scenario
 from quad_core.testing import perturbed_measurement
 from quad_core.vehicles import PAPER003
+from quad_lab.core.lockstep import simulate
+from quad_lab.core.scenarios import get_scenario
 
 
 @pytest.fixture(scope='module')

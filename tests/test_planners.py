@@ -8,10 +8,10 @@ from conftest import flew_to_the_end
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.graph import fly
-from quad_msgs_util.bag import report
-from quad_msgs_util.bag.store import iter_decoded, read_bag
+from quad_bag import report
+from quad_bag.store import iter_decoded, read_bag
+from quad_lab.core.scenarios import get_scenario
+from quad_runner.graph import fly
 
 pytestmark = pytest.mark.graph
 

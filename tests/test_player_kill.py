@@ -11,13 +11,13 @@ import pytest
 from conftest import kill_node, restart_node
 from rclpy.serialization import serialize_message
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.graph import executable, fly
+from quad_bag import report
+from quad_bag.qos import profile_dict
+from quad_bag.store import BagWriter, iter_decoded, read_bag
 from quad_core.state import RefSample
+from quad_lab.core.scenarios import get_scenario
 from quad_msgs_util import interfaces
-from quad_msgs_util.bag import report
-from quad_msgs_util.bag.qos import profile_dict
-from quad_msgs_util.bag.store import BagWriter, iter_decoded, read_bag
+from quad_runner.graph import executable, fly
 
 pytestmark = pytest.mark.graph
 
@@ -58,7 +58,7 @@ def test_a_killed_player_holds_the_vehicle_and_its_restart_hands_the_reference_b
     planner = tmp_path / 'planner'
     _planner_bag(planner, 40.0)
     # The position loop, the flight's monitor and the recorder subscribe to the reference.
-    player = [executable('quad_msgs_util', 'player'), '--ros-args', '-p', f'bag:={planner}']
+    player = [executable('quad_bag', 'player'), '--ros-args', '-p', f'bag:={planner}']
     player += ['-p', 'wait_subscribers:=3']
 
     def where_the_planner_is(view):

@@ -6,8 +6,8 @@ import rclpy
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from std_msgs.msg import Empty
 
-from quad_bringup.graph import domain_lease
-from quad_msgs_util.node_support import QuadNode
+from quad_node_framework.node_support import QuadNode
+from quad_runner.graph import domain_lease
 
 pytestmark = pytest.mark.graph
 

@@ -5,9 +5,9 @@ flush_period_s lost), and the restarted recorder writes a new bag, never over th
 import pytest
 from conftest import command_stamps, kill_node, longest_stamp_gap, restart_node
 
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.graph import fly
-from quad_msgs_util.bag.store import read_bag, repair
+from quad_bag.store import read_bag, repair
+from quad_lab.core.scenarios import get_scenario
+from quad_runner.graph import fly
 
 FLUSH_S = 1.0  # the recorder's default flush_period_s
 SLACK_S = 0.5  # a loaded machine's scheduling delay

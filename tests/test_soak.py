@@ -4,7 +4,7 @@ senders counted in the bag (the 10-minute and 1-hour soaks: bench/soak.py)."""
 
 import pytest
 
-from quad_bringup.soak import RSS_GROWTH_LIMIT_B, fly_soak
+from quad_testkit.soak import RSS_GROWTH_LIMIT_B, fly_soak
 
 
 @pytest.mark.graph

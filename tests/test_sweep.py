@@ -13,11 +13,11 @@ import pytest
 import yaml
 from conftest import run_quad
 
-from quad_bringup.core import sweep
-from quad_bringup.core.lockstep import simulate
-from quad_bringup.core.scenarios import get_scenario
-from quad_bringup.graph import domain_lease, executable, graph_env
 from quad_core.params import ParameterError
+from quad_lab.core import sweep
+from quad_lab.core.lockstep import simulate
+from quad_lab.core.scenarios import get_scenario
+from quad_runner.graph import domain_lease, executable, graph_env
 
 DEMO = get_scenario('demo')
 
@@ -114,7 +114,7 @@ def test_rows_are_the_same_noise_under_every_trigger():
 
 
 def test_draws_fly_the_monte_carlo_chunks():
-    from quad_bringup.core import montecarlo as mc
+    from quad_lab.core import montecarlo as mc
 
     s = get_scenario('paper001')
     rows = sweep.fly_rows(s, None, runs=3, seed=4, duration_s=1.0, draws=True)
@@ -248,7 +248,7 @@ def test_the_tuned_file_flies_as_the_sweep_scored_it(tmp_path):
 
 
 def test_pareto_plot_takes_a_json_result_with_diverged_points(tmp_path):
-    from quad_bringup import sweep_runner
+    from quad_lab import sweep_runner
 
     def point(trigger, saving, ratio, worst):
         return {

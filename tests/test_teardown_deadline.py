@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from quad_bringup.graph import domain_lease, graph_env
+from quad_runner.graph import domain_lease, graph_env
 
 pytestmark = pytest.mark.graph
 
@@ -20,8 +20,7 @@ NODE = textwrap.dedent(
     """
     import ctypes
     import time
-    from quad_msgs_util.node_support import QuadNode, run_node
-
+    from quad_node_framework.node_support import QuadNode, run_node
     class HangsInTeardown(QuadNode):
         def close(self):
             print('work done', flush=True)
@@ -61,7 +60,7 @@ def test_a_node_that_hangs_in_teardown_exits_with_its_code_and_its_stacks(holds_
 
 
 def test_the_runner_gives_up_on_a_node_whose_destruction_hangs(capsys):
-    from quad_bringup.graph import destroy_within
+    from quad_runner.graph import destroy_within
 
     released = threading.Event()
     started = time.monotonic()

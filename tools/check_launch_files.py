@@ -29,7 +29,7 @@ from launch.actions import IncludeLaunchDescription, RegisterEventHandler, Shutd
 from launch.event_handlers import OnProcessExit, OnProcessStart
 from launch.launch_description_sources import AnyLaunchDescriptionSource
 
-from quad_bringup.graph import domain_lease, graph_env
+from quad_runner.graph import domain_lease, graph_env
 
 LOOPS = ['attitude_controller', 'plant', 'position_controller']
 
@@ -56,8 +56,8 @@ def launch(file: Path, args: dict[str, str], seconds: float) -> tuple[int, list[
 
 
 def control_messages(bag: Path) -> int:
-    from quad_msgs_util.bag import report
-    from quad_msgs_util.bag.store import read_bag
+    from quad_bag import report
+    from quad_bag.store import read_bag
 
     b = read_bag(bag)
     topic = report.find_topic(b, 'control')

@@ -24,7 +24,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 STAGE = ROOT / 'build' / 'mutation'
-PACKAGES = ('quad_core', 'quad_plant', 'quad_attitude_ctl', 'quad_position_ctl', 'quad_msgs_util', 'quad_bringup')
+# Every package with Python (quad_bringup has launch and config only): the fast tests import them.
+PACKAGES = tuple(sorted(p.parent.name for p in ROOT.glob('src/*/package.xml') if (p.parent / p.parent.name).is_dir()))
 # The pure core the score is asked for: rotations, metrics, dynamics, triggers, the controllers.
 MUTATED = (
     'src/quad_core/rotations.py',

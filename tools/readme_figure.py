@@ -9,8 +9,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from quad_msgs_util.bag.report import flight_data
-from quad_msgs_util.bag.store import read_bag
+from quad_bag.report import flight_data
+from quad_bag.store import read_bag
 
 WINDOW_S = (6.0, 10.0)
 

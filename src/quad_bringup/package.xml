@@ -3,21 +3,20 @@
 <package format="3">
   <name>quad_bringup</name>
   <version>0.1.0</version>
-  <description>Composition root of quad-cascade: scenarios, lockstep simulator, graph runner, monitor, launch files and the quad command.</description>
+  <description>Launch files and parameter files of quad-cascade (no Python package).</description>
   <maintainer email="dev@quad-cascade.local">quad-cascade maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>quad_core</exec_depend>
-  <exec_depend>quad_msgs_util</exec_depend>
+  <exec_depend>quad_cascade</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>launch_xml</exec_depend>
+  <!-- started by the launch files, not imported -->
   <exec_depend>quad_plant</exec_depend>
   <exec_depend>quad_position_ctl</exec_depend>
   <exec_depend>quad_attitude_ctl</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>launch_ros</exec_depend>
-  <exec_depend>launch_xml</exec_depend>
-
+  <exec_depend>quad_bag</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -1,14 +1,14 @@
 import os
 from glob import glob
 
-from setuptools import find_packages, setup
+from setuptools import setup
 
 package_name = 'quad_bringup'
 
 setup(
     name=package_name,
     version='0.1.0',
-    packages=find_packages(exclude=['test']),
+    packages=[],  # launch and config only
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
@@ -20,9 +20,6 @@ setup(
     tests_require=['pytest'],
     maintainer='quad-cascade maintainers',
     maintainer_email='dev@quad-cascade.local',
-    description='Composition root of quad-cascade: scenarios, lockstep, Monte Carlo, graph runner, launch, quad CLI.',
+    description='Launch files and parameter files of quad-cascade.',
     license='Apache-2.0',
-    entry_points={
-        'console_scripts': ['quad = quad_bringup.cli:main', 'vehicle = quad_bringup.vehicle:main'],
-    },
 )

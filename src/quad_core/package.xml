@@ -7,10 +7,11 @@
   <maintainer email="dev@quad-cascade.local">quad-cascade maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>python3-numpy</exec_depend>
   <!-- optional at run time: without it the kernels of quad_core.compiled run as Python -->
-  <exec_depend>python3-numba</exec_depend>
 
+  <exec_depend>python3-numba</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

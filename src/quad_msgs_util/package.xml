@@ -3,24 +3,20 @@
 <package format="3">
   <name>quad_msgs_util</name>
   <version>0.1.0</version>
-  <description>The ROS side every quad-cascade node shares: topic names, QoS profiles, message conversions, node support, the MCAP bag library, recorder and player.</description>
+  <description>The topic contract of quad-cascade: topic names, QoS profiles, message conversions and the Odometry and setpoint codecs.</description>
   <maintainer email="dev@quad-cascade.local">quad-cascade maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>rclpy</exec_depend>
   <exec_depend>quad_core</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>ament_index_python</exec_depend>
-
+  <test_depend>rosgraph_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

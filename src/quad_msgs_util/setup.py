@@ -15,12 +15,6 @@ setup(
     tests_require=['pytest'],
     maintainer='quad-cascade maintainers',
     maintainer_email='dev@quad-cascade.local',
-    description='Topic names, QoS, message conversions, node support, MCAP bags, recorder and player.',
+    description='Topic names, QoS profiles, message conversions and the Odometry and setpoint codecs.',
     license='Apache-2.0',
-    entry_points={
-        'console_scripts': [
-            'recorder = quad_msgs_util.recorder_node:main',
-            'player = quad_msgs_util.player_node:main',
-        ],
-    },
 )

@@ -31,7 +31,8 @@ from launch_ros.actions import Node
 def cascades(context):
     """The nodes of every vehicle (and the recorder), once the parameter file has passed the
     heartbeat check; vehicle k of vehicles:=N runs under <namespace>/uav<k>, spacing:=M m apart."""
-    from quad_bringup.launch_checks import check_params_file, dds_environment, fleet_overrides
+    from quad_cascade.launch_checks import check_params_file, dds_environment, fleet_overrides
+    from quad_cascade.nodes import CASCADE, RECORDER
 
     def arg(name):
         return LaunchConfiguration(name).perform(context)
@@ -49,41 +50,25 @@ def cascades(context):
         ns = base if count == 1 else f'{base}/uav{k + 1}'.strip('/')
         apart = fleet_overrides(params_file, k, float(arg('spacing')))
         common = [params_file, {'use_sim_time': sim_time, 'sync': sync}]
+        per_node = {**apart, 'attitude_controller': {**apart.get('attitude_controller', {}), 'mode': mode}}
         actions += [
             Node(
-                package='quad_plant',
-                executable='plant',
-                name='plant',
+                package=spec.package,
+                executable=spec.executable,
+                name=spec.name,
                 namespace=ns,
-                parameters=common + [apart['plant']],
+                parameters=common + [per_node.get(spec.name, {})],
                 output='screen',
                 additional_env=env,
-            ),
-            Node(
-                package='quad_position_ctl',
-                executable='position_controller',
-                name='position_controller',
-                namespace=ns,
-                parameters=common + [apart['position_controller']],
-                output='screen',
-                additional_env=env,
-            ),
-            Node(
-                package='quad_attitude_ctl',
-                executable='attitude_controller',
-                name='attitude_controller',
-                namespace=ns,
-                parameters=common + [{'mode': mode}],
-                output='screen',
-                additional_env=env,
-            ),
+            )
+            for spec in CASCADE
         ]
     if arg('record').lower() == 'true':
         actions.append(
             Node(
-                package='quad_msgs_util',
-                executable='recorder',
-                name='recorder',
+                package=RECORDER.package,
+                executable=RECORDER.executable,
+                name=RECORDER.name,
                 namespace=base,
                 parameters=[{'output': arg('bag'), 'use_sim_time': sim_time}],
                 output='screen',

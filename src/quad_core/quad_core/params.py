@@ -40,32 +40,60 @@ def fields_of(cls: type) -> list[dataclasses.Field]:
     return [f for f in dataclasses.fields(cls) if 'description' in f.metadata]
 
 
+def check_value(
+    name: str,
+    value: Any,
+    lo: float | None = None,
+    hi: float | None = None,
+    choices: tuple[str, ...] | None = None,
+    length: int | None = None,
+) -> Any:
+    """Raise ParameterError with one line if value breaks its field's rule; return value.
+
+    The one validation of a parameter value: schemas (``validate``), the nodes' declared and
+    live-set parameters and the parameter files all come here."""
+    if choices is not None:
+        if value not in choices:
+            raise ParameterError(f'{name}={value!r} is not one of {", ".join(choices)}')
+        return value
+    if isinstance(value, (bool, str)):
+        return value
+    values = value if isinstance(value, (list, tuple)) else [value]
+    if length is not None and len(values) != length:
+        raise ParameterError(f'{name} needs {length} values, got {len(values)}')
+    for v in values:
+        if isinstance(v, str):  # a list of names: no range applies
+            continue
+        if not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ParameterError(f'{name}={value!r} must be finite numbers')
+        if lo is not None and v < lo:
+            raise ParameterError(f'{name}={value!r} is below its minimum {lo:g}')
+        if hi is not None and v > hi:
+            raise ParameterError(f'{name}={value!r} is above its maximum {hi:g}')
+    return value
+
+
+def field_length(f: dataclasses.Field) -> int | None:
+    """How many values a list field needs (its default's length), None for a scalar field."""
+    if 'length' in f.metadata:
+        return f.metadata['length']
+    if f.default_factory is not dataclasses.MISSING:
+        return len(f.default_factory())
+    return None
+
+
+def check_field(f: dataclasses.Field, value: Any, name: str) -> Any:
+    """check_value with the rule written in the field's metadata (``param``)."""
+    meta = f.metadata
+    return check_value(name, value, meta['lo'], meta['hi'], meta['choices'], field_length(f))
+
+
 def validate(obj: Any, prefix: str = '') -> Any:
     """Raise ParameterError naming the first field of obj out of its range; return obj.
 
     A schema with constraints between fields gives a ``check(prefix)`` method that raises too."""
     for f in fields_of(type(obj)):
-        value = getattr(obj, f.name)
-        name = prefix + f.name
-        lo, hi, choices = f.metadata['lo'], f.metadata['hi'], f.metadata['choices']
-        if choices is not None:
-            if value not in choices:
-                raise ParameterError(f'{name}={value!r} is not one of {", ".join(choices)}')
-            continue
-        if isinstance(value, (bool, str)):
-            continue
-        values = value if isinstance(value, (list, tuple)) else [value]
-        if isinstance(f.default, tuple) or f.default_factory is not dataclasses.MISSING:
-            expected = len(f.default_factory())
-            if len(values) != expected:
-                raise ParameterError(f'{name} needs {expected} values, got {len(values)}')
-        for v in values:
-            if not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ParameterError(f'{name}={value!r} must be finite numbers')
-            if lo is not None and v < lo:
-                raise ParameterError(f'{name}={value!r} is below its minimum {lo:g}')
-            if hi is not None and v > hi:
-                raise ParameterError(f'{name}={value!r} is above its maximum {hi:g}')
+        check_field(f, getattr(obj, f.name), prefix + f.name)
     check = getattr(obj, 'check', None)
     if check is not None:
         check(prefix)

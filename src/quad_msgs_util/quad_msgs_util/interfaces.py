@@ -35,9 +35,8 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectory
 
 from quad_core.rotations import euler_to_quat, rotate_one
 from quad_core.state import Measurement, RefSample
-
-from . import sample_cdr
-from .odometry_cdr import OdometryEncoder, split_stamp
+from quad_msgs_util import sample_cdr
+from quad_msgs_util.odometry_cdr import OdometryEncoder, OdometryFields, split_stamp
 
 ODOM = 'odom'
 # The simulated plant's true state, without sensor noise (what a flight is scored on).
@@ -446,3 +445,12 @@ def transmissions_to_msg(node_name: str, counters: dict) -> DiagnosticStatus:
     msg.message = 'control transmissions'
     msg.values = [KeyValue(key=k, value=str(v)) for k, v in counters.items()]
     return msg
+
+
+def odometry_fields_of(raw: bytes) -> OdometryFields | None:
+    """OdometryFields of serialized Odometry in any encoding rclpy reads (the slow, general
+    path beside odometry_cdr's fast one); None if it cannot be read."""
+    msg = deserialized(raw, Odometry)
+    if msg is None:
+        return None
+    return OdometryFields(stamp_to_sec(msg.header.stamp), msg.header.frame_id, msg.child_frame_id, *pose_twist_of(msg))

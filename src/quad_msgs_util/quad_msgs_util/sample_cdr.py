@@ -16,7 +16,7 @@ from __future__ import annotations
 import struct
 from collections.abc import Sequence
 
-from .odometry_cdr import LITTLE_ENDIAN_CDR, read_header, read_string, split_stamp
+from quad_msgs_util.odometry_cdr import LITTLE_ENDIAN_CDR, read_header, read_string, split_stamp
 
 _U32 = struct.Struct('<I')
 _STAMP = struct.Struct('<iI')

@@ -103,7 +103,7 @@ def test_a_measurement_with_a_bad_value_is_refused(bad):
 
 
 def test_the_general_path_reads_the_same_fields_as_the_fast_one():
-    from quad_msgs_util.node_support import odometry_fields_of
+    from quad_msgs_util.interfaces import odometry_fields_of
 
     msg, pose, twist = _message(np.random.default_rng(9), 'odom', 'base_link', 7.5)
     raw = serialize_message(msg)

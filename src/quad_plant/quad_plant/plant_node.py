@@ -28,8 +28,8 @@ from quad_core.params import ParameterError
 from quad_core.timing import DurationHistogram
 from quad_core.vehicles import PER_AXIS_SCALES, SCALABLE, VEHICLES, get_vehicle
 from quad_msgs_util import interfaces
-from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 from quad_msgs_util.odometry_cdr import OdometryEncoder
+from quad_node_framework.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 
 from .core.disturbances import DisturbanceParams, NoiseParams
 from .core.dynamics import QuadrotorPlant

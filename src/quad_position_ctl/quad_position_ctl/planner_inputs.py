@@ -15,7 +15,7 @@ from std_srvs.srv import Trigger
 
 from quad_core.state import Measurement, RefSample, resting_on_ground
 from quad_msgs_util import interfaces
-from quad_msgs_util.node_support import declare_schema
+from quad_node_framework.node_support import declare_schema
 
 from .core.goals import GoalFollower, GoalLimits
 

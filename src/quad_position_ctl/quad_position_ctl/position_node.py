@@ -26,7 +26,7 @@ from quad_core.state import RefSample
 from quad_core.timing import LoopTiming
 from quad_core.vehicles import VEHICLES, get_vehicle
 from quad_msgs_util import interfaces
-from quad_msgs_util.node_support import QuadNode, StartupError, declare, declare_schema, run_node
+from quad_node_framework.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 
 from .core.base import outer_registry
 from .core.references import REFERENCES

@@ -15,7 +15,7 @@ from visualization_msgs.msg import Marker
 
 from quad_core.state import Measurement, RefSample
 from quad_msgs_util import interfaces
-from quad_msgs_util.node_support import declare
+from quad_node_framework.node_support import declare
 
 POSE_RATE_HZ = 10.0
 HISTORY_S = 120.0

@@ -1,1 +1,0 @@
-"""Composition root of quad-cascade: scenarios, lockstep, Monte Carlo, graph runner, launch, the quad command."""
