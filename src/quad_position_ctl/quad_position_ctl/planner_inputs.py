@@ -13,19 +13,14 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 from std_srvs.srv import Trigger
 
-from quad_core.state import Measurement, RefSample, resting_on_ground
+from quad_core.state import RefSample
 from quad_msgs_util import interfaces
 from quad_node_framework.node_support import declare_schema
 
+from .core.failsafe import on_the_ground
 from .core.goals import GoalFollower, GoalLimits
 
 GOAL = 'goal'
-LANDED_HEIGHT_M = 0.05  # at or below, and slower than LANDED_SPEED_M_S: landed, motors idle
-LANDED_SPEED_M_S = 0.2
-
-
-def on_the_ground(meas: Measurement) -> bool:
-    return resting_on_ground(meas, LANDED_HEIGHT_M, LANDED_SPEED_M_S)
 
 
 class PlannerInputs:
@@ -34,8 +29,6 @@ class PlannerInputs:
     def declare_planner_inputs(self) -> None:
         limits = declare_schema(self, GoalLimits, 'goal.', on_change=self.retune_goals)
         self.follower = GoalFollower(limits, 1.0 / self.rate)
-        self.landing = False
-        self.landed = False
         self.last_ref: RefSample | None = None
         self.create_subscription(PoseStamped, interfaces.GOAL_POSE, self.on_goal_pose, interfaces.STATE_QOS)
         self.create_subscription(Path, interfaces.PATH, self.on_path, interfaces.STATE_QOS)
@@ -80,9 +73,8 @@ class PlannerInputs:
             else:
                 self.follower.start(self.meas.position[0], float(self.meas.euler[0, 2]))
         self.follower.fly_to(points)
-        self.source, self.landing = GOAL, landing
-        if self.landed and not landing:
-            self.landed, self.initialised = False, False  # the controller starts afresh
+        self.source = GOAL
+        self.failsafe.fly(landing)
         self.get_logger().info(f'flying {what} to {np.round(points[-1][0], 3).tolist()}')
 
     def _here(self) -> tuple[np.ndarray, float] | None:
@@ -126,8 +118,7 @@ class PlannerInputs:
 
     def check_landed(self) -> None:
         """A landing ends once the reference is down and the vehicle rests: motors idle."""
-        if self.landing and not self.landed and self.follower.arrived and on_the_ground(self.meas):
-            self.landed = True
+        if self.failsafe.check_landed(self.follower.arrived, on_the_ground(self.meas)):
             self.get_logger().info('landed: motors idle')
 
     def idle_setpoint(self) -> np.ndarray:

@@ -29,8 +29,9 @@ from quad_msgs_util import interfaces
 from quad_node_framework.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 
 from .core.base import outer_registry
+from .core.failsafe import ODOM_LOST, REFERENCE_HELD, PositionFailsafe, on_the_ground
 from .core.references import REFERENCES
-from .planner_inputs import GOAL, PlannerInputs, on_the_ground
+from .planner_inputs import GOAL, PlannerInputs
 from .visualization import FlightVisuals
 
 TOPIC = 'topic'
@@ -81,9 +82,7 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
                 length=3,
             )
         )
-        self.odom_lost = False
-        self.reference_held = False
-        self.failsafe_counts = {'odom_lost': 0, 'reference_held': 0}
+        self.failsafe = PositionFailsafe()
         cls = registry.get_class(name)
         params = declare_schema(self, cls.Params, f'{name}.', on_change=self.retune_controller)
         self.vehicle = get_vehicle(vehicle)
@@ -117,7 +116,6 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         self.topic_ref: RefSample | None = None
         self.reference_rx = -float('inf')
         self.t_start: float | None = None
-        self.initialised = False
         self.clock_fields += ['reference_rx', 't_start']
         self.published = 0
         self.source = TOPIC if self.builtin is None else 'builtin'
@@ -147,7 +145,7 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         self.get_logger().info('vehicle flying: reference clock started')
 
     def on_clock_jump(self, delta_s: float) -> None:
-        self.initialised = False  # the next sample re-initialises the controller
+        self.failsafe.needs_reset = True  # the next sample re-initialises the controller
 
     def odom_max_age_s(self) -> float | None:
         return self.odom_timeout
@@ -165,7 +163,8 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         self.topic_ref = r
         self.reference_rx = self.clock_s()
         if self.source == GOAL:
-            self.source, self.landing = TOPIC, False
+            self.source = TOPIC
+            self.failsafe.follow_topic()
             self.get_logger().info('following the reference topic again')
 
     def current_reference(self, t: float) -> RefSample:
@@ -177,16 +176,13 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
                 ref.position = ref.position + self.reference_offset
             return ref
         if self.topic_ref is not None:
-            stale = self.reference_timeout and self.clock_s() - self.reference_rx > self.reference_timeout
-            if stale != self.reference_held:
-                self.reference_held = stale
-                self.failsafe_counts['reference_held'] += stale
-                # One severity per call site: rclpy refuses a logging call that changes it.
-                if stale:
-                    self.get_logger().warning('reference lost: holding its last position')
-                else:
-                    self.get_logger().info('reference back')
-            if stale:
+            change = self.failsafe.watch_reference(self.clock_s() - self.reference_rx, self.reference_timeout)
+            # One severity per call site: rclpy refuses a logging call that changes it.
+            if change == REFERENCE_HELD:
+                self.get_logger().warning('reference lost: holding its last position')
+            elif change is not None:
+                self.get_logger().info('reference back')
+            if self.failsafe.reference_held:
                 z = np.zeros(3)
                 return RefSample(t, self.topic_ref.position.copy(), z, z.copy(), self.topic_ref.yaw)
             return self.topic_ref
@@ -230,23 +226,19 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
 
     def odometry_lost(self, now: float) -> bool:
         """Failsafe: stale odometry stops the setpoints; fresh again, the controller restarts."""
-        lost = bool(self.odom_timeout) and now - self.odom_rx > self.odom_timeout
-        if lost != self.odom_lost:
-            self.odom_lost = lost
-            if lost:
-                self.failsafe_counts['odom_lost'] += 1
-                self.get_logger().warning(f'odometry lost ({now - self.odom_rx:.2f} s old): no setpoints')
-            else:
-                self.initialised = False  # the next sample re-initialises the controller
-                self.get_logger().info('odometry back: controller re-initialised')
-        return lost
+        change = self.failsafe.watch_odometry(now - self.odom_rx, self.odom_timeout)
+        if change == ODOM_LOST:
+            self.get_logger().warning(f'odometry lost ({now - self.odom_rx:.2f} s old): no setpoints')
+        elif change is not None:
+            self.get_logger().info('odometry back: controller re-initialised')
+        return self.failsafe.odom_lost
 
     def health(self) -> tuple[int, str]:
         from diagnostic_msgs.msg import DiagnosticStatus
 
-        if self.odom_lost:
+        if self.failsafe.odom_lost:
             return DiagnosticStatus.ERROR, 'odometry lost: no setpoints'
-        if self.reference_held:
+        if self.failsafe.reference_held:
             return DiagnosticStatus.WARN, 'reference lost: holding its last position'
         return super().health()
 
@@ -257,16 +249,15 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         ref = self.current_reference(0.0 if self.t_start is None else now - self.t_start)
         self.last_ref = ref
         self.keep_poses(now, self.meas, ref)
-        if self.published == 0 and self.source == TOPIC and on_the_ground(self.meas):
-            self.landed = True  # on the ground with no planner yet: idle until ~/takeoff or a goal
-            self.get_logger().info('on the ground: motors idle until ~/takeoff or a goal')
+        if self.published == 0 and self.source == TOPIC:
+            if self.failsafe.idle_before_planner(on_the_ground(self.meas)):
+                self.get_logger().info('on the ground: motors idle until ~/takeoff or a goal')
         self.check_landed()
-        if self.landed:
+        if self.failsafe.landed:
             sp = self.idle_setpoint()
         else:
-            if not self.initialised:
+            if self.failsafe.controller_reset():
                 self.controller.reset(self.meas, ref)
-                self.initialised = True
             sp = self.controller.update(self.meas, ref)
         self.publish_counted(self.setpoint_pub, interfaces.setpoint_to_cdr(sp, self.meas.t))
         self.published += 1
@@ -277,10 +268,10 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         source = self.source if self.source != 'builtin' else self.builtin.name
         return {
             'reference': source,
-            'landed': self.landed,
+            'landed': self.failsafe.landed,
             'setpoints published': self.published,
-            'odom lost (times)': self.failsafe_counts['odom_lost'],
-            'reference held (times)': self.failsafe_counts['reference_held'],
+            'odom lost (times)': self.failsafe.counts[ODOM_LOST],
+            'reference held (times)': self.failsafe.counts[REFERENCE_HELD],
             **super().diagnostic_values(),
         }
 
@@ -288,7 +279,7 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         report = {
             'published': self.published,
             'dropped': dict(self.dropped),
-            'failsafe': dict(self.failsafe_counts),
+            'failsafe': dict(self.failsafe.counts),
             'reference_started_at_s': self.t_start,
             'loop': self.timing.report(),
         }
