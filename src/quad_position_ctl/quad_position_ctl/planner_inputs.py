@@ -118,6 +118,9 @@ class PlannerInputs:
 
     def check_landed(self) -> None:
         """A landing ends once the reference is down and the vehicle rests: motors idle."""
+        # The follower knows whether it arrived only once it flies waypoints: ask during a landing.
+        if not self.failsafe.awaiting_touchdown:
+            return
         if self.failsafe.check_landed(self.follower.arrived, on_the_ground(self.meas)):
             self.get_logger().info('landed: motors idle')
 

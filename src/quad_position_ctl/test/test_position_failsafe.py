@@ -53,10 +53,13 @@ def test_a_stale_planner_reference_is_held_until_it_comes_back():
 def test_a_landing_ends_only_when_arrived_and_resting():
     fs = _started()
     assert fs.check_landed(arrived=True, on_ground=True) is None  # no landing asked
+    assert not fs.awaiting_touchdown
     fs.fly(landing=True)
+    assert fs.awaiting_touchdown
     assert fs.check_landed(arrived=False, on_ground=True) is None
     assert fs.check_landed(arrived=True, on_ground=False) is None
     assert fs.check_landed(arrived=True, on_ground=True) == LANDED and fs.landed
+    assert not fs.awaiting_touchdown
     assert fs.check_landed(arrived=True, on_ground=True) is None  # said once
 
 

@@ -89,9 +89,14 @@ class PositionFailsafe:
             return IDLE_ON_GROUND
         return None
 
+    @property
+    def awaiting_touchdown(self) -> bool:
+        """A landing flies and has not ended: only then is it worth asking whether it arrived."""
+        return self.landing and not self.landed
+
     def check_landed(self, arrived: bool, on_ground: bool) -> str | None:
         """A landing ends (LANDED) once its reference arrived and the vehicle rests on the ground."""
-        if self.landing and not self.landed and arrived and on_ground:
+        if self.awaiting_touchdown and arrived and on_ground:
             self.landed = True
             return LANDED
         return None
