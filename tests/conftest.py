@@ -25,6 +25,19 @@ def run_quad(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
     return subprocess.run([str(ROOT / 'quad'), *args], capture_output=True, text=True, timeout=timeout, env=env)
 
 
+# CI sets it (.ci/run): there a test that lacks what it needs from the machine fails, never skips.
+REQUIRE_SYSTEM = 'QUAD_TEST_REQUIRE_SYSTEM'
+
+
+def needs_from_the_machine(what: str) -> None:
+    """Skip the calling test with one line naming what the machine lacks (root, nft), or fail
+    with that line where QUAD_TEST_REQUIRE_SYSTEM=1, as CI sets it."""
+    test = os.environ.get('PYTEST_CURRENT_TEST', '').split(' ')[0]  # pytest names the helper's line
+    if os.environ.get(REQUIRE_SYSTEM) == '1':
+        pytest.fail(f'{test} needs {what} ({REQUIRE_SYSTEM}=1 turns this skip into a failure)')
+    pytest.skip(f'{test} needs {what}')
+
+
 def kill_node(name: str):
     """A fly() action: SIGKILL the flight's process name; returns when (the flight's clock)."""
 

@@ -1,13 +1,15 @@
 """The recorder's disk fills up mid-flight (docs/reliability.md, disk full): a tmpfs of 256 KiB
 holds the bag. One clear error line, writing stops, the flight goes on, the bag up to its last
 chunk on disk is repairable, and the recorder exits 1 at the end. Mounting the tmpfs needs
-root (the test machines have it); a machine where it cannot be mounted fails this test."""
+root: without it the test is skipped with one line (a failure under QUAD_TEST_REQUIRE_SYSTEM=1,
+as CI sets it); as root, a tmpfs that cannot be mounted fails it."""
 
+import os
 import shutil
 import subprocess
 
 import pytest
-from conftest import longest_stamp_gap
+from conftest import longest_stamp_gap, needs_from_the_machine
 
 from quad_bag.store import read_bag, repair
 from quad_lab.core.scenarios import get_scenario
@@ -18,6 +20,8 @@ from quad_runner.graph import fly
 def small_disk(tmp_path):
     mount = tmp_path / 'small'
     mount.mkdir()
+    if os.geteuid() != 0:
+        needs_from_the_machine('root to mount a 256 KiB tmpfs')
     out = subprocess.run(
         ['mount', '-t', 'tmpfs', '-o', 'size=256k', 'tmpfs', str(mount)], capture_output=True, text=True
     )

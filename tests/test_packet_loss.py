@@ -4,11 +4,15 @@ Reliable commands are held back until the lost ones are repaired (long enough, a
 crash the vehicle); with the plant's control
 subscription best effort some are lost (counted) but none arrives late, and the flight tracks as
 without loss. Needs root, ip and nft (apt install nftables; .ci/run installs it): without them
-this test fails and says so (the full table: bench/packet_loss.py)."""
+it is skipped with one line saying what is missing, and fails under QUAD_TEST_REQUIRE_SYSTEM=1
+(CI). The full table: bench/packet_loss.py."""
 
 import json
+import os
+import shutil
 
 import pytest
+from conftest import needs_from_the_machine
 
 from quad_testkit.faults import NetworkError, fly_over_lossy_network
 
@@ -18,6 +22,9 @@ LOSS_PCT = 20.0
 
 
 def _fly(reliability, workdir):
+    missing = [tool for tool in ('ip', 'nft') if shutil.which(tool) is None]
+    if os.geteuid() != 0 or missing:
+        needs_from_the_machine('root, ip and nft for network namespaces (apt install nftables iproute2)')
     try:
         return fly_over_lossy_network('periodic', LOSS_PCT, reliability, 8.0, workdir)
     except NetworkError as e:
