@@ -15,6 +15,7 @@ from quad_bag.store import iter_decoded, read_bag
 from quad_cascade.launch_checks import check_params_file
 from quad_core.params import ParameterError
 from quad_lab.core.scenarios import get_scenario
+from quad_position_ctl.core.failsafe import CANNOT_FLY
 from quad_runner.graph import fly
 
 SLACK_S = 0.5  # a loaded machine's scheduling delay on top of a timeout
@@ -109,8 +110,14 @@ def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_ag
 
 @pytest.mark.graph
 def test_a_killed_attitude_controller_turns_the_motors_off_after_the_plant_timeout(tmp_path):
-    f = fly(get_scenario('demo'), 'event', 6.0, workdir=tmp_path, actions=[(2.0, kill_node('attitude_controller'))])
-    ((_, t_kill),) = f.actions
+    def take_off(view):
+        return view.client.call_trigger('position_controller/takeoff')
+
+    actions = [(2.0, kill_node('attitude_controller')), (5.5, take_off)]
+    f = fly(get_scenario('demo'), 'event', 6.0, workdir=tmp_path, actions=actions)
+    (_, t_kill), (_, answer) = f.actions
+    # The position loop learns from the plant's vehicle_state that nothing it asks can be flown.
+    assert not answer.success and answer.message in CANNOT_FLY.values(), answer
     assert f.exit_codes['attitude_controller'] == -9 and f.exit_codes['plant'] == 0
     log = (Path(tmp_path) / 'plant.log').read_text()
     stamp = re.search(r'\[WARN\] \[(\d+\.\d+)\] \[plant\]: no control for .* motors off', log)

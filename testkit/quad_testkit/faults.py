@@ -329,11 +329,10 @@ def fly_over_lossy_network(mode: str, loss_pct: float, reliability: str, seconds
 
     workdir.mkdir(parents=True, exist_ok=True)
     s = get_scenario('demo')
-    # No runner's monitor here: each loop's first sample waits for its next stage and the recorder;
-    # control has one reader more, the position loop, which starts its reference at the first
-    # command: without waiting for all three, the plant could hear the flight seconds after it began.
+    # No runner's monitor here: each loop's first sample waits for its next stage and the
+    # recorder, so the plant hears the flight from its first command.
     extra = {
-        'attitude_controller': {'wait_readers': 3},
+        'attitude_controller': {'wait_readers': 2},
         'position_controller': {'wait_readers': 2},
     }
     if reliability != 'reliable':

@@ -9,10 +9,10 @@ from quad_attitude_ctl.core.base import inner_registry
 from quad_attitude_ctl.core.triggers import TRIGGERS
 from quad_core.params import ParameterError, build, fields_of
 from quad_core.vehicles import PER_AXIS_SCALES
+from quad_core.watchdog import COMMAND_TIMEOUT_S, heartbeat_problem
 from quad_lab.core.scenarios import Scenario
 from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
 from quad_plant.core.ground import GroundParams
-from quad_plant.core.watchdog import COMMAND_TIMEOUT_S, heartbeat_problem
 from quad_position_ctl.core.base import outer_registry
 from quad_position_ctl.core.references import REFERENCES
 
@@ -78,6 +78,12 @@ def node_parameters(s: Scenario, mode: str) -> dict[str, dict[str, Any]]:
         attitude.update(_typed(TRIGGERS.get_class(trigger).Params, trigger_values, f'{trigger}.'))
     attitude.update(_typed(inner_cls.Params, s.inner_params, f'{s.inner}.'))
     return {'plant': plant, 'position_controller': position, 'attitude_controller': attitude}
+
+
+def share_command_timeout(params: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """The attitude loop's parameter that tells it the plant's command timeout, from the plant's
+    section of params (its default when unset), so it holds the heartbeat rule live too."""
+    return {'plant_command_timeout_s': float(params['plant'].get('command_timeout_s', COMMAND_TIMEOUT_S))}
 
 
 def check_watchdog(params: dict[str, dict[str, Any]]) -> None:

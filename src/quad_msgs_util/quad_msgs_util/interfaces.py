@@ -49,6 +49,11 @@ GOAL_POSE = 'goal_pose'
 ROTOR_THRUSTS = 'rotor_thrusts'  # with the attitude node's rotor_output:=true
 ROTOR_NAMES = ('rotor_0', 'rotor_1', 'rotor_2', 'rotor_3')
 PATH = 'path'
+# The plant's state (std_msgs/String, one of VEHICLE_STATES), sent when it changes and latched:
+# what the loops and a stack learn whether the vehicle flies from (docs/failsafes.md).
+VEHICLE_STATE = 'vehicle_state'
+HELD, FLYING, LEVELLING, MOTORS_OFF, LANDED, CRASHED = 'held', 'flying', 'levelling', 'motors_off', 'landed', 'crashed'
+VEHICLE_STATES = (HELD, FLYING, LEVELLING, MOTORS_OFF, LANDED, CRASHED)
 # Synchronous simulated time only (docs/architecture.md): each loop says it finished an instant.
 SYNC_DONE = 'sync/done'
 SETPOINT_NAMES = ['roll', 'pitch', 'yaw', 'thrust']
@@ -85,6 +90,8 @@ INPUT_QOS = _reliable(100)
 STATE_QOS = _reliable(10)
 # A loop's 'done' must reach a plant that starts later: kept for late joiners, never dropped.
 SYNC_QOS = _reliable(20, DurabilityPolicy.TRANSIENT_LOCAL)
+# The vehicle's state: its last value reaches a subscriber that comes later.
+VEHICLE_STATE_QOS = _reliable(1, DurabilityPolicy.TRANSIENT_LOCAL)
 # A recorder or monitor that must see every message queues more on its side.
 MONITOR_QOS = _reliable(200)
 # On synchronous time the flight runs as fast as the loops go and waits for no observer: each

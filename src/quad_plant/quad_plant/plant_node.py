@@ -23,10 +23,12 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import String
 
 from quad_core.params import ParameterError
 from quad_core.timing import DurationHistogram
 from quad_core.vehicles import PER_AXIS_SCALES, SCALABLE, VEHICLES, get_vehicle
+from quad_core.watchdog import COMMAND_TIMEOUT_S
 from quad_msgs_util import interfaces
 from quad_msgs_util.odometry_cdr import OdometryEncoder
 from quad_node_framework.node_support import QuadNode, StartupError, declare, declare_schema, run_node
@@ -65,7 +67,7 @@ class PlantNode(QuadNode):
         self.command_timeout = declare(
             self,
             'command_timeout_s',
-            1.0,
+            COMMAND_TIMEOUT_S,
             'motors off when no control came for this long (s of the node clock; 0: never); '
             "longer than the attitude loop's heartbeat",
             0.0,
@@ -140,6 +142,9 @@ class PlantNode(QuadNode):
         # Constant memory over any flight length (docs/reliability.md, soak); the first command's
         # latency includes discovery and is left out.
         self.latency = DurationHistogram()
+        self.state_pub = self.create_publisher(String, interfaces.VEHICLE_STATE, interfaces.VEHICLE_STATE_QOS)
+        self.announced: str | None = None
+        self.announce_state()
         if self.schedule is None:
             self.create_timer(1.0 / self.tick_rate, self.on_tick, clock=self.wall)
         else:
@@ -227,6 +232,7 @@ class PlantNode(QuadNode):
         self.digest.instant(self.plant.true_state().position[0])
         self.publish_counted(self.clock_pub, interfaces.clock_to_cdr(self.plant.t))
         self.publish_state(self.plant.t)
+        self.announce_state()
 
     def finish_sync(self) -> None:
         """The last instant is complete: the plant says on sync/done how many commands arrived
@@ -355,6 +361,15 @@ class PlantNode(QuadNode):
                     self.t0_ros = self.get_clock().now().nanoseconds * 1e-9
         if due:
             self.publish_state(self.stamp_now())
+        self.announce_state()
+
+    def announce_state(self) -> None:
+        """Say the vehicle's state on vehicle_state when it changed (latched: a late listener
+        learns the current one), so no loop has to infer it from another loop's output."""
+        state = self.state()
+        if state != self.announced:
+            self.announced = state
+            self.publish_counted(self.state_pub, String(data=state))
 
     def publish_state(self, stamp: float) -> None:
         """The true state on ground_truth/odom and the measured one on odom, both stamped with
@@ -414,14 +429,14 @@ class PlantNode(QuadNode):
         trouble) or crashed."""
         ground = self.plant.ground
         if ground is not None and ground.crashed[0]:
-            return 'crashed'
+            return interfaces.CRASHED
         if not self.started:
-            return 'held'
+            return interfaces.HELD
         if ground is not None and self.plant.x[0, 2] <= 0.0:
-            return 'landed'
+            return interfaces.LANDED
         if self.levelling:
-            return 'levelling'
-        return 'motors_off' if self.motors_off else 'flying'
+            return interfaces.LEVELLING
+        return interfaces.MOTORS_OFF if self.motors_off else interfaces.FLYING
 
     def health(self) -> tuple[int, str]:
         from diagnostic_msgs.msg import DiagnosticStatus

@@ -1,7 +1,8 @@
 """What a planner or an operator tells the position controller (docs/planners.md): a goal
 (``goal_pose``, geometry_msgs/PoseStamped), waypoints (``path``, nav_msgs/Path) and the services
-``~/takeoff``, ``~/land`` and ``~/hold`` (std_srvs/Trigger). Each becomes waypoints of the core's
-GoalFollower, flown as a smooth reference within the ``goal.*`` limits. A message in another
+``~/takeoff``, ``~/land`` and ``~/hold`` (std_srvs/Trigger), which refuse, with the reason,
+what the vehicle cannot do (no odometry, crashed, motors off). Each becomes waypoints of the
+core's GoalFollower, flown as a smooth reference within the ``goal.*`` limits. A message in another
 frame than the odometry's is dropped, logged and counted (``dropped goal_pose_frame``)."""
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from quad_core.state import RefSample
 from quad_msgs_util import interfaces
 from quad_node_framework.node_support import declare_schema
 
-from .core.failsafe import on_the_ground
+from .core.failsafe import on_the_ground, service_refusal
 from .core.goals import GoalFollower, GoalLimits
 
 GOAL = 'goal'
@@ -93,18 +94,19 @@ class PlannerInputs:
         self, z: float, what: str, said: str, response: Trigger.Response, landing: bool = False
     ) -> Trigger.Response:
         """Fly straight up or down to height z from where the vehicle is, heading kept."""
-        here = self._here()
-        if here is None:
-            response.success, response.message = False, 'no odometry yet'
+        refused = service_refusal(self.vehicle_state, self.meas is not None)
+        if refused:
+            response.success, response.message = False, refused
             return response
-        (x, y, _), yaw = here
+        (x, y, _), yaw = self._here()
         self.fly_waypoints([((x, y, z), yaw)], what, landing=landing)
         response.success, response.message = True, said
         return response
 
     def on_hold(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        if self._here() is None:
-            response.success, response.message = False, 'no odometry yet'
+        refused = service_refusal(self.vehicle_state, self.meas is not None)
+        if refused:
+            response.success, response.message = False, refused
             return response
         ref = self.last_ref
         start = self.meas.position[0] if ref is None else ref.position

@@ -4,8 +4,8 @@ Subscribes ``odom``; tracks a built-in reference chosen by the ``reference`` par
 publishes what it tracks on ``reference``), or with ``reference:=topic`` the latest message on
 ``reference`` from a planner; publishes one ``attitude_setpoint`` (JointState roll, pitch, yaw,
 thrust) per period. A built-in reference holds its t = 0 sample until the vehicle is flying --
-the first ``control`` command seen, which is also when the plant starts integrating -- so the
-nodes may come up in any order and at any speed.
+the plant says so on ``vehicle_state`` once it integrates the first command -- so the nodes may
+come up in any order and at any speed.
 
 Failsafes (docs/failsafes.md): odometry older than ``odom_timeout_s`` -> no setpoints (so the
 attitude loop's own failsafe engages) until it is back, then the controller is re-initialised;
@@ -17,8 +17,8 @@ from __future__ import annotations
 import json
 
 import numpy as np
-from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from quad_core.params import ParameterError
@@ -108,11 +108,8 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         self.setpoint_pub = self.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, setpoint_qos)
         self.declare_wait_readers()
         self.subscribe_odometry(self.on_sync_odometry if self.sync else None, self.sync)
-        self.armed_sub = None
-        if self.builtin is not None and not self.sync:
-            self.armed_sub = self.create_subscription(
-                WrenchStamped, interfaces.CONTROL, self.on_first_control, interfaces.COMMAND_QOS
-            )
+        self.vehicle_state: str | None = None  # the plant's, from vehicle_state
+        self.create_subscription(String, interfaces.VEHICLE_STATE, self.on_vehicle_state, interfaces.VEHICLE_STATE_QOS)
         self.topic_ref: RefSample | None = None
         self.reference_rx = -float('inf')
         self.t_start: float | None = None
@@ -134,15 +131,19 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
     def set_reference_offset(self, offset: tuple) -> None:
         self.reference_offset = np.array(offset)
 
-    def on_first_control(self, msg: WrenchStamped) -> None:
-        # The subscription stays after the first command: an attitude loop that restarts counts
-        # it among the readers it waits for (wait_readers), as the first one did.
-        if self.t_start is not None:
+    def on_vehicle_state(self, msg: String) -> None:
+        """The plant's state: a built-in reference starts when the vehicle first flies (off
+        sync; on sync it starts at the first instant), and the services refuse what it cannot do."""
+        if msg.data not in interfaces.VEHICLE_STATES:
+            self.drop(
+                'vehicle_state', f'vehicle_state {msg.data[:40]!r} is none of {", ".join(interfaces.VEHICLE_STATES)}:'
+            )
             return
-        if interfaces.wrench_from_msg(msg) is None or msg.header.frame_id != interfaces.BODY_FRAME:
-            return  # not a command of the attitude loop (docs/reliability.md)
-        self.t_start = self.get_clock().now().nanoseconds * 1e-9
-        self.get_logger().info('vehicle flying: reference clock started')
+        self.take('vehicle_state')
+        self.vehicle_state = msg.data
+        if self.builtin is not None and not self.sync and self.t_start is None and msg.data != interfaces.HELD:
+            self.t_start = self.get_clock().now().nanoseconds * 1e-9
+            self.get_logger().info('vehicle flying: reference clock started')
 
     def on_clock_jump(self, delta_s: float) -> None:
         self.failsafe.needs_reset = True  # the next sample re-initialises the controller
@@ -249,9 +250,9 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         ref = self.current_reference(0.0 if self.t_start is None else now - self.t_start)
         self.last_ref = ref
         self.keep_poses(now, self.meas, ref)
-        if self.published == 0 and self.source == TOPIC:
-            if self.failsafe.idle_before_planner(on_the_ground(self.meas)):
-                self.get_logger().info('on the ground: motors idle until ~/takeoff or a goal')
+        first_without_planner = self.published == 0 and self.source == TOPIC
+        if first_without_planner and self.failsafe.idle_before_planner(on_the_ground(self.meas)):
+            self.get_logger().info('on the ground: motors idle until ~/takeoff or a goal')
         self.check_landed()
         if self.failsafe.landed:
             sp = self.idle_setpoint()

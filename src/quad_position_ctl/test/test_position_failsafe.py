@@ -97,3 +97,14 @@ def _at(z: float, vz: float) -> Measurement:
 def test_on_the_ground_needs_low_and_slow():
     assert on_the_ground(_at(0.05, 0.0)) and on_the_ground(_at(0.0, -0.19))
     assert not on_the_ground(_at(0.051, 0.0)) and not on_the_ground(_at(0.0, -0.2))
+
+
+def test_services_refuse_what_the_vehicle_cannot_do():
+    from quad_msgs_util.interfaces import VEHICLE_STATES
+    from quad_position_ctl.core.failsafe import CANNOT_FLY, service_refusal
+
+    assert service_refusal('flying', have_odometry=False) == 'no odometry yet'
+    assert 'crashed' in service_refusal('crashed', True) and 'motors are off' in service_refusal('motors_off', True)
+    for state in ('held', 'flying', 'levelling', 'landed', None):
+        assert service_refusal(state, True) is None, state
+    assert set(CANNOT_FLY) <= set(VEHICLE_STATES)  # spelt as the plant says them

@@ -53,13 +53,13 @@ def vehicle_offsets(n: int, spacing_m: float) -> list[tuple[float, float, float]
 def _vehicle_commands(s: Scenario, mode: str, workdir: Path, k: int, offset: tuple, recording: bool) -> list:
     ns = f'/uav{k}'
     start = tuple(a + b for a, b in zip(s.initial_position, offset))
-    # Each output waits for its next loop and the recorder. control has two more readers: the
-    # runner's probe and the position loop (it starts its reference at the first command); without
-    # counting them, they could let a loop start before the recorder listened (seen: a bag 2 short).
+    # Each output waits for its next loop and the recorder. control has one more reader, the
+    # runner's probe: without counting it, it could let a loop start before the recorder
+    # listened (seen: a bag 2 short).
     readers = 1 + int(recording)
     extra = {
         'position_controller': {'reference_offset': list(offset), 'wait_readers': readers},
-        'attitude_controller': {'wait_readers': readers + 2},
+        'attitude_controller': {'wait_readers': readers + 1},
     }
     sub = workdir / ns.strip('/')
     sub.mkdir(parents=True, exist_ok=True)

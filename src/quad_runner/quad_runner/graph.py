@@ -30,7 +30,7 @@ from quad_cascade.launch_checks import dds_environment
 from quad_cascade.nodes import CASCADE, RECORDER, VEHICLE
 from quad_lab.core.scenarios import Scenario
 from quad_lab.errors import CommandError
-from quad_lab.node_params import as_params_file, check_watchdog, node_parameters
+from quad_lab.node_params import as_params_file, check_watchdog, node_parameters, share_command_timeout
 from quad_msgs_util import interfaces
 from quad_node_framework.node_support import make_executor
 
@@ -451,20 +451,17 @@ def write_parameters(
     params['attitude_controller']['stats_path'] = str(workdir / 'attitude_stats.json')
     params['position_controller']['stats_path'] = str(workdir / 'position_stats.json')
     # Each loop's first sample waits for its output's readers: the next loop or the plant, the
-    # runner's monitor and the recorder, so none of them misses the start of the flight. control
-    # has one more off sync, a built-in reference's start signal in the position loop: counted, so
-    # that it cannot stand in for the plant's reader and start the reference before the vehicle.
-    position_extra = (extra_params or {}).get('position_controller', {})
-    reference = position_extra.get('reference', params['position_controller'].get('reference'))
-    starts_on_control = not sync and reference != 'topic'
+    # runner's monitor and the recorder, so none of them misses the start of the flight (a
+    # built-in reference starts on the plant's vehicle_state, not on a reader of control).
     params['position_controller']['wait_readers'] = 2 + int(recording)
-    params['attitude_controller']['wait_readers'] = 2 + int(recording) + int(starts_on_control)
+    params['attitude_controller']['wait_readers'] = 2 + int(recording)
     if rtf is not None:
         for node in params.values():
             node['use_sim_time'] = True
         params['plant']['real_time_factor'] = float(rtf)
     for node, extra in (extra_params or {}).items():
         params[node].update(extra)
+    params['attitude_controller'].update(share_command_timeout(params))
     check_watchdog(params)
     params_file = workdir / 'params.yaml'
     params_file.write_text(yaml.safe_dump(as_params_file(params, namespace), sort_keys=False))

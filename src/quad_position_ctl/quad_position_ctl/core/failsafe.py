@@ -8,7 +8,9 @@
     on the ground before any planner spoke    -> landed: idle until ~/takeoff or a goal
     a take-off, goal or path while landed     -> flying, the controller re-initialised
 
-Time is in seconds of the node clock; a timeout of 0 never fires. No ROS: the node feeds the
+A take-off, landing or hold is refused, with the reason, when there is no odometry or the plant
+says the vehicle crashed or has its motors off (``service_refusal``). Time is in seconds of the
+node clock; a timeout of 0 never fires. No ROS: the node feeds the
 ages and flags in and logs the transitions this returns.
 """
 
@@ -28,6 +30,21 @@ LANDED, IDLE_ON_GROUND, FLYING = 'landed', 'idle_on_ground', 'flying'
 def on_the_ground(meas: Measurement) -> bool:
     """The vehicle rests on the ground (height and speed below the landed bounds)."""
     return resting_on_ground(meas, LANDED_HEIGHT_M, LANDED_SPEED_M_S)
+
+
+# The plant's states (quad_msgs_util.interfaces.VEHICLE_STATES) in which no command reaches
+# the vehicle: a take-off, landing or hold asked then cannot be flown.
+CANNOT_FLY = {
+    'crashed': 'the vehicle crashed: it is no longer flown (restart the plant)',
+    'motors_off': 'the motors are off: no control reaches the vehicle (is the attitude loop running?)',
+}
+
+
+def service_refusal(vehicle_state: str | None, have_odometry: bool) -> str | None:
+    """Why ~/takeoff, ~/land or ~/hold cannot be done now (one line), or None when it can."""
+    if not have_odometry:
+        return 'no odometry yet'
+    return CANNOT_FLY.get(vehicle_state or '')
 
 
 def stale(age_s: float, timeout_s: float) -> bool:

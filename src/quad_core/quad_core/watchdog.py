@@ -1,7 +1,8 @@
 """The plant's motor watchdog, standing in for a vehicle's own (docs/failsafes.md): no command
 for ``command_timeout_s`` turns the motors off. An event-triggered loop is silent by design, so
 its heartbeat must come well inside that time, or a quiet stretch of a healthy flight would
-cut the motors."""
+cut the motors. Shared: the plant applies the timeout, the attitude loop and the launch checks
+refuse a heartbeat that would not fit in it."""
 
 from __future__ import annotations
 
