@@ -22,6 +22,10 @@ REFUSED = [
     ({'lowpass.min_inter_event_s': 0.6}, f'max_silence_s ({HEARTBEAT_S:g}) is below min_inter_event_s (0.6)'),
     ({'lowpass.margin_thrust': -1.0}, 'margin_thrust'),
     ({'lowpass.margin_thrust': math.nan}, 'margin_thrust'),
+    # The heartbeat rule holds live as at start: a heartbeat the plant would not wait for, or a
+    # plant timeout the heartbeat would not fit in, is refused (the plant's timeout is 1 s).
+    ({'lowpass.max_silence_s': 1.5}, 'max_silence_s = 1.5 s) is not shorter than the plant command_timeout_s (1 s)'),
+    ({'plant_command_timeout_s': HEARTBEAT_S / 2}, 'is not shorter than the plant command_timeout_s'),
     # One bad value refuses the whole request: the good margin must not be taken either.
     ({'lowpass.margin_thrust': 3.0, 'mode': 'bogus'}, 'bogus'),
 ]

@@ -44,10 +44,13 @@ def _run(node: str, *params: str, timeout: float = 30) -> subprocess.CompletedPr
         ('plant', 'noise.angle_std:=-0.1', 'noise.angle_std'),
         ('plant', 'control_reliability:=sometimes', 'control_reliability'),
         ('attitude_controller', 'envelope.max_tilt_rad:=3.0', 'envelope.max_tilt_rad'),
+        # In event mode, a heartbeat the plant's command timeout (1 s by default) would not wait for.
+        ('attitude_controller', 'relative.max_silence_s:=1.5', 'not shorter than the plant command_timeout_s'),
     ],
 )
 def test_bad_parameter_exits_nonzero_with_one_line(node, param, needle):
-    extra = ('controller:=pd',) if param.startswith('pd.') else ()
+    needs = {'pd.': ('controller:=pd',), 'relative.': ('mode:=event',)}
+    extra = next((v for prefix, v in needs.items() if param.startswith(prefix)), ())
     out = _run(node, param, *extra)
     assert out.returncode == 2, out.stderr
     lines = [line for line in out.stderr.splitlines() if line.strip()]

@@ -16,6 +16,7 @@ When its inputs stop, the loop flies its failsafe (docs/failsafes.md): no setpoi
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -26,6 +27,7 @@ from quad_core.mixer import Mixer
 from quad_core.params import ParameterError
 from quad_core.timing import LoopTiming
 from quad_core.vehicles import VEHICLES, get_vehicle
+from quad_core.watchdog import COMMAND_TIMEOUT_S, heartbeat_problem
 from quad_msgs_util import interfaces
 from quad_node_framework.node_support import QuadNode, StartupError, declare, declare_schema, run_node
 
@@ -48,6 +50,22 @@ class AttitudeNode(QuadNode):
             self, 'vehicle', 'paper002', 'nominal vehicle the controller assumes', choices=tuple(sorted(VEHICLES))
         )
         self.rate = declare(self, 'rate_hz', 100.0, 'sampling rate of the attitude loop (Hz)', 0.1, 10000.0)
+        self.mode: str | None = None  # declared below: the heartbeat rule reads all three
+        self.event_params = None
+        self.plant_timeout = declare(
+            self,
+            'plant_command_timeout_s',
+            COMMAND_TIMEOUT_S,
+            "the plant's command_timeout_s: in event mode the trigger's heartbeat (max_silence_s) must "
+            'stay shorter, at start and when set live (s; 0: the plant never cuts the motors)',
+            0.0,
+            3600.0,
+            on_change=lambda v: setattr(self, 'plant_timeout', v),
+            check=lambda timeout: self.check_heartbeat(timeout=timeout),
+        )
+        event_triggers = tuple(sorted(n for n in TRIGGERS if n != 'periodic'))
+        trigger_name = declare(self, 'trigger', 'relative', 'event rule used in mode event', choices=event_triggers)
+        trig_cls = TRIGGERS.get_class(trigger_name)
         self.mode = declare(
             self,
             'mode',
@@ -55,9 +73,8 @@ class AttitudeNode(QuadNode):
             'periodic: send every sample; event: send on trigger (live: switches at the next sample)',
             choices=MODES,
             on_change=self.set_mode,
+            check=lambda mode: self.check_heartbeat(mode=mode),
         )
-        event_triggers = tuple(sorted(n for n in TRIGGERS if n != 'periodic'))
-        trigger_name = declare(self, 'trigger', 'relative', 'event rule used in mode event', choices=event_triggers)
         self.command_stamp = declare(
             self,
             'command_stamp',
@@ -84,8 +101,14 @@ class AttitudeNode(QuadNode):
         )
         cls = registry.get_class(name)
         params = declare_schema(self, cls.Params, f'{name}.', on_change=self.retune_controller)
-        trig_cls = TRIGGERS.get_class(trigger_name)
-        trig_params = declare_schema(self, trig_cls.Params, f'{trigger_name}.', on_change=self.retune_trigger)
+        trig_params = declare_schema(
+            self,
+            trig_cls.Params,
+            f'{trigger_name}.',
+            on_change=self.retune_trigger,
+            check=lambda p: self.check_heartbeat(trigger=p),
+        )
+        self.event_params = trig_params
         period = 1.0 / self.rate
         envelope = declare_schema(self, EnvelopeParams, 'envelope.', on_change=self.retune_envelope)
         try:
@@ -155,7 +178,21 @@ class AttitudeNode(QuadNode):
         self.failsafe.p = params
 
     def retune_trigger(self, params: object) -> None:
+        self.event_params = params
         self.triggers['event'].retune(params)
+
+    def check_heartbeat(self, mode: str | None = None, trigger: Any = None, timeout: float | None = None) -> None:
+        """ParameterError (one line) when, with these values in place of the current ones, the
+        event trigger's heartbeat would not be shorter than the plant's command timeout: the
+        rule the launch checks hold at start, held live too (docs/failsafes.md)."""
+        mode = self.mode if mode is None else mode
+        trigger = self.event_params if trigger is None else trigger
+        timeout = self.plant_timeout if timeout is None else timeout
+        if mode != 'event' or trigger is None:
+            return
+        problem = heartbeat_problem(trigger.max_silence_s, timeout)
+        if problem:
+            raise ParameterError(problem)
 
     def odom_max_age_s(self) -> float | None:
         return self.failsafe.p.odom_timeout_s

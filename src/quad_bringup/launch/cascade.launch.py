@@ -31,7 +31,7 @@ from launch_ros.actions import Node
 def cascades(context):
     """The nodes of every vehicle (and the recorder), once the parameter file has passed the
     heartbeat check; vehicle k of vehicles:=N runs under <namespace>/uav<k>, spacing:=M m apart."""
-    from quad_cascade.launch_checks import check_params_file, dds_environment, fleet_overrides
+    from quad_cascade.launch_checks import attitude_overrides, check_params_file, dds_environment, fleet_overrides
     from quad_cascade.nodes import CASCADE, RECORDER
 
     def arg(name):
@@ -50,7 +50,8 @@ def cascades(context):
         ns = base if count == 1 else f'{base}/uav{k + 1}'.strip('/')
         apart = fleet_overrides(params_file, k, float(arg('spacing')))
         common = [params_file, {'use_sim_time': sim_time, 'sync': sync}]
-        per_node = {**apart, 'attitude_controller': {**apart.get('attitude_controller', {}), 'mode': mode}}
+        attitude = {**apart.get('attitude_controller', {}), **attitude_overrides(params_file), 'mode': mode}
+        per_node = {**apart, 'attitude_controller': attitude}
         actions += [
             Node(
                 package=spec.package,

@@ -8,20 +8,30 @@ from typing import Any
 
 import yaml
 
-from quad_lab.node_params import check_watchdog
+from quad_lab.node_params import check_watchdog, share_command_timeout
 
 
 def check_params_file(path: str, mode: str | None = None) -> None:
     """ParameterError (one line) when the flight in this parameter file would cut its own motors:
     the attitude heartbeat not shorter than the plant's command timeout (docs/failsafes.md).
     Sections are matched by node name under any namespace key (``/**/plant``, ``/uav1/plant``)."""
-    with open(path) as fh:
-        data: dict[str, Any] = yaml.safe_load(fh) or {}
-    sections = {str(key).rsplit('/', 1)[-1]: (value or {}).get('ros__parameters', {}) for key, value in data.items()}
-    params = {name: dict(sections.get(name) or {}) for name in ('attitude_controller', 'plant')}
+    params = _watchdog_sections(path)
     if mode:
         params['attitude_controller']['mode'] = mode
     check_watchdog(params)
+
+
+def _watchdog_sections(path: str) -> dict[str, dict[str, Any]]:
+    with open(path) as fh:
+        data: dict[str, Any] = yaml.safe_load(fh) or {}
+    sections = {str(key).rsplit('/', 1)[-1]: (value or {}).get('ros__parameters', {}) for key, value in data.items()}
+    return {name: dict(sections.get(name) or {}) for name in ('attitude_controller', 'plant')}
+
+
+def attitude_overrides(path: str) -> dict[str, Any]:
+    """What the launch adds to the attitude loop's parameters: the plant's command timeout from
+    the file, so the loop refuses a live heartbeat that would not fit in it."""
+    return share_command_timeout(_watchdog_sections(path))
 
 
 def fleet_overrides(path: str, index: int, spacing_m: float) -> dict[str, dict[str, Any]]:

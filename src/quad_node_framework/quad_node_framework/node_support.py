@@ -86,17 +86,41 @@ def declare(
     choices: tuple[str, ...] | None = None,
     on_change: Callable[[Any], None] | None = None,
     length: int | None = None,
+    check: Callable[[Any], None] | None = None,
 ) -> Any:
     """Declare one parameter with a descriptor and return its validated value. With on_change
     the parameter is live: a valid ``ros2 param set`` calls on_change(new value); without, it
-    is read-only. length: the number of values a list parameter must have."""
+    is read-only. length: the number of values a list parameter must have. check: a rule
+    beyond the field's own (raising ParameterError), held at start and for every live set."""
     meta = {'description': description, 'lo': lo, 'hi': hi, 'choices': choices, 'length': length}
     field = dataclasses.field(default=default, metadata=meta)
     field.name = name
     value = _declare_field(node, name, field, default, live=on_change is not None)
+    make = _checked_by(check, lambda values: values[name])
+    _start_check(make, {name: value})
     if on_change is not None:
-        node.live.add('', {name: (field, default)}, {name: value}, lambda values: values[name], on_change)
+        node.live.add('', {name: (field, default)}, {name: value}, make, on_change)
     return value
+
+
+def _checked_by(check: Callable[[Any], None] | None, make: Callable[[dict], Any]) -> Callable[[dict], Any]:
+    """make, followed by check on what it made (the live-set handler refuses what check raises)."""
+    if check is None:
+        return make
+
+    def made_and_checked(values: dict) -> Any:
+        made = make(values)
+        check(made)
+        return made
+
+    return made_and_checked
+
+
+def _start_check(make: Callable[[dict], Any], values: dict) -> Any:
+    try:
+        return make(values)
+    except ParameterError as e:
+        raise StartupError(f'parameter {e}') from None
 
 
 def _declare_field(node: Node, name: str, f: dataclasses.Field, default: Any, live: bool = False) -> Any:
@@ -127,21 +151,21 @@ def declare_schema(
     prefix: str,
     overrides: dict | None = None,
     on_change: Callable[[Any], None] | None = None,
+    check: Callable[[Any], None] | None = None,
 ) -> Any:
     """Declare every field of a core Params dataclass as '<prefix><field>' and build it. With
     on_change the fields are live: a valid set (checked field by field and as a whole, as at
-    start) calls on_change(new Params); without, they are read-only."""
+    start) calls on_change(new Params); without, they are read-only. check: a rule beyond the
+    schema's (raising ParameterError) on the built Params, held at start and live alike."""
     values, fields = {}, {}
     for f in fields_of(schema):
         default = (overrides or {}).get(f.name, _default_of(f))
         values[f.name] = _declare_field(node, prefix + f.name, f, default, live=on_change is not None)
         fields[prefix + f.name] = (f, default)
-    try:
-        built = build(schema, values, prefix)
-    except ParameterError as e:
-        raise StartupError(f'parameter {e}') from None
+    make = _checked_by(check, lambda v: build(schema, v, prefix))
+    built = _start_check(make, values)
     if on_change is not None:
-        node.live.add(prefix, fields, values, lambda v: build(schema, v, prefix), on_change)
+        node.live.add(prefix, fields, values, make, on_change)
     return built
 
 
