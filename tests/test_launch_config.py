@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 from ament_index_python.packages import get_package_share_directory
 
 from quad_cascade.nodes import CASCADE, RECORDER
@@ -27,6 +28,22 @@ def test_shipped_parameter_files_are_the_scenarios(scenario, mode, capsys):
     shipped = (SHARE / 'config' / f'{scenario}_{mode}.yaml').read_text()
     body = ''.join(line for line in shipped.splitlines(keepends=True) if not line.startswith('#'))
     assert body == capsys.readouterr().out
+
+
+@pytest.mark.parametrize('scenario', sorted(SCENARIOS))
+def test_both_files_of_a_scenario_state_its_whole_attitude_configuration(scenario):
+    """A live switch periodic -> event flies the scenario's tuned trigger: the periodic file names
+    the trigger and its tuned parameters too, and differs from the event file only in mode."""
+    s = get_scenario(scenario)
+    sections = {}
+    for mode in ('periodic', 'event'):
+        data = yaml.safe_load((SHARE / 'config' / f'{scenario}_{mode}.yaml').read_text())
+        sections[mode] = data['/**/attitude_controller']['ros__parameters']
+        assert sections[mode].pop('mode') == mode
+        assert sections[mode]['trigger'] == s.trigger
+        for key, value in s.trigger_params.items():
+            assert sections[mode][f'{s.trigger}.{key}'] == pytest.approx(value), (mode, key)
+    assert sections['periodic'] == sections['event']
 
 
 def _python_launch():

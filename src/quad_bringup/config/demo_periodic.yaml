@@ -46,4 +46,14 @@
     rate_hz: 100.0
     mode: periodic
     sync_outer_rate_hz: 50.0
+    trigger: lowpass
+    lowpass.min_inter_event_s: 0.0
+    lowpass.max_silence_s: 0.25
+    lowpass.delta: 0.0
+    lowpass.margin_thrust: 0.5
+    lowpass.margin_torque: 0.0125
+    lowpass.theta: 1.0
+    lowpass.beta: 5.0
+    lowpass.eta0: 0.0
+    lowpass.tau_s: 0.06
     pd.lookahead_s: 0.05

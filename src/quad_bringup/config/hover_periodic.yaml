@@ -34,3 +34,4 @@
     rate_hz: 100.0
     mode: periodic
     sync_outer_rate_hz: 50.0
+    trigger: relative

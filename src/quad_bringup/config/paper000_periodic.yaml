@@ -40,3 +40,9 @@
     rate_hz: 1000.0
     mode: periodic
     sync_outer_rate_hz: 1000.0
+    trigger: relative
+    relative.min_inter_event_s: 0.002
+    relative.max_silence_s: 0.1
+    relative.delta: 0.0
+    relative.margin_thrust: 0.5
+    relative.margin_torque: 0.01

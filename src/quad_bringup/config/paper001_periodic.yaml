@@ -50,3 +50,12 @@
     rate_hz: 1000.0
     mode: periodic
     sync_outer_rate_hz: 100.0
+    trigger: dynamic
+    dynamic.min_inter_event_s: 0.004
+    dynamic.max_silence_s: 0.05
+    dynamic.delta: 0.0
+    dynamic.margin_thrust: 0.15
+    dynamic.margin_torque: 0.3
+    dynamic.theta: 0.3
+    dynamic.beta: 2.0
+    dynamic.eta0: 0.0

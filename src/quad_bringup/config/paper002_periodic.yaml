@@ -48,3 +48,13 @@
     rate_hz: 100.0
     mode: periodic
     sync_outer_rate_hz: 33.333333333333336
+    trigger: lowpass
+    lowpass.min_inter_event_s: 0.0
+    lowpass.max_silence_s: 0.3
+    lowpass.delta: 0.0
+    lowpass.margin_thrust: 1.5
+    lowpass.margin_torque: 0.08
+    lowpass.theta: 0.3
+    lowpass.beta: 5.0
+    lowpass.eta0: 0.0
+    lowpass.tau_s: 0.2

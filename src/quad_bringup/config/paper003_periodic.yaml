@@ -40,3 +40,9 @@
     rate_hz: 1000.0
     mode: periodic
     sync_outer_rate_hz: 1000.0
+    trigger: adaptive
+    adaptive.min_inter_event_s: 0.0
+    adaptive.max_silence_s: 0.5
+    adaptive.sigma0: 5.0e-05
+    adaptive.sigma1: 0.0
+    adaptive.sigma2: 0.0

@@ -46,3 +46,9 @@
     rate_hz: 100.0
     mode: periodic
     sync_outer_rate_hz: 50.0
+    trigger: relative
+    relative.min_inter_event_s: 0.02
+    relative.max_silence_s: 0.3
+    relative.delta: 0.0
+    relative.margin_thrust: 0.25
+    relative.margin_torque: 0.02

@@ -40,7 +40,10 @@ def _scale_value(key: str, factor: Any) -> float | list[float]:
 
 def node_parameters(s: Scenario, mode: str) -> dict[str, dict[str, Any]]:
     """{node name: {parameter: value}} for plant, position_controller and attitude_controller."""
-    trigger, trigger_values = s.trigger_for(mode)
+    # Both modes name the scenario's event trigger and its tuned parameters: a live switch from
+    # periodic to event then flies the tuned point, not the trigger's defaults.
+    s.trigger_for(mode)  # refuses a mode that is neither, with its one line
+    trigger, trigger_values = s.trigger_for('event')
     plant: dict[str, Any] = {
         'vehicle': s.vehicle,
         'physics_dt': float(s.physics_dt),
@@ -73,9 +76,8 @@ def node_parameters(s: Scenario, mode: str) -> dict[str, dict[str, Any]]:
         'mode': mode,
         'sync_outer_rate_hz': float(s.outer_rate_hz),
     }
-    if mode == 'event':
-        attitude['trigger'] = trigger
-        attitude.update(_typed(TRIGGERS.get_class(trigger).Params, trigger_values, f'{trigger}.'))
+    attitude['trigger'] = trigger
+    attitude.update(_typed(TRIGGERS.get_class(trigger).Params, trigger_values, f'{trigger}.'))
     attitude.update(_typed(inner_cls.Params, s.inner_params, f'{s.inner}.'))
     return {'plant': plant, 'position_controller': position, 'attitude_controller': attitude}
 
