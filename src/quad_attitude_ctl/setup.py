@@ -17,7 +17,6 @@ setup(
     maintainer_email='dev@quad-cascade.local',
     description='Inner-loop (attitude) controllers, event triggers and the attitude_controller node.',
     license='Apache-2.0',
-    entry_points={
-        'console_scripts': ['attitude_controller = quad_attitude_ctl.attitude_node:main'],
-    },
+    # The node is a script (docs/reliability.md, quiet start-up), not a console-script entry point.
+    scripts=['scripts/attitude_controller'],
 )

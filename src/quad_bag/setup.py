@@ -21,8 +21,9 @@ setup(
         'quad replay commands.'
     ),
     license='Apache-2.0',
+    # The nodes are scripts (docs/reliability.md, quiet start-up), not console-script entry points.
+    scripts=['scripts/recorder', 'scripts/player'],
     entry_points={
-        'console_scripts': ['recorder = quad_bag.recorder_node:main', 'player = quad_bag.player_node:main'],
         'quad_lab.commands': ['bag = quad_bag.cli.bag', 'replay = quad_bag.cli.replay'],
     },
 )

@@ -20,7 +20,6 @@ setup(
         ' start and the one-process vehicle.'
     ),
     license='Apache-2.0',
-    entry_points={
-        'console_scripts': ['vehicle = quad_cascade.vehicle:main'],
-    },
+    # The node is a script (docs/reliability.md, quiet start-up), not a console-script entry point.
+    scripts=['scripts/vehicle'],
 )

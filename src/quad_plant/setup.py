@@ -17,7 +17,6 @@ setup(
     maintainer_email='dev@quad-cascade.local',
     description='6-DOF quadrotor rigid-body simulator (pure numpy core) and its ROS 2 plant node.',
     license='Apache-2.0',
-    entry_points={
-        'console_scripts': ['plant = quad_plant.plant_node:main'],
-    },
+    # The node is a script (docs/reliability.md, quiet start-up), not a console-script entry point.
+    scripts=['scripts/plant'],
 )

@@ -17,7 +17,6 @@ setup(
     maintainer_email='dev@quad-cascade.local',
     description='Outer-loop (position) controllers and references (pure numpy core) and the position_controller node.',
     license='Apache-2.0',
-    entry_points={
-        'console_scripts': ['position_controller = quad_position_ctl.position_node:main'],
-    },
+    # The node is a script (docs/reliability.md, quiet start-up), not a console-script entry point.
+    scripts=['scripts/position_controller'],
 )
