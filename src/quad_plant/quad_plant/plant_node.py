@@ -188,7 +188,12 @@ class PlantNode(QuadNode):
     def _declare_sync(self) -> SyncSchedule | None:
         """sync, sync_loops, sync_rates_hz, sync_subscribers: the schedule, or None off sync."""
         sync = declare(self, 'sync', False, 'synchronous simulated time: advance when every due loop is done')
-        loops = declare(self, 'sync_loops', ('position_controller', 'attitude_controller'), 'with sync: the loops')
+        loops = declare(
+            self,
+            'sync_loops',
+            ('position_controller', 'attitude_controller'),
+            'with sync: the loops, outermost first; the last one sends the commands the plant integrates',
+        )
         rates = declare(self, 'sync_rates_hz', (50.0, 100.0), 'with sync: their rates (Hz)', 0.1, 10000.0)
         self.sync_subscribers = declare(
             self, 'sync_subscribers', 2, 'with sync: odometry subscribers to wait for before t = 0', 0, 1000
@@ -203,7 +208,7 @@ class PlantNode(QuadNode):
         if len(loops) != len(rates):
             raise StartupError(f'sync_loops has {len(loops)} names but sync_rates_hz {len(rates)} rates')
         try:
-            schedule = SyncSchedule(dict(zip(loops, rates)), self.dt, commander='attitude_controller')
+            schedule = SyncSchedule(dict(zip(loops, rates)), self.dt, commander=loops[-1] if loops else None)
         except ValueError as e:
             raise StartupError(str(e)) from None
         self.digest = SyncDigest()
