@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 from conftest import ROOT
+from sourcetree import PACKAGES, imported_modules
 
 PURE_DIRS = sorted(ROOT.glob('src/*/*/core')) + [ROOT / 'src/quad_core/quad_core']
 
@@ -22,16 +23,6 @@ def _modules(dirs):
         yield from sorted(d.rglob('*.py'))
 
 
-def _imports(path: Path) -> list[str]:
-    names = []
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Import):
-            names += [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names.append(node.module)
-    return names
-
-
 def test_every_code_package_has_a_pure_core():
     names = {d.parent.name for d in PURE_DIRS}
     assert {'quad_core', 'quad_plant', 'quad_position_ctl', 'quad_attitude_ctl', 'quad_lab'} <= names
@@ -39,7 +30,7 @@ def test_every_code_package_has_a_pure_core():
 
 def test_no_pure_module_names_rclpy_or_ros_messages():
     for path in _modules(PURE_DIRS):
-        for n in _imports(path):
+        for n in imported_modules(path):
             top = n.split('.')[0]
             assert top != 'rclpy' and not top.endswith('_msgs'), f'{path} imports {n}'
 
@@ -64,12 +55,11 @@ def test_importing_every_pure_module_loads_no_rclpy():
 @pytest.mark.parametrize('package', ['quad_position_ctl', 'quad_attitude_ctl', 'quad_msgs_util'])
 def test_controllers_and_messages_do_not_depend_on_the_plant(package):
     for path in (ROOT / 'src' / package).rglob('*.py'):
-        assert not any(n.split('.')[0] == 'quad_plant' for n in _imports(path)), f'{path} imports quad_plant'
+        assert not any(n.split('.')[0] == 'quad_plant' for n in imported_modules(path)), f'{path} imports quad_plant'
     deps = [e.text for e in ET.parse(ROOT / 'src' / package / 'package.xml').getroot() if e.tag.endswith('depend')]
     assert 'quad_plant' not in deps and 'quad_core' in deps
 
 
-PACKAGES = sorted(p.name for p in (ROOT / 'src').iterdir() if (p / 'package.xml').is_file())
 NODE_PACKAGES = ('quad_plant', 'quad_position_ctl', 'quad_attitude_ctl')
 
 
@@ -82,7 +72,7 @@ def _imported_packages(package: str) -> dict[str, Path]:
     """Top-level names the package imports anywhere in its sources -> a file that imports it."""
     out = {}
     for path in _source_files(package):
-        for name in _imports(path):
+        for name in imported_modules(path):
             out.setdefault(name.split('.')[0], path)
     return out
 

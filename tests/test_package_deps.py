@@ -3,15 +3,14 @@
 imports are read from the sources; the name map below, from import name to rosdep key, is the
 reviewed part."""
 
-import ast
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
 from conftest import ROOT
+from sourcetree import PACKAGES, imported_modules
 
-PACKAGES = sorted(p.name for p in (ROOT / 'src').iterdir() if (p / 'package.xml').is_file())
 # Import name -> rosdep key, where the two differ (a ROS package's key is its own name).
 ROSDEP_KEY = {
     'numpy': 'python3-numpy',
@@ -27,16 +26,6 @@ ROSDEP_KEY = {
 NO_ROSDEP_KEY = {'dask', 'distributed'}
 
 
-def _top_level_imports(path: Path) -> set[str]:
-    names = set()
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Import):
-            names |= {a.name.split('.')[0] for a in node.names}
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names.add(node.module.split('.')[0])
-    return names
-
-
 def _imports(package: str, tests: bool) -> dict[str, Path]:
     """Non-standard-library names the package's sources (or its tests) import -> one importer."""
     out: dict[str, Path] = {}
@@ -44,7 +33,11 @@ def _imports(package: str, tests: bool) -> dict[str, Path]:
         in_test = 'test' in path.relative_to(ROOT / 'src' / package).parts[:-1]
         if in_test != tests or path.name == 'setup.py':
             continue
-        for name in _top_level_imports(path) - set(sys.stdlib_module_names) - {package, 'conftest'}:
+        for name in (
+            {name.split('.')[0] for name in imported_modules(path)}
+            - set(sys.stdlib_module_names)
+            - {package, 'conftest'}
+        ):
             out.setdefault(name, path)
     return out
 
