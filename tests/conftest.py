@@ -62,13 +62,15 @@ def restart_node(name: str, extra_args=None):
 def flew_to_the_end(plant: dict, state: str = 'flying') -> bool:
     """The plant's stats at exit say it was in state until the attitude loop stopped: the loop
     stops first, so on a loaded machine the plant may outlive its last command by the motor
-    watchdog's timeout and turn the motors off once, after the flight, and, if it outlives it by
-    the fall too, crash after its last command (docs/failsafes.md)."""
+    watchdog's timeout and hand the vehicle to its fallback once, after the flight (by default it
+    then levels and descends, or has landed; with motors_off it falls, and if it outlives the fall
+    too, crashes after its last command) (docs/failsafes.md)."""
     if plant['motors_off'] > 1 or (plant.get('crashed') and not fell_after_the_flight(plant)):
         return False
     if state == 'landed':
         return plant['state'] == 'landed'
-    return (plant['state'], plant['motors_off']) in (('flying', 0), ('motors_off', 1), ('crashed', 1))
+    after_the_flight = ('levelling', 1), ('landed', 1), ('motors_off', 1), ('crashed', 1)
+    return (plant['state'], plant['motors_off']) in (('flying', 0), *after_the_flight)
 
 
 def fell_after_the_flight(plant: dict) -> bool:

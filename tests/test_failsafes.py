@@ -58,10 +58,16 @@ def _log_times(bag, name: str) -> list[float]:
     return [r.log_ns * 1e-9 for r, _ in iter_decoded(bag, topic)]
 
 
-def _heights(bag) -> tuple[np.ndarray, np.ndarray]:
+def _positions(bag) -> tuple[np.ndarray, np.ndarray]:
+    """The log times (s) and the (N, 3) positions (m) of the bag's odometry."""
     topic = report.find_topic(bag, 'odom')
-    rows = [(r.log_ns * 1e-9, m.pose.pose.position.z) for r, m in iter_decoded(bag, topic)]
-    return np.array([t for t, _ in rows]), np.array([z for _, z in rows])
+    rows = [(r.log_ns * 1e-9, m.pose.pose.position) for r, m in iter_decoded(bag, topic)]
+    return np.array([t for t, _ in rows]), np.array([(p.x, p.y, p.z) for _, p in rows])
+
+
+def _heights(bag) -> tuple[np.ndarray, np.ndarray]:
+    times, position = _positions(bag)
+    return times, position[:, 2]
 
 
 @pytest.mark.graph
@@ -109,12 +115,13 @@ def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_ag
 
 
 @pytest.mark.graph
-def test_a_killed_attitude_controller_turns_the_motors_off_after_the_plant_timeout(tmp_path):
+def test_a_killed_attitude_controller_with_motors_off_chosen_drops_the_vehicle_after_the_plant_timeout(tmp_path):
     def take_off(view):
         return view.client.call_trigger('position_controller/takeoff')
 
     actions = [(2.0, kill_node('attitude_controller')), (5.5, take_off)]
-    f = fly(get_scenario('demo'), 'event', 6.0, workdir=tmp_path, actions=actions)
+    plant_params = {'fallback.on_command_loss': 'motors_off'}  # not the default: the choice to fall
+    f = fly(get_scenario('demo'), 'event', 6.0, workdir=tmp_path, actions=actions, extra_params={'plant': plant_params})
     (_, t_kill), (_, answer) = f.actions
     # The position loop learns from the plant's vehicle_state that nothing it asks can be flown.
     assert not answer.success and answer.message in CANNOT_FLY.values(), answer
@@ -132,33 +139,39 @@ def test_a_killed_attitude_controller_turns_the_motors_off_after_the_plant_timeo
 
 
 @pytest.mark.graph
-def test_a_killed_attitude_controller_with_the_vehicle_fallback_lands_and_its_restart_flies_again(tmp_path):
-    # The vehicle-side fallback: levelled and landed by the plant, not dropped.
-    plant_params = {'command_timeout_s': 0.5, 'fallback.on_command_loss': 'level_descend'}
+def test_a_killed_attitude_controller_under_the_shipped_defaults_lands_near_where_it_was_and_its_restart_flies(
+    tmp_path,
+):
+    # The shipped demo_event.yaml's plant: the vehicle-side fallback brakes, levels and lands it.
     f = fly(
         get_scenario('demo'),
         'event',
         14.0,
         workdir=tmp_path / 'run',
         record=tmp_path / 'bag',
-        extra_params={'plant': plant_params},
         actions=[(3.0, kill_node('attitude_controller')), (3.05, restart_node('attitude_controller'))],
     )
     (_, t_kill), _ = f.actions
     assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
     log = tmp_path / 'run' / 'plant.log'
     t_levelling = _first_log_time(log, 'levelling and descending', t_kill)
-    # command_timeout_s = 0.5 s after the last command (a heartbeat at most 0.3 s before the kill).
-    assert 0.5 - 0.3 <= t_levelling - t_kill <= 0.5 + SLACK_S, (t_kill, t_levelling)
+    # command_timeout_s = 1 s after the last command (a heartbeat at most 0.3 s before the kill).
+    assert 1.0 - 0.3 <= t_levelling - t_kill <= 1.0 + SLACK_S, (t_kill, t_levelling)
     t_back = _first_log_time(log, 'motors on', t_levelling)
     fs = f.report['failsafe']['plant']
     # The attitude loop stops first, so on a loaded machine the plant can outlive its last command by
     # the timeout and engage the fallback once more, after the flight (as flew_to_the_end allows).
     after_the_flight = fs['fallback_descents'] == 2 and fs['state'] in ('levelling', 'landed')
     assert not fs['crashed'] and ((fs['fallback_descents'], fs['state']) == (1, 'flying') or after_the_flight), fs
-    times, z = _heights(read_bag(tmp_path / 'bag'))
+    times, position = _positions(read_bag(tmp_path / 'bag'))
+    z = position[:, 2]
     outage = (times > t_kill) & (times < t_back)
     assert np.max(z[outage]) < 1.3, 'the fallback descends'  # from the 1 m circle
+    # It brakes: from where the commands stopped (the timeout before the fallback engaged) it stays
+    # within 1.5 m until the restarted loop takes it back (1 m without braking, idle; 4 m loaded).
+    stopped = position[np.searchsorted(times, t_levelling - 1.0)]
+    drift = np.hypot(*(position[outage][:, :2] - stopped[:2]).T)
+    assert drift.max() < 1.5, drift.max()
     assert t_back + 3.0 < times[-1] and np.max(z[times > t_back + 3.0]) > 0.7  # flies the circle again
 
 

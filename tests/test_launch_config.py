@@ -30,6 +30,13 @@ def test_shipped_parameter_files_are_the_scenarios(scenario, mode, capsys):
     assert body == capsys.readouterr().out
 
 
+@pytest.mark.parametrize('name', sorted(p.name for p in (SHARE / 'config').glob('*.yaml')))
+def test_every_shipped_file_turns_the_vehicle_fallback_on(name):
+    """A user starting from any shipped file gets the safe behaviour on a lost command stream."""
+    plant = yaml.safe_load((SHARE / 'config' / name).read_text())['/**/plant']['ros__parameters']
+    assert plant['fallback.on_command_loss'] == 'level_descend'
+
+
 @pytest.mark.parametrize('scenario', sorted(SCENARIOS))
 def test_both_files_of_a_scenario_state_its_whole_attitude_configuration(scenario):
     """A live switch periodic -> event flies the scenario's tuned trigger: the periodic file names

@@ -16,6 +16,7 @@
     - 0.5
     - 0.7
     - 0.6
+    fallback.on_command_loss: level_descend
     sync_loops:
     - position_controller
     - attitude_controller

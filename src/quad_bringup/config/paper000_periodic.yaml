@@ -11,6 +11,7 @@
     - 0.0
     initial_yaw: 0.0
     seed: 1
+    fallback.on_command_loss: level_descend
     sync_loops:
     - position_controller
     - attitude_controller

@@ -17,6 +17,7 @@
     scale.mass: 1.1
     scale.inertia:
     - 0.9
+    fallback.on_command_loss: level_descend
     sync_loops:
     - position_controller
     - attitude_controller

@@ -12,6 +12,7 @@ from quad_core.vehicles import PER_AXIS_SCALES
 from quad_core.watchdog import COMMAND_TIMEOUT_S, heartbeat_problem
 from quad_lab.core.scenarios import Scenario
 from quad_plant.core.disturbances import DisturbanceParams, NoiseParams
+from quad_plant.core.fallback import FallbackParams
 from quad_plant.core.ground import GroundParams
 from quad_position_ctl.core.base import outer_registry
 from quad_position_ctl.core.references import REFERENCES
@@ -53,6 +54,9 @@ def node_parameters(s: Scenario, mode: str) -> dict[str, dict[str, Any]]:
         'seed': int(s.seed),
     }
     plant.update({f'scale.{k}': _scale_value(k, v) for k, v in s.uncertainty.items()})
+    # The vehicle's own failsafe on a lost command stream is stated, not left to a default a
+    # reader of the file cannot see (docs/failsafes.md, "The plant").
+    plant['fallback.on_command_loss'] = FallbackParams().on_command_loss
     # Used with sync:=true only (synchronous simulated time): which loops the plant waits for.
     plant['sync_loops'] = ['position_controller', 'attitude_controller']
     plant['sync_rates_hz'] = [float(s.outer_rate_hz), float(s.inner_rate_hz)]

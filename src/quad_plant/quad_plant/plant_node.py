@@ -7,10 +7,10 @@ publishes ``/clock`` and runs at ``real_time_factor`` times wall time.
 
 The vehicle stays where it was put (held, not falling) until the first command arrives, so a
 graph can come up in any order. With ``ground.enabled`` (default) it flies above a ground at z = 0
-and a hard touchdown is reported as a crash. Standing in for a vehicle's own motor watchdog, it
-turns the motors off when no ``control`` came for ``command_timeout_s``, or with
-``fallback.on_command_loss:=level_descend`` levels the vehicle and lands it first, and gives
-control back with the next command (docs/failsafes.md).
+and a hard touchdown is reported as a crash. Standing in for a vehicle's own firmware, when no
+``control`` came for ``command_timeout_s`` it brakes, levels and lands the vehicle
+(``fallback.on_command_loss``, default ``level_descend``; ``motors_off`` cuts the motors), and
+gives control back with the next command (docs/failsafes.md).
 """
 
 from __future__ import annotations
