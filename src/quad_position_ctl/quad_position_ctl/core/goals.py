@@ -1,16 +1,23 @@
 """Goals and paths from a planner (or ~/takeoff, ~/land, ~/hold) as a smooth reference with
-speed, acceleration and jerk limits (docs/planners.md).
+speed, acceleration and jerk limits (docs/planners.md, "The goal reference").
 
-Each sample moves a point (p, v, a) towards the current waypoint:
-    v_d = u min(v_max, sqrt(a_max (d - |v| (tau_v + tau_a))))   (u: unit vector to it, d: its
-          distance; the braking law of the last waypoint leads by the two loops' lag, so the
-          point stops on it without overshoot; earlier waypoints are passed at v_max)
-    a_d = clip((v_d - v) / tau_v, a_max),  j = clip((a_d - a) / tau_a, j_max)
+Each sample moves a point (p, v, a) towards the current waypoint, at distance d along the unit
+vector u (along it the speed w = v.u and the acceleration c = a.u):
+    cruise:  a_d = clip((u s - v) / tau_v, a_max),  j = clip((a_d - a) / tau_a, j_max), with
+             s = v_max, or towards the last waypoint the least of v_max, the speed a
+             jerk-limited stop within d starts from (stopping_speed) and d / (3 (tau_v + tau_a))
+             (linear in the last centimetres, so the point settles instead of circling)
+    braking: towards the last waypoint, when the state one period on could no longer stop
+             within the distance left, the part of j along u is replaced by the jerk in
+             [-j_max, j.u] whose next state stops exactly there (bisection), the sum clipped to
+             j_max; so the point brakes on the quickest jerk-limited stop (stopping_distance) and
+             comes to rest on the waypoint without passing it
     tau_v = 0.15 v_max / a_max,  tau_a = 0.17 a_max / j_max  (at least two periods)
     a += j dt,  v = clip(v + a dt, v_max),  p += v dt
-with |.| clipped as a vector norm, so every limit holds in any direction. A waypoint is passed
-once within ``acceptance_m``; the last one is held exactly once reached. Yaw turns towards each
-waypoint's yaw at most ``max_yaw_rate`` rad/s.
+with the norms clipped as vectors, so every limit holds in any direction. A waypoint is passed
+once within ``acceptance_m``; the last one is held exactly once within SETTLE_M of it and slower
+than SETTLE_M per second. Yaw turns towards
+each waypoint's yaw at most ``max_yaw_rate`` rad/s.
 """
 
 from __future__ import annotations
@@ -24,6 +31,7 @@ from quad_core.params import param
 from quad_core.rotations import wrap_angle
 from quad_core.state import RefSample
 
+SETTLE_LAG = 3.0  # the linear law's time constant in the loops' lags (docs/planners.md: measured)
 SETTLE_M = 1e-3  # closer than this to the last waypoint, and slower than SETTLE_M per s: arrived
 
 
@@ -70,9 +78,10 @@ class GoalFollower:
 
     @property
     def arrived(self) -> bool:
-        """At the last waypoint and at rest."""
+        """At the last waypoint and at rest there (position and speed within SETTLE_M)."""
         target, _ = self.waypoints[-1]
-        return len(self.waypoints) == 1 and float(np.linalg.norm(target - self.position)) < SETTLE_M
+        near = float(np.linalg.norm(target - self.position)) < SETTLE_M
+        return len(self.waypoints) == 1 and near and float(np.linalg.norm(self.velocity)) < SETTLE_M
 
     def step(self, t: float) -> RefSample:
         """Advance one period; the reference sample at t."""
@@ -87,19 +96,82 @@ class GoalFollower:
         if last and dist < SETTLE_M and np.linalg.norm(self.velocity) < SETTLE_M:
             self.position, self.velocity, self.accel = target.copy(), np.zeros(3), np.zeros(3)
         else:
-            tau_v = max(0.15 * lim.max_speed_m_s / lim.max_accel_m_s2, 2 * dt)
-            tau_a = max(0.17 * lim.max_accel_m_s2 / lim.max_jerk_m_s3, 2 * dt)
-            speed = lim.max_speed_m_s
-            if last:
-                lead = dist - float(np.linalg.norm(self.velocity)) * (tau_v + tau_a)
-                speed = min(speed, np.sqrt(lim.max_accel_m_s2 * max(lead, 0.0)))
-            v_goal = gap / dist * speed if dist > 0 else np.zeros(3)
-            a_goal = _clip_norm((v_goal - self.velocity) / tau_v, lim.max_accel_m_s2)
-            jerk = _clip_norm((a_goal - self.accel) / tau_a, lim.max_jerk_m_s3)
-            self.accel = self.accel + jerk * dt
+            jerk = self._jerk(gap / dist if dist > 0 else np.zeros(3), dist, last)
+            self.accel = _clip_norm(self.accel + jerk * dt, lim.max_accel_m_s2)
             self.velocity = _clip_norm(self.velocity + self.accel * dt, lim.max_speed_m_s)
             self.position = self.position + self.velocity * dt
         turn = float(np.clip(wrap_angle(yaw_goal - self.yaw), -lim.max_yaw_rate * dt, lim.max_yaw_rate * dt))
         self.yaw = float(wrap_angle(self.yaw + turn))
         self.last_jerk = jerk
         return RefSample(t, self.position.copy(), self.velocity.copy(), self.accel.copy(), self.yaw, turn / dt)
+
+    def _jerk(self, u: np.ndarray, dist: float, last: bool) -> np.ndarray:
+        """The jerk of the module docstring: the cruise; towards the last waypoint its part along
+        u replaced by the braking jerk when the point must brake (the sum within j_max)."""
+        lim, dt = self.p, self.period
+        tau_v = max(0.15 * lim.max_speed_m_s / lim.max_accel_m_s2, 2 * dt)
+        tau_a = max(0.17 * lim.max_accel_m_s2 / lim.max_jerk_m_s3, 2 * dt)
+        speed = lim.max_speed_m_s
+        if last:  # aim at a speed it can stop from, so near the goal the cruise damps all motion
+            linear = dist / (SETTLE_LAG * (tau_v + tau_a))  # a linear law near it: no limit cycle
+            speed = min(speed, stopping_speed(dist, lim.max_accel_m_s2, lim.max_jerk_m_s3), linear)
+        a_goal = _clip_norm((u * speed - self.velocity) / tau_v, lim.max_accel_m_s2)
+        cruise = _clip_norm((a_goal - self.accel) / tau_a, lim.max_jerk_m_s3)
+        if not last:
+            return cruise
+        j_up = float(cruise @ u)
+        j_along = self._braking_jerk(dist, float(self.velocity @ u), float(self.accel @ u), j_up)
+        if j_along == j_up:
+            return cruise
+        return _clip_norm(cruise + (j_along - j_up) * u, lim.max_jerk_m_s3)
+
+    def _braking_jerk(self, dist: float, w: float, c: float, j_up: float) -> float:
+        """j_up if the state one period on can still stop within the distance then left; else
+        the jerk in [-j_max, j_up] after which it stops exactly there (-j_max if none does)."""
+        lim, dt = self.p, self.period
+
+        def overshoot(j: float) -> float:
+            c1 = float(np.clip(c + j * dt, -lim.max_accel_m_s2, lim.max_accel_m_s2))
+            w1 = min(w + c1 * dt, lim.max_speed_m_s)
+            return stopping_distance(w1, c1, lim.max_accel_m_s2, lim.max_jerk_m_s3) - (dist - w1 * dt)
+
+        if overshoot(j_up) <= 0.0:
+            return j_up
+        low, high = -lim.max_jerk_m_s3, j_up
+        if overshoot(low) >= 0.0:
+            return low
+        for _ in range(40):  # the overshoot grows with the jerk: bisect to within 1e-12 of j_max
+            mid = 0.5 * (low + high)
+            low, high = (mid, high) if overshoot(mid) < 0.0 else (low, mid)
+        return low
+
+
+def stopping_distance(speed: float, accel: float, a_max: float, j_max: float) -> float:
+    """Distance (m) the quickest jerk-limited stop covers from speed (m/s) and accel (m/s^2)
+    along the way, ending at rest with no acceleration (docs/planners.md): the acceleration
+    ramps at j_max to -a_peak, holds, and ramps back to zero. -inf when releasing the
+    acceleration at once already stops it (no braking needed)."""
+    released = speed + accel * abs(accel) / (2.0 * j_max)
+    if released <= 0.0:
+        return -np.inf
+    peak = np.sqrt(j_max * speed + 0.5 * accel**2)
+    hold = 0.0
+    if peak > a_max:
+        peak = a_max
+        hold = (speed + accel**2 / (2.0 * j_max) - a_max**2 / j_max) / a_max
+    t1, t3 = (accel + peak) / j_max, peak / j_max
+    d1 = speed * t1 + accel * t1**2 / 2.0 - j_max * t1**3 / 6.0
+    w1 = speed + accel * t1 - j_max * t1**2 / 2.0
+    d2 = w1 * hold - peak * hold**2 / 2.0
+    w2 = w1 - peak * hold
+    d3 = w2 * t3 - peak * t3**2 / 2.0 + j_max * t3**3 / 6.0
+    return d1 + d2 + d3
+
+
+def stopping_speed(dist: float, a_max: float, j_max: float) -> float:
+    """The speed (m/s) whose quickest jerk-limited stop from no acceleration covers dist (m):
+    the inverse of stopping_distance(speed, 0, ...)."""
+    if dist <= a_max**3 / j_max**2:  # the acceleration never reaches a_max: d = v^1.5 / sqrt(j)
+        return float((dist * np.sqrt(j_max)) ** (2.0 / 3.0))
+    ramp = a_max / (2.0 * j_max)  # else d = v^2 / (2 a) + v a / (2 j)
+    return float(a_max * (-ramp + np.sqrt(ramp**2 + 2.0 * dist / a_max)))
