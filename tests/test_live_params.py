@@ -89,3 +89,40 @@ def test_param_set_changes_thresholds_and_mode_mid_flight_and_refuses_bad_values
     assert abs(switch - t_periodic) < 0.5, (switch, t_periodic)
     assert f.node_stats['attitude_controller']['mode'] == 'periodic'
     assert f.report['tracking']['rms_m'] < 0.1
+
+
+def _event(view):
+    return view.now(), [r.successful for r in view.client.set('attitude_controller', {'mode': 'event'})]
+
+
+def _control_stamps(bag_dir) -> np.ndarray:
+    from conftest import command_stamps
+
+    bag = read_bag(bag_dir)
+    return np.array(command_stamps(list(bag.of(report.find_topic(bag, 'control')))))
+
+
+def test_a_flight_switched_from_periodic_to_event_sends_what_a_flight_started_in_event_sends(tmp_path):
+    """The shipped periodic file names the scenario's tuned trigger, so a live switch flies it, not
+    the trigger's defaults (on synchronous time: both flights are the same flight up to the
+    switch's instant)."""
+    demo = get_scenario('demo')
+    started = fly(demo, 'event', 10.0, workdir=tmp_path / 'a', record=tmp_path / 'event', sync=True)
+    switched = fly(
+        demo, 'periodic', 10.0, workdir=tmp_path / 'b', record=tmp_path / 'switched', sync=True, actions=[(3.0, _event)]
+    )
+    assert set(started.exit_codes.values()) == set(switched.exit_codes.values()) == {0}
+    ((_, (_, ok)),) = switched.actions
+    assert ok == [True]
+    modes = report.traffic(read_bag(tmp_path / 'switched'))['control']['modes']
+    assert [m['mode'] for m in modes] == ['periodic', 'event'], modes
+    # From a second after the switch (the trigger's filter settled) to the end.
+    t_from = modes[1]['from_s'] + 1.0
+    event, after = _control_stamps(tmp_path / 'event'), _control_stamps(tmp_path / 'switched')
+    n_event, n_after = int(np.sum(event >= t_from)), int(np.sum(after >= t_from))
+    # Each heartbeat's phase follows the last send before the switch: the counts differ by at most
+    # as many heartbeats as the window holds. The trigger's defaults (relative) sent 11 times as
+    # many (308 against 28 over the last 6 s, measured), so a switch that lost the tuned point fails.
+    heartbeats = int(np.ceil((10.0 - t_from) / HEARTBEAT_S))
+    assert n_event > 10 and abs(n_after - n_event) <= heartbeats, (n_event, n_after, heartbeats)
+    assert n_after < 3 * n_event
