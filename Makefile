@@ -5,6 +5,10 @@
 #   make bench  the benchmarks under bench/ (not part of the tests)
 #   make mutation  mutation score of the pure core against the fast tests (tools/mutation.py)
 SHELL := /bin/bash
+# No built-in rules: make would search them for each of the sources the build depends on (0.15 s
+# of every ./quad command just to find the build up to date).
+MAKEFLAGS += --no-builtin-rules
+.SUFFIXES:
 ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
 VENV := $(ROOT)/.venv
 # CPython 3.11, 3.12 or 3.13 (Jazzy's wheels exist for each on x86_64): PYTHON_BOOT=python3.12 make ...

@@ -8,14 +8,11 @@ import sys
 from typing import Any
 
 from quad_core.params import ParameterError
-from quad_lab.cli.common import fmt, key_values, positive_float
+from quad_lab.cli.common import INNER_NAMES, TRIGGER_NAMES, fmt, key_values, positive_float
 from quad_lab.core.scenarios import DEFAULT_SCENARIO, SCENARIOS, get_scenario
 
 
 def register(sub: Any) -> None:
-    from quad_attitude_ctl.core.base import inner_registry
-    from quad_attitude_ctl.core.triggers import TRIGGERS
-
     p = sub.add_parser(
         'replay',
         help='re-drive an attitude controller and trigger from a bag (open loop)',
@@ -32,8 +29,8 @@ def register(sub: Any) -> None:
         help=f'take controller, trigger, their parameters, vehicle and rate from this scenario '
         f'(default {DEFAULT_SCENARIO}); the options below override',
     )
-    p.add_argument('--controller', choices=sorted(inner_registry()), help='inner controller')
-    p.add_argument('--trigger', choices=sorted(TRIGGERS), help='trigger')
+    p.add_argument('--controller', choices=INNER_NAMES, metavar='NAME', help='inner controller: %(choices)s')
+    p.add_argument('--trigger', choices=TRIGGER_NAMES, metavar='NAME', help='trigger: %(choices)s')
     p.add_argument('--vehicle', help='nominal vehicle of the controller')
     p.add_argument('--rate', type=positive_float, metavar='HZ', help='sampling rate')
     p.add_argument('--trigger-param', action='append', metavar='KEY=VALUE', help='trigger parameter, repeatable')

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +37,52 @@ def positive_int(text: str) -> int:
     return value
 
 
+class PartNames:
+    """The names a part registry holds, looked up on first use. argparse reads an option's
+    choices only when the option is given or its command's help printed, so ``./quad --help``
+    and the other commands load no controller or trigger module (their compiled kernels are
+    most of a second; docs/results.md, "Start-up")."""
+
+    def __init__(self, load: Callable[[], Iterable[str]]) -> None:
+        self._load = load
+        self._names: list[str] | None = None
+
+    def _all(self) -> list[str]:
+        if self._names is None:
+            self._names = sorted(self._load())
+        return self._names
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._all()
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._all())
+
+    def __len__(self) -> int:
+        return len(self._all())
+
+
+def _outer_names() -> Iterable[str]:
+    from quad_position_ctl.core.base import outer_registry  # on first use: see PartNames
+
+    return outer_registry()
+
+
+def _inner_names() -> Iterable[str]:
+    from quad_attitude_ctl.core.base import inner_registry  # on first use: see PartNames
+
+    return inner_registry()
+
+
+def _trigger_names() -> Iterable[str]:
+    from quad_attitude_ctl.core.triggers import TRIGGERS  # on first use: see PartNames
+
+    return TRIGGERS
+
+
+OUTER_NAMES, INNER_NAMES, TRIGGER_NAMES = PartNames(_outer_names), PartNames(_inner_names), PartNames(_trigger_names)
+
+
 def scenario_help() -> str:
     width = max(len(n) for n in SCENARIOS) + 1
     return 'scenarios:\n' + '\n'.join(f'  {n:<{width}} {s.description}' for n, s in SCENARIOS.items())
@@ -59,9 +105,6 @@ def add_command(
 
 def add_scenario_options(p: argparse.ArgumentParser, mode: bool = True) -> None:
     """--scenario, --mode, --duration, --outer/--inner/--seed overrides and --json."""
-    from quad_attitude_ctl.core.base import inner_registry
-    from quad_position_ctl.core.base import outer_registry
-
     p.add_argument(
         '--scenario',
         default=DEFAULT_SCENARIO,
@@ -79,8 +122,8 @@ def add_scenario_options(p: argparse.ArgumentParser, mode: bool = True) -> None:
     p.add_argument(
         '--duration', type=positive_float, default=None, metavar='S', help="seconds to fly (default: the scenario's)"
     )
-    p.add_argument('--outer', choices=sorted(outer_registry()), help='override the outer controller')
-    p.add_argument('--inner', choices=sorted(inner_registry()), help='override the inner controller')
+    p.add_argument('--outer', choices=OUTER_NAMES, metavar='NAME', help='override the outer controller: %(choices)s')
+    p.add_argument('--inner', choices=INNER_NAMES, metavar='NAME', help='override the inner controller: %(choices)s')
     p.add_argument('--seed', type=int, help='override the scenario seed')
     add_trigger_file_option(p)
     p.add_argument('--json', action='store_true', help='print one JSON object (keys in docs/cli.md)')

@@ -7,7 +7,6 @@ import json
 import sys
 from typing import Any
 
-from quad_core.metrics import reduction_pct
 from quad_lab.cli.common import MODES, add_command, add_scenario_options, fmt, scenario_from
 
 
@@ -49,7 +48,7 @@ def demo_table(periodic: dict[str, Any], event: dict[str, Any]) -> str:
     for key, label in (('min_inter_event_s', 'min inter-event (s)'), ('mean_inter_event_s', 'mean inter-event (s)')):
         rows.append(row(label, fmt(p['control'][key]), fmt(e['control'][key])))
     rows.append(row('real-time factor', fmt(p['rtf']), fmt(e['rtf'])))
-    red = reduction_pct(p['control']['sent'], e['control']['sent'])
+    red = _reduction_pct(p['control']['sent'], e['control']['sent'])
     ratio = e['tracking']['rms_m'] / p['tracking']['rms_m'] if p['tracking']['rms_m'] else float('nan')
     rows += ['', f'control messages saved by event mode: {red:.1f} %   (tracking RMS ratio event/periodic {ratio:.2f})']
     return '\n'.join(rows)
@@ -62,6 +61,14 @@ def report_failed_nodes(mode: str, flight: Any) -> bool:
     if failed:
         print(f'quad demo: {mode} flight: {failed}', file=sys.stderr)
     return not failed
+
+
+def _reduction_pct(periodic_count: int, event_count: int) -> float:
+    # Imported here: quad_core.metrics loads the compiled kernels (0.8 s), and every ./quad
+    # command, --help included, imports this module to register it (docs/results.md, start-up).
+    from quad_core.metrics import reduction_pct
+
+    return reduction_pct(periodic_count, event_count)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -96,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
         # Commands sent while the machine starved the recorder are in no bag, but it counts them.
         results[mode]['control']['recorder_missed'] = recorder_missed(flight.node_stats, '/control')
     if args.json:
-        red = reduction_pct(results['periodic']['control']['sent'], results['event']['control']['sent'])
+        red = _reduction_pct(results['periodic']['control']['sent'], results['event']['control']['sent'])
         print(json.dumps({**results, 'reduction_pct': red, 'bags': {m: str(out / m) for m in MODES}}))
     else:
         print(f'\nscenario {s.name}: {s.description}\n')
