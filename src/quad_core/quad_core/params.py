@@ -124,13 +124,18 @@ class Registry(dict):
     """Name -> class, for controllers, triggers, references and vehicles; unknown names fail clearly.
 
     With plugins (a package name), every module of that package is imported on the first read
-    (lookup, iteration, membership), so a new part is registered by writing its file."""
+    (lookup, iteration, membership), so a new part is registered by writing its file. With
+    entry_group, the parts other installed packages announce in that entry-point group
+    (docs/architecture.md, "Parts from your own package") are loaded next: an entry point names
+    a module that registers its parts, or a part class. A name already registered by another
+    class is refused, so no plugin shadows a built-in part."""
 
-    def __init__(self, kind: str, plugins: str | None = None) -> None:
+    def __init__(self, kind: str, plugins: str | None = None, entry_group: str | None = None) -> None:
         super().__init__()
         self.kind = kind
         self.plugins = plugins
-        self._loaded = plugins is None
+        self.entry_group = entry_group
+        self._loaded = plugins is None and entry_group is None
 
     def load(self) -> Registry:
         if not self._loaded:
@@ -138,12 +143,31 @@ class Registry(dict):
             import pkgutil
 
             self._loaded = True
-            package = importlib.import_module(self.plugins)
-            for info in pkgutil.iter_modules(package.__path__):
-                importlib.import_module(f'{self.plugins}.{info.name}')
+            if self.plugins:
+                package = importlib.import_module(self.plugins)
+                for info in pkgutil.iter_modules(package.__path__):
+                    importlib.import_module(f'{self.plugins}.{info.name}')
+            if self.entry_group:
+                self._load_entry_points()
         return self
 
+    def _load_entry_points(self) -> None:
+        from importlib.metadata import entry_points
+
+        for ep in entry_points(group=self.entry_group):
+            try:
+                loaded = ep.load()
+            except Exception as e:  # a broken plugin is named in one line, not a traceback
+                raise ParameterError(f'{self.kind} plugin {ep.name} ({ep.value}) failed to load: {e}') from e
+            if isinstance(loaded, type):
+                self.register(loaded)
+
     def register(self, cls: type) -> type:
+        existing = super().get(cls.name)
+        if existing is not None and existing is not cls:
+            raise ParameterError(
+                f'{self.kind} {cls.name!r} of {cls.__module__} would shadow the one of {existing.__module__}'
+            )
         self[cls.name] = cls
         return cls
 

@@ -43,6 +43,23 @@ def test_registry_names_the_known_parts():
         reg.get_class('other')
 
 
+def test_registry_refuses_a_second_part_of_the_same_name_and_loads_an_empty_entry_group():
+    reg = Registry('widget', entry_group='quad_cascade.no_such_group')
+
+    @reg.register
+    class Thing:
+        name = 'thing'
+
+    assert reg.register(Thing) is Thing  # the same class again (a module imported twice): kept
+
+    class Impostor:
+        name = 'thing'
+
+    with pytest.raises(ParameterError, match=r"widget 'thing' of .* would shadow the one of "):
+        reg.register(Impostor)
+    assert reg.get_class('thing') is Thing and list(reg) == ['thing']
+
+
 def test_yaw_unwrapper_is_continuous_across_pi():
     wrapped = np.angle(np.exp(1j * np.linspace(0, 4 * np.pi, 400)))
     unwrap = YawUnwrapper(np.array([wrapped[0]]))

@@ -16,7 +16,11 @@ from quad_core.params import Registry, build
 from quad_core.state import Measurement
 from quad_core.vehicles import Vehicle
 
-INNER_CONTROLLERS = Registry('inner controller', plugins='quad_attitude_ctl.core.controllers')
+INNER_CONTROLLERS = Registry(
+    'inner controller',
+    plugins='quad_attitude_ctl.core.controllers',
+    entry_group='quad_cascade.inner_controllers',
+)
 
 
 class InnerController(SampledController):

@@ -16,7 +16,11 @@ from quad_core.params import Registry, build, param
 from quad_core.state import Measurement, RefSample
 from quad_core.vehicles import Vehicle
 
-OUTER_CONTROLLERS = Registry('outer controller', plugins='quad_position_ctl.core.controllers')
+OUTER_CONTROLLERS = Registry(
+    'outer controller',
+    plugins='quad_position_ctl.core.controllers',
+    entry_group='quad_cascade.outer_controllers',
+)
 
 
 class OuterController(SampledController):

@@ -21,7 +21,11 @@ from quad_core.params import ParameterError, Registry, build, param
 from quad_core.rotations import wrap_angle
 from quad_core.state import Measurement
 
-TRIGGERS = Registry('trigger', plugins='quad_attitude_ctl.core.triggers')
+TRIGGERS = Registry(
+    'trigger',
+    plugins='quad_attitude_ctl.core.triggers',
+    entry_group='quad_cascade.triggers',
+)
 
 NONE, EVENT, HEARTBEAT = 0, 1, 2
 

@@ -10,7 +10,11 @@ from __future__ import annotations
 from quad_core.params import Registry, build
 from quad_core.state import RefSample
 
-REFERENCES = Registry('reference', plugins='quad_position_ctl.core.references')
+REFERENCES = Registry(
+    'reference',
+    plugins='quad_position_ctl.core.references',
+    entry_group='quad_cascade.references',
+)
 
 
 class Reference:
