@@ -1,5 +1,5 @@
 """Goals and paths from a planner (or ~/takeoff, ~/land, ~/hold) as a smooth reference with
-speed, acceleration and jerk limits (docs/planners.md, "The goal reference").
+speed, acceleration and jerk limits (docs/planners.md, "The trajectory to a waypoint").
 
 Each sample moves a point (p, v, a) towards the current waypoint, at distance d along the unit
 vector u (along it the speed w = v.u and the acceleration c = a.u):
@@ -16,8 +16,7 @@ vector u (along it the speed w = v.u and the acceleration c = a.u):
     a += j dt,  v = clip(v + a dt, v_max),  p += v dt
 with the norms clipped as vectors, so every limit holds in any direction. A waypoint is passed
 once within ``acceptance_m``; the last one is held exactly once within SETTLE_M of it and slower
-than SETTLE_M per second. Yaw turns towards
-each waypoint's yaw at most ``max_yaw_rate`` rad/s.
+than SETTLE_M per second. Yaw turns towards each waypoint's yaw at most ``max_yaw_rate`` rad/s.
 """
 
 from __future__ import annotations
