@@ -108,6 +108,8 @@ def test_xml_launch_file_takes_the_same_arguments_and_includes_the_python_one():
             'spacing',
             'record',
             'bag',
+            'lifecycle',
+            'reference',
             'dds_transport',
         }
     )
@@ -156,3 +158,45 @@ def test_the_launch_file_checks_the_heartbeat_of_its_parameter_file_before_it_st
     assert check < min(c.lineno for c in calls if c.func.id == 'Node')
     opaque = [c for c in ast.walk(tree) if isinstance(c, ast.Call) and getattr(c.func, 'id', '') == 'OpaqueFunction']
     assert [k.value.id for c in opaque for k in c.keywords] == ['cascades']
+
+
+def _merged(node) -> dict:
+    """A started node's parameters as the node sees them: its files, then its dicts, later ones win."""
+    merged = {}
+    for p in node.parameters:
+        if isinstance(p, dict):
+            merged.update(p)
+        else:
+            for key, section in (yaml.safe_load(Path(p).read_text()) or {}).items():
+                if str(key).rsplit('/', 1)[-1] in (node.name, '**'):
+                    merged.update((section or {}).get('ros__parameters', {}))
+    return merged
+
+
+def test_the_stack_example_starts_a_managed_cascade_that_follows_its_planner_and_the_stand_ins():
+    """Expanded as ros2 launch would (tests/launchstub.py): the cascade of cascade.launch.py with
+    STACK_CASCADE_ARGUMENTS, then the stand-in manager and planner, each installed."""
+    from launchstub import expand
+
+    from quad_cascade.nodes import STACK_NODES
+
+    started = expand(SHARE / 'launch' / 'stack_example.launch.py', {'namespace': 'uav7'})
+    assert [n.name for n in started] == [s.name for s in (*CASCADE, *STACK_NODES)]
+    assert {n.namespace for n in started} == {'uav7'}
+    params = {n.name: _merged(n) for n in started}
+    assert all(params[s.name]['lifecycle'] is True for s in CASCADE)
+    assert params['position_controller']['reference'] == 'topic'
+    assert params['attitude_controller']['mode'] == 'event'
+    for n in started:
+        assert os.access(executable(n.package, n.executable), os.X_OK), n
+
+
+def test_the_cascade_launch_refuses_managed_nodes_on_sync_time_before_it_starts_any():
+    from launchstub import expand
+
+    from quad_core.params import ParameterError
+
+    plain = expand(SHARE / 'launch' / 'cascade.launch.py', {'sync': 'true'})
+    assert [n.name for n in plain] == [s.name for s in CASCADE]
+    with pytest.raises(ParameterError, match='not sync:=true'):
+        expand(SHARE / 'launch' / 'cascade.launch.py', {'sync': 'true', 'lifecycle': 'true'})

@@ -9,9 +9,14 @@
 
   <exec_depend>quad_core</exec_depend>
   <exec_depend>quad_lab</exec_depend>
+  <exec_depend>quad_msgs_util</exec_depend>
   <exec_depend>quad_node_framework</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <!-- started, not imported: the packages whose nodes nodes.py lists -->
   <exec_depend>quad_plant</exec_depend>
   <exec_depend>quad_position_ctl</exec_depend>

@@ -20,6 +20,6 @@ setup(
         ' start and the one-process vehicle.'
     ),
     license='Apache-2.0',
-    # The node is a script (docs/reliability.md, quiet start-up), not a console-script entry point.
-    scripts=['scripts/vehicle'],
+    # The nodes are scripts (docs/reliability.md, quiet start-up), not a console-script entry point.
+    scripts=['scripts/vehicle', 'scripts/lifecycle_manager', 'scripts/example_planner'],
 )

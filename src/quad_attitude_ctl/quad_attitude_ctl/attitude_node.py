@@ -42,8 +42,13 @@ FIXED_COMMAND_PERIOD_S = 0.1  # landed or without odometry: the fixed command at
 
 
 class AttitudeNode(QuadNode):
-    def __init__(self) -> None:
-        super().__init__('attitude_controller')
+    def __init__(self, **node_options: Any) -> None:
+        super().__init__('attitude_controller', **node_options)
+        self.start_managed()
+
+    def configure(self) -> None:
+        """Parameters, publishers, subscriptions and timers (at construction, or on a managed
+        node's configure transition)."""
         registry = inner_registry()
         name = declare(self, 'controller', 'rct002', 'inner-loop controller', choices=tuple(sorted(registry)))
         vehicle = declare(
@@ -271,8 +276,11 @@ class AttitudeNode(QuadNode):
             **{f'failsafe_{s}': n for s, n in self.failsafe.transitions.items()},
         }
 
+    def on_activated(self) -> None:
+        self.restart_pending = self.t_start is not None  # the controller starts afresh from here
+
     def on_sample(self) -> None:
-        if self.meas is None or self.setpoint is None or not self.outputs_matched(self.control_pub):
+        if not self.active or self.meas is None or self.setpoint is None or not self.outputs_matched(self.control_pub):
             return
         now = self.get_clock().now().nanoseconds * 1e-9
         if not self.new_instant(now, self.sample_timer):

@@ -5,6 +5,7 @@
     ros2 launch quad_bringup cascade.launch.py scenario:=paper003 mode:=event sync:=true
     ros2 launch quad_bringup cascade.launch.py mode:=event record:=true bag:=flight1
     ros2 launch quad_bringup cascade.launch.py params_file:=/path/to/my_params.yaml
+    ros2 launch quad_bringup cascade.launch.py lifecycle:=true reference:=topic
 
 The parameter files in share/quad_bringup/config are ``./quad params --scenario S --mode M``
 for every shipped scenario; ``scenario:=S`` picks one (the 1 kHz paper scenarios want
@@ -12,6 +13,9 @@ for every shipped scenario; ``scenario:=S`` picks one (the 1 kHz paper scenarios
 ``vehicles:=N`` starts N cascades under /uav1.. (wall clock), ``spacing:=M`` m apart.
 ``dds_transport:=udp`` (the default) runs Fast DDS on UDPv4 only, as ``./quad fly`` does: its
 shared memory makes publishers wait when a subscriber dies (docs/reliability.md).
+``lifecycle:=true`` starts managed nodes, unconfigured until a lifecycle manager configures and
+activates them (docs/lifecycle.md; stack_example.launch.py brings one); ``reference:=NAME``
+replaces the file's outer-loop reference (``topic``: follow a planner).
 cascade.launch.xml is the same launch in XML.
 Before anything starts, a flight whose attitude heartbeat is not shorter than the plant's
 command timeout is refused with one line (docs/failsafes.md).
@@ -31,7 +35,13 @@ from launch_ros.actions import Node
 def cascades(context):
     """The nodes of every vehicle (and the recorder), once the parameter file has passed the
     heartbeat check; vehicle k of vehicles:=N runs under <namespace>/uav<k>, spacing:=M m apart."""
-    from quad_cascade.launch_checks import attitude_overrides, check_params_file, dds_environment, fleet_overrides
+    from quad_cascade.launch_checks import (
+        attitude_overrides,
+        check_lifecycle,
+        check_params_file,
+        dds_environment,
+        fleet_overrides,
+    )
     from quad_cascade.nodes import CASCADE, RECORDER
 
     def arg(name):
@@ -42,6 +52,8 @@ def cascades(context):
     count, base = int(arg('vehicles')), arg('namespace').strip('/')
     sync = arg('sync').lower() == 'true'
     sim_time = sync or arg('use_sim_time').lower() == 'true'
+    lifecycle = arg('lifecycle').lower() == 'true'
+    check_lifecycle(lifecycle, sync)
     if count > 1 and sim_time:
         raise RuntimeError('vehicles:=N above 1 flies on the wall clock (each plant would publish /clock)')
     env = dds_environment(arg('dds_transport'), os.environ)
@@ -49,9 +61,13 @@ def cascades(context):
     for k in range(count):
         ns = base if count == 1 else f'{base}/uav{k + 1}'.strip('/')
         apart = fleet_overrides(params_file, k, float(arg('spacing')))
-        common = [params_file, {'use_sim_time': sim_time, 'sync': sync}]
+        common = [params_file, {'use_sim_time': sim_time, 'sync': sync, 'lifecycle': lifecycle}]
         attitude = {**apart.get('attitude_controller', {}), **attitude_overrides(params_file), 'mode': mode}
-        per_node = {**apart, 'attitude_controller': attitude}
+        position = {
+            **apart.get('position_controller', {}),
+            **({'reference': arg('reference')} if arg('reference') else {}),
+        }
+        per_node = {**apart, 'attitude_controller': attitude, 'position_controller': position}
         actions += [
             Node(
                 package=spec.package,
@@ -117,6 +133,17 @@ def generate_launch_description() -> LaunchDescription:
             ),
             DeclareLaunchArgument(
                 'bag', default_value='', description='bag folder for record:=true (default: bag_<date>_<time>)'
+            ),
+            DeclareLaunchArgument(
+                'lifecycle',
+                default_value='false',
+                choices=['true', 'false'],
+                description='managed nodes: unconfigured until a lifecycle manager configures and activates them',
+            ),
+            DeclareLaunchArgument(
+                'reference',
+                default_value='',
+                description="outer-loop reference instead of the file's (topic: follow a planner's path or goal)",
             ),
             DeclareLaunchArgument(
                 'dds_transport',

@@ -15,6 +15,8 @@
   <arg name="spacing" default="2.0" description="metres between vehicles along x"/>
   <arg name="record" default="false" description="start the recorder too"/>
   <arg name="bag" default="" description="bag folder for record:=true (default: bag_date_time)"/>
+  <arg name="lifecycle" default="false" description="managed nodes: unconfigured until a lifecycle manager configures and activates them"/>
+  <arg name="reference" default="" description="outer-loop reference instead of the file's (topic: follow a planner's path or goal)"/>
   <arg name="dds_transport" default="udp" description="udp: Fast DDS on UDPv4 only (a killed node stalls no publisher); default: its own choice"/>
   <include file="$(find-pkg-share quad_bringup)/launch/cascade.launch.py">
     <arg name="mode" value="$(var mode)"/>
@@ -27,6 +29,8 @@
     <arg name="spacing" value="$(var spacing)"/>
     <arg name="record" value="$(var record)"/>
     <arg name="bag" value="$(var bag)"/>
+    <arg name="lifecycle" value="$(var lifecycle)"/>
+    <arg name="reference" value="$(var reference)"/>
     <arg name="dds_transport" value="$(var dds_transport)"/>
   </include>
 </launch>

@@ -8,7 +8,9 @@ from typing import Any
 
 import yaml
 
+from quad_core.params import ParameterError
 from quad_lab.node_params import check_watchdog, share_command_timeout
+from quad_node_framework.lifecycle import sync_problem
 
 
 def check_params_file(path: str, mode: str | None = None) -> None:
@@ -19,6 +21,14 @@ def check_params_file(path: str, mode: str | None = None) -> None:
     if mode:
         params['attitude_controller']['mode'] = mode
     check_watchdog(params)
+
+
+def check_lifecycle(lifecycle: bool, sync: bool) -> None:
+    """ParameterError (one line) for managed nodes on synchronous time, which the nodes refuse at
+    configure: refused before anything starts (docs/lifecycle.md)."""
+    problem = sync_problem(lifecycle, sync)
+    if problem:
+        raise ParameterError(problem)
 
 
 def _watchdog_sections(path: str) -> dict[str, dict[str, Any]]:

@@ -52,6 +52,19 @@ BAG_NODES = (RECORDER, PLAYER)
 # The three nodes of CASCADE composed in one process (``ros2 run quad_cascade vehicle``).
 VEHICLE = NodeSpec('vehicle', 'quad_cascade', 'vehicle', 'quad_cascade.vehicle:build_vehicle')
 
+# What a stack adds around a managed cascade: stand-ins for its lifecycle manager and planner
+# (stack_example.launch.py, docs/lifecycle.md).
+LIFECYCLE_MANAGER = NodeSpec(
+    'lifecycle_manager', 'quad_cascade', 'lifecycle_manager', 'quad_cascade.lifecycle_manager:LifecycleManager'
+)
+EXAMPLE_PLANNER = NodeSpec(
+    'example_planner', 'quad_cascade', 'example_planner', 'quad_cascade.example_planner:ExamplePlanner'
+)
+STACK_NODES = (LIFECYCLE_MANAGER, EXAMPLE_PLANNER)
+# The cascade launch's arguments in the stack example: managed nodes, the outer loop following
+# the planner's path, the attitude loop event-triggered.
+STACK_CASCADE_ARGUMENTS = {'lifecycle': 'true', 'reference': 'topic', 'mode': 'event'}
+
 
 def cascade_node(name: str) -> NodeSpec:
     """The cascade's node called name (KeyError with the known names otherwise)."""

@@ -72,6 +72,17 @@ class LoopTiming:
         self.late += int(caught_up or t - (self.grid_at + k * self.period) > LATE_ON_GRID * self.period)
         self.skipped = max(0, self.last_instant - self.first_instant - self.samples)
 
+    def resume(self, t: float) -> None:
+        """Sampling resumes at t after a pause (a managed node held inactive): the instants of the
+        pause are neither missed nor an interval."""
+        self.last_t = None
+        if self.grid_at is None or self.first_instant is None:
+            return
+        next_instant = int(np.ceil((t - self.grid_at) / self.period - 1e-6 / self.period))
+        gap = max(0, next_instant - 1 - self.last_instant)
+        self.first_instant += gap
+        self.last_instant += gap
+
     @property
     def missed_share(self) -> float:
         """Skipped instants as a share of the instants the loop should have sampled."""

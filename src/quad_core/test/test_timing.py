@@ -109,3 +109,24 @@ def test_a_duration_histogram_costs_the_same_memory_for_any_flight_length():
 
 def test_an_empty_histogram_has_no_percentile():
     assert DurationHistogram().percentile(50) is None
+
+
+@pytest.mark.parametrize('on_grid', [False, True])
+def test_a_pause_with_resume_misses_nothing_and_without_it_every_paused_instant_is_missed(on_grid):
+    def flown(resume: bool) -> LoopTiming:
+        timing = LoopTiming(0.01)
+        if on_grid:
+            timing.set_grid(0.0)
+        for k in range(10):
+            timing.sample(k * 0.01)
+        timing.sample(0.12)  # instants 10 and 11 skipped before the pause
+        if resume:
+            timing.resume(0.495)  # 36 instants paused (13 to 48), then the next one is 0.50
+        for k in range(50, 60):
+            timing.sample(k * 0.01)
+        return timing
+
+    paused = flown(resume=True)
+    assert (paused.samples, paused.skipped, paused.late) == (21, 2, 0)
+    unpaused = flown(resume=False)
+    assert unpaused.skipped == 2 + 37

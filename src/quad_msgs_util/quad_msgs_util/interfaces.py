@@ -26,8 +26,8 @@ from collections.abc import Sequence
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Transform, Twist, WrenchStamped
-from nav_msgs.msg import Odometry
+from geometry_msgs.msg import PoseStamped, Transform, Twist, WrenchStamped
+from nav_msgs.msg import Odometry, Path
 from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -399,6 +399,21 @@ def path_from_msg(msg) -> list[tuple[np.ndarray, float]] | None:
     """The waypoints of a nav_msgs/Path; None if empty or any pose is malformed."""
     points = [pose_from_msg(ps.pose) for ps in msg.poses]
     return points if points and all(p is not None for p in points) else None
+
+
+def path_to_msg(points: list[tuple[Sequence[float], float]], frame_id: str, t: float = 0.0) -> Path:
+    """nav_msgs/Path through (position (m), yaw (rad)) waypoints in frame_id, stamped t: what
+    path_from_msg reads back."""
+    msg = Path()
+    msg.header.frame_id = frame_id
+    sec_to_stamp(t, msg.header.stamp)
+    for position, yaw in points:
+        ps = PoseStamped()
+        ps.header = msg.header
+        ps.pose.position.x, ps.pose.position.y, ps.pose.position.z = (float(v) for v in position)
+        ps.pose.orientation.z, ps.pose.orientation.w = math.sin(0.5 * yaw), math.cos(0.5 * yaw)
+        msg.poses.append(ps)
+    return msg
 
 
 def sync_done_to_msg(t: float, loop: str, published: int):

@@ -25,6 +25,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from quad_core.params import ParameterError, build, check_field, fields_of
 from quad_core.timing import LoopTiming
+from quad_node_framework.lifecycle import ManagedNode
 
 _BIG = 1.0e300
 SPIN_WAKE_S = 0.1
@@ -125,6 +126,8 @@ def _start_check(make: Callable[[dict], Any], values: dict) -> Any:
 
 def _declare_field(node: Node, name: str, f: dataclasses.Field, default: Any, live: bool = False) -> Any:
     value = list(default) if isinstance(default, tuple) else default
+    if node.has_parameter(name):  # declared by an earlier configure (a managed node): its value stands
+        return _checked(name, f, default, node.get_parameter(name).value)
     try:
         p = node.declare_parameter(name, value, _descriptor(f, default, live))
     except (InvalidParameterTypeException, InvalidParameterValueException, ParameterException) as e:
@@ -187,7 +190,27 @@ class LiveParameters:
         self.node = node
         self.groups: dict[str, _LiveGroup] = {}
         self.changes = 0
+        # A managed node while inactive: a group's whole-group rules wait for activate, so a
+        # manager may set related values one by one in any order (docs/lifecycle.md).
+        self.defer_group_rules = False
+        self.deferred: dict[int, _LiveGroup] = {}
         node.add_on_set_parameters_callback(self.on_set)
+
+    def forget_groups(self) -> None:
+        self.groups.clear()
+        self.deferred.clear()
+
+    def apply_deferred(self) -> str | None:
+        """Build and apply every deferred group; the first that fails its rules is the one line
+        returned, and nothing is applied."""
+        try:
+            built = [(g, g.make(g.values)) for g in self.deferred.values()]
+        except ParameterError as e:
+            return f'parameter {_one_line(e)}'
+        for group, value in built:
+            group.apply(value)
+        self.deferred.clear()
+        return None
 
     def add(self, prefix: str, fields: dict, values: dict, make: Callable, apply: Callable) -> None:
         group = _LiveGroup(prefix, fields, dict(values), make, apply)
@@ -204,6 +227,8 @@ class LiveParameters:
                 f, default = group.fields[p.name]
                 changes = pending.setdefault(id(group), (group, {}))[1]
                 changes[p.name[len(group.prefix) :]] = _checked(p.name, f, default, p.value)
+            if self.defer_group_rules:
+                return self._defer(pending)
             built = [(g, c, g.make({**g.values, **c})) for g, c in pending.values()]
         except StartupError as e:
             return SetParametersResult(successful=False, reason=str(e))
@@ -214,6 +239,23 @@ class LiveParameters:
             group.apply(value)
             self.changes += 1
             said = ', '.join(f'{group.prefix}{k}={v!r}' for k, v in changes.items())
+            self.node.get_logger().info(f'parameter set: {said}')
+        return SetParametersResult(successful=True)
+
+    def _defer(self, pending: dict) -> SetParametersResult:
+        """Inactive: a group valid as a whole is applied now, one that is not waits for activate."""
+        for group, changes in pending.values():
+            group.values.update(changes)
+            said = ', '.join(f'{group.prefix}{k}={v!r}' for k, v in changes.items())
+            try:
+                value = group.make(group.values)
+            except ParameterError as e:
+                self.deferred[id(group)] = group
+                self.node.get_logger().warning(f'parameter set: {said} (activate will refuse: {_one_line(e)})')
+                continue
+            self.deferred.pop(id(group), None)
+            group.apply(value)
+            self.changes += 1
             self.node.get_logger().info(f'parameter set: {said}')
         return SetParametersResult(successful=True)
 
@@ -239,9 +281,14 @@ def make_executor(kind: str = 'events', context: Any = None) -> Any:
     """rclpy's EventsExecutor where it exists (Jazzy: rclpy.experimental; measured here to cut a
     node's CPU by a third and its latency by a quarter at the same rates), else the
     SingleThreadedExecutor. kind='single' (needed for raw subscriptions, which the
-    EventsExecutor of Jazzy cannot take) or QUAD_EXECUTOR=single forces the classic one."""
+    EventsExecutor of Jazzy cannot take) or QUAD_EXECUTOR=single forces the classic one;
+    kind='multi' is the MultiThreadedExecutor."""
     import os
 
+    if kind == 'multi':  # callbacks that wait for a service's response (the lifecycle manager)
+        from rclpy.executors import MultiThreadedExecutor
+
+        return MultiThreadedExecutor(context=context)
     if kind == 'events' and os.environ.get('QUAD_EXECUTOR', 'events') == 'events':
         try:
             from rclpy.experimental import EventsExecutor
@@ -307,7 +354,7 @@ def run_node(
         if loop is not None:
             loop(nodes[0], executor)
         else:
-            while rclpy.ok() and not _StopRequest.requested:
+            while rclpy.ok() and not _StopRequest.requested and not _all_finalized(nodes):
                 executor.spin_once(timeout_sec=SPIN_WAKE_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -331,6 +378,11 @@ def run_node(
         if errors:
             raise errors[0]
     return code
+
+
+def _all_finalized(nodes: list[Node]) -> bool:
+    """Every node of the process was shut down by its lifecycle manager: the process exits."""
+    return all(getattr(n, 'finalized', False) for n in nodes)
 
 
 TEARDOWN_DEADLINE_S = 4.0
@@ -375,7 +427,8 @@ def _finish(nodes: list[Node]) -> list[Exception]:
     errors = []
     for node in nodes:
         try:
-            node.close()
+            if getattr(node, 'configured', True):  # a managed node left unconfigured has nothing to close
+                node.close()
         except Exception as e:  # raised by run_node after the teardown
             errors.append(e)
     _deliver(nodes)
@@ -428,32 +481,37 @@ DROP_LOG_PERIOD_S = 5.0  # one log line per kind of dropped input at most this o
 CLOCK_JUMP_FORWARD_S = 5.0
 
 
-class QuadNode(Node):
+class QuadNode(ManagedNode, Node):
     """Base of the suite's nodes: counts input taken and dropped, keeps the latest odometry,
     publishes its status on /diagnostics, and has a close() hook that run_node calls once after
-    spinning stops."""
+    spinning stops. A cascade node builds itself in configure() and may be managed (lifecycle)."""
 
     def __init__(self, name: str, **kwargs: Any) -> None:
-        super().__init__(name, **kwargs)
+        Node.__init__(self, name, **kwargs)
         self.live = LiveParameters(self)
         self.dropped: dict[str, int] = {}
         self._drop_logged: dict[str, float] = {}  # kind -> steady time of its last log line
         self.taken: dict[str, int] = {}
         self.publish_failed: dict[str, int] = {}  # topic -> publishes the middleware refused
         self._publish_fail_logged: dict[str, float] = {}
+        self.publisher_conflicts: dict[str, int] = {}  # topic -> episodes with more than one
+        self._conflicted: set[str] = set()
+        self.clock_jumps = 0
+        # Node-clock times a node keeps (s): moved with the clock when it jumps, so ages survive.
+        self.clock_fields: list[str] = ['odom_rx']
+        self.reset_inputs()
+        self._start_diagnostics()
+        self._watch_clock_jumps()
+
+    def reset_inputs(self) -> None:
+        """What a node knows of its inputs and its loop: nothing yet (at start, and after cleanup)."""
         self.meas = None
         self.odom_rx = -float('inf')  # node clock (s) at the last valid odometry
         self.odom_frame = ''
         self.timing: LoopTiming | None = None
         self.single_publisher_topics: list[str] = []  # command topics that must have one publisher
-        self.publisher_conflicts: dict[str, int] = {}  # topic -> episodes with more than one
-        self._conflicted: set[str] = set()
         self._last_sample_t: float | None = None
-        self.clock_jumps = 0
-        # Node-clock times a node keeps (s): moved with the clock when it jumps, so ages survive.
-        self.clock_fields: list[str] = ['odom_rx']
-        self._start_diagnostics()
-        self._watch_clock_jumps()
+        self._outputs_matched = False
 
     def _watch_clock_jumps(self) -> None:
         """A clock that jumps (simulated time restarting with its plant, or leaping forward) is
@@ -483,7 +541,8 @@ class QuadNode(Node):
             self.timing.last_t += delta
         self.clock_jumps += 1
         self.get_logger().warning(f'clock jumped {delta:+.3f} s: controller re-initialised ({self.clock_jumps} so far)')
-        self.on_clock_jump(delta)
+        if self.configured:
+            self.on_clock_jump(delta)
 
     def on_clock_jump(self, delta_s: float) -> None:
         """After the clock jumped by delta_s (s): nodes re-initialise what integrates over time."""
@@ -523,8 +582,11 @@ class QuadNode(Node):
             values[f'{what} dropped'] = n
         for topic, n in sorted(self.publish_failed.items()):
             values[f'publish refused on {topic}'] = n
-        values.update(self.diagnostic_values())
-        level, message = self.health()
+        if self.managed:
+            values['lifecycle'] = self.lifecycle_state()
+        if self.configured:
+            values.update(self.diagnostic_values())
+        level, message = self.health() if self.active else (DiagnosticStatus.OK, self.lifecycle_state())
         fresh_drops = any(n > last_dropped.get(k, 0) for k, n in self.dropped.items())
         if level == DiagnosticStatus.OK and fresh_drops:
             level, message = DiagnosticStatus.WARN, 'malformed input dropped'

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import time
+from typing import Any
 
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
@@ -46,8 +47,13 @@ FINAL_CLOCK_REPEAT_S = 0.1  # wall time between repeats of the held clock after 
 
 
 class PlantNode(QuadNode):
-    def __init__(self) -> None:
-        super().__init__('plant')
+    def __init__(self, **node_options: Any) -> None:
+        super().__init__('plant', **node_options)
+        self.start_managed()
+
+    def configure(self) -> None:
+        """Parameters, publishers, subscriptions and timers (at construction, or on a managed
+        node's configure transition)."""
         vehicle_name = declare(self, 'vehicle', 'paper002', 'vehicle parameter set', choices=tuple(sorted(VEHICLES)))
         self.dt = declare(self, 'physics_dt', 0.001, 'fixed RK4 step (s)', 1e-5, 0.1)
         self.odom_rate = declare(self, 'odom_rate_hz', 100.0, 'odometry publish rate (Hz)', 0.1, 10000.0)
@@ -286,6 +292,9 @@ class PlantNode(QuadNode):
         return factors if len(factors) == 3 else factors[0]
 
     def on_control(self, raw: bytes) -> None:
+        if not self.active:
+            self.drop('control_inactive', 'control while the plant is inactive:')
+            return
         fields = interfaces.wrench_fields(raw)
         if fields is None:
             self.drop('control')
@@ -341,7 +350,17 @@ class PlantNode(QuadNode):
             return False
         return True
 
+    def on_activated(self) -> None:
+        """Physics resumes where it paused: the pacing clocks are anchored again, so the pause is
+        not integrated in one catch-up."""
+        if self.use_sim_time:
+            self.wall_anchor = time.monotonic() - self.plant.t / self.rtf
+        elif self.started:
+            self.t0_ros = self.get_clock().now().nanoseconds * 1e-9 - self.plant.t
+
     def on_tick(self) -> None:
+        if not self.active:
+            return  # a managed plant held inactive: the simulation pauses
         self.advance()
         self.watch()
         if self.clock_pub is not None:

@@ -94,7 +94,7 @@ class PlannerInputs:
         self, z: float, what: str, said: str, response: Trigger.Response, landing: bool = False
     ) -> Trigger.Response:
         """Fly straight up or down to height z from where the vehicle is, heading kept."""
-        refused = service_refusal(self.vehicle_state, self.meas is not None)
+        refused = self.refusal()
         if refused:
             response.success, response.message = False, refused
             return response
@@ -104,7 +104,7 @@ class PlannerInputs:
         return response
 
     def on_hold(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        refused = service_refusal(self.vehicle_state, self.meas is not None)
+        refused = self.refusal()
         if refused:
             response.success, response.message = False, refused
             return response
@@ -117,6 +117,12 @@ class PlannerInputs:
         self.fly_waypoints([(stop, yaw)], 'hold')
         response.success, response.message = True, f'holding at {np.round(stop, 3).tolist()}'
         return response
+
+    def refusal(self) -> str | None:
+        """Why a service cannot be done now (one line), or None."""
+        if not self.active:
+            return f'{self.get_name()} is {self.lifecycle_state()}: activate it first'
+        return service_refusal(self.vehicle_state, self.meas is not None)
 
     def check_landed(self) -> None:
         """A landing ends once the reference is down and the vehicle rests: motors idle."""

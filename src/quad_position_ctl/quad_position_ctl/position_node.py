@@ -15,6 +15,7 @@ a planner's reference older than ``reference_timeout_s`` -> hold its last positi
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import numpy as np
 from sensor_msgs.msg import JointState
@@ -38,8 +39,13 @@ TOPIC = 'topic'
 
 
 class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
-    def __init__(self) -> None:
-        super().__init__('position_controller')
+    def __init__(self, **node_options: Any) -> None:
+        super().__init__('position_controller', **node_options)
+        self.start_managed()
+
+    def configure(self) -> None:
+        """Parameters, publishers, subscriptions and timers (at construction, or on a managed
+        node's configure transition)."""
         registry = outer_registry()
         name = declare(self, 'controller', 'rct002', 'outer-loop controller', choices=tuple(sorted(registry)))
         vehicle = declare(
@@ -217,8 +223,11 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         self.sample(t)
         self.sync_done(t, self.published)
 
+    def on_activated(self) -> None:
+        self.failsafe.needs_reset = True  # the controller starts afresh from here
+
     def on_timer(self) -> None:
-        if self.meas is None or not self.outputs_matched(*self.outputs()):
+        if not self.active or self.meas is None or not self.outputs_matched(*self.outputs()):
             return
         now = self.get_clock().now().nanoseconds * 1e-9
         if not self.new_instant(now, self.sample_timer) or self.odometry_lost(now):

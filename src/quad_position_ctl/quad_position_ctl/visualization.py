@@ -56,7 +56,7 @@ class FlightVisuals:
         self.planned.append(_pose(frame, now, ref.position, _yaw_quat(ref.yaw)))
 
     def publish_visuals(self) -> None:
-        if not self.flown:
+        if not self.flown or not self.active:
             return
         frame = self.flown[-1].header.frame_id
         for pub, poses in ((self.flown_pub, self.flown), (self.planned_pub, self.planned)):

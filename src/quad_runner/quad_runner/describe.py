@@ -7,7 +7,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-from quad_cascade.nodes import BAG_NODES, CASCADE
+from quad_cascade.nodes import BAG_NODES, CASCADE, STACK_NODES
 from quad_core.params import fields_of
 
 # Shown as defaults in the table instead of what the describe run had to pass to build the node.
@@ -81,7 +81,7 @@ def node_tables() -> str:
         ctx = rclpy.Context()
         rclpy.init(context=ctx, domain_id=dom)
         try:
-            for spec in (*CASCADE, *BAG_NODES):
+            for spec in (*CASCADE, *BAG_NODES, *STACK_NODES):
                 node_name, cls = spec.name, spec.load()
                 original = rclpy.node.Node.__init__
 

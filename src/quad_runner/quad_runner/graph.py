@@ -233,13 +233,31 @@ class GraphClient:
         """Call a std_srvs/Trigger service (e.g. 'position_controller/takeoff'); its response."""
         from std_srvs.srv import Trigger
 
+        return self._call(Trigger, service, Trigger.Request(), timeout_s)
+
+    def change_state(self, node_name: str, transition: int, timeout_s: float = 15.0) -> bool:
+        """Ask a managed node for a lifecycle transition (lifecycle_msgs/Transition id), as a
+        lifecycle manager does; whether it succeeded."""
+        from lifecycle_msgs.msg import Transition
+        from lifecycle_msgs.srv import ChangeState
+
+        request = ChangeState.Request(transition=Transition(id=transition))
+        return self._call(ChangeState, f'{node_name}/change_state', request, timeout_s).success
+
+    def lifecycle_state(self, node_name: str, timeout_s: float = 15.0) -> str:
+        """A managed node's state label (unconfigured, inactive, active, finalized)."""
+        from lifecycle_msgs.srv import GetState
+
+        return self._call(GetState, f'{node_name}/get_state', GetState.Request(), timeout_s).current_state.label
+
+    def _call(self, srv_type: Any, service: str, request: Any, timeout_s: float) -> Any:
         name = self._name(service)
         client = self.clients.get(name)
         if client is None:
-            client = self.clients[name] = self.node.create_client(Trigger, name)
+            client = self.clients[name] = self.node.create_client(srv_type, name)
         if not client.wait_for_service(timeout_sec=timeout_s):
             raise GraphError(f'service {name} not found within {timeout_s:g} s')
-        future = client.call_async(Trigger.Request())
+        future = client.call_async(request)
         self.executor.spin_until_future_complete(future, timeout_sec=timeout_s)
         if not future.done():
             raise GraphError(f'{name} did not answer within {timeout_s:g} s')

@@ -1,0 +1,162 @@
+"""Managed nodes: with ``lifecycle:=true`` a cascade node is an rclpy lifecycle node that a
+lifecycle manager brings up with ``~/change_state`` (docs/lifecycle.md).
+
+- configure: declares and validates the parameters and creates the node's publishers,
+  subscriptions, services and timers (what a plain node does in its constructor);
+- activate: checks the parameter groups whose whole-group rules were deferred while the node was
+  inactive, then starts sampling and publishing; a refused activate leaves the node inactive
+  and says why in one line;
+- deactivate: stops sampling and publishing (what happens downstream is each input's failsafe);
+- cleanup, shutdown: destroy everything configure created; after shutdown the process exits.
+
+Without ``lifecycle`` (the default) the node configures and activates itself at construction.
+"""
+
+from __future__ import annotations
+
+from rclpy.lifecycle import LifecycleNodeMixin, LifecycleState, TransitionCallbackReturn
+
+from quad_core.params import ParameterError
+
+SUCCESS = TransitionCallbackReturn.SUCCESS
+FAILURE = TransitionCallbackReturn.FAILURE
+
+UNCONFIGURED, INACTIVE, ACTIVE, FINALIZED = 'unconfigured', 'inactive', 'active', 'finalized'
+
+# (the node's entity list, the method that destroys one of its entities)
+_ENTITY_KINDS = (
+    ('publishers', 'destroy_publisher'),
+    ('subscriptions', 'destroy_subscription'),
+    ('services', 'destroy_service'),
+    ('clients', 'destroy_client'),
+    ('timers', 'destroy_timer'),
+)
+
+
+def sync_problem(managed: bool, sync: bool) -> str | None:
+    """Why a managed node cannot fly on synchronous time (one line), or None."""
+    if managed and sync:
+        return (
+            'lifecycle:=true flies on wall or paced simulated time, not sync:=true '
+            '(a node held inactive would hold simulated time)'
+        )
+    return None
+
+
+class ManagedNode(LifecycleNodeMixin):
+    """The lifecycle half of QuadNode. A node that can be managed calls start_managed() at the
+    end of its constructor and builds itself in configure(); the transitions call that and the
+    on_activated/on_deactivated hooks. A plain node (recorder, player) never calls it and is
+    active from its constructor on."""
+
+    configured = True
+    active = True
+    finalized = False
+    managed = False
+
+    def configure(self) -> None:
+        """Declare parameters and create entities (nodes that can be managed override)."""
+
+    def on_activated(self) -> None:
+        """Sampling resumes: nodes re-anchor clocks and re-initialise what integrates."""
+
+    def on_deactivated(self) -> None:
+        """Sampling stopped."""
+
+    def lifecycle_state(self) -> str:
+        if self.finalized:
+            return FINALIZED
+        if not self.configured:
+            return UNCONFIGURED
+        return ACTIVE if self.active else INACTIVE
+
+    def start_managed(self) -> None:
+        """Configure and activate now, or with lifecycle:=true wait unconfigured for a manager."""
+        from quad_node_framework.node_support import declare
+
+        self.managed = declare(
+            self,
+            'lifecycle',
+            False,
+            'managed node (lifecycle_msgs): start unconfigured and wait for configure and activate on ~/change_state',
+        )
+        if not self.managed:
+            self.configure()
+            return
+        self.configured = self.active = False
+        LifecycleNodeMixin.__init__(self)
+        self._base_entities = {kind: set(map(id, getattr(self, kind))) for kind, _ in _ENTITY_KINDS}
+        self._base_clock_fields = list(self.clock_fields)
+        self.get_logger().info('unconfigured: waiting for configure and activate (~/change_state)')
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        try:
+            self.configure()
+            problem = self._sync_problem()
+            if problem:
+                raise ParameterError(problem)
+        except Exception as e:  # StartupError or ParameterError: one line; anything else is a bug, said too
+            self.get_logger().error(f'configure failed: {_one_line(e)}')
+            self._release()
+            return FAILURE
+        self.configured = True
+        self.live.defer_group_rules = True
+        self.get_logger().info('configured: inactive')
+        return SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        problem = self.live.apply_deferred()
+        if problem:
+            self.get_logger().error(f'activate refused: {problem}')
+            return FAILURE
+        self.live.defer_group_rules = False
+        self.active = True
+        if self.timing is not None:
+            self.timing.resume(self.clock_s())
+        self.on_activated()
+        self.get_logger().info('active')
+        return SUCCESS
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self.active = False
+        self.live.defer_group_rules = True
+        self.on_deactivated()
+        self.get_logger().info('deactivated: inactive, nothing sampled or sent')
+        return SUCCESS
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._release()
+        self.get_logger().info('cleaned up: unconfigured')
+        return SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        if self.configured:
+            self.active = False
+            self.close()
+            self._release()
+        self.finalized = True
+        self.get_logger().info('shut down: finalized, the process exits')
+        return SUCCESS
+
+    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._release()
+        return SUCCESS
+
+    def _sync_problem(self) -> str | None:
+        return sync_problem(self.managed, self.has_parameter('sync') and self.get_parameter('sync').value)
+
+    def _release(self) -> None:
+        """Destroy every entity configure created; the parameters stay declared with their values
+        (a later configure takes them up again), their live groups go."""
+        for kind, destroy in _ENTITY_KINDS:
+            base = self._base_entities[kind]
+            for entity in [e for e in getattr(self, kind) if id(e) not in base]:
+                getattr(self, destroy)(entity)
+        self.live.forget_groups()
+        self.clock_fields = list(self._base_clock_fields)
+        self.reset_inputs()
+        self.configured = self.active = False
+
+
+def _one_line(e: BaseException) -> str:
+    return ' '.join(str(e).split()) or type(e).__name__
