@@ -5,8 +5,6 @@ is integrated (on synchronous time the flight is the clean one to the last bit),
 dropped and counted, and the plant and the attitude loop report the second publisher on
 their command topic."""
 
-import time
-
 import pytest
 from conftest import flew_to_the_end
 
@@ -16,14 +14,6 @@ from quad_runner.graph import domain_lease, fly
 from quad_testkit.faults import STORM_TOPICS, InputStorm
 
 STORM_HZ = 1000.0
-STORM_START_S = 3.0  # to start a storm process and let it be discovered, generously
-
-
-def _storm(storms, seconds, simulated, rate_hz=STORM_HZ):
-    def action(view):
-        storms.append(InputStorm(view.domain, rate_hz, seconds, simulated).start())
-
-    return action
 
 
 def _kinds(topic, receiver):
@@ -64,8 +54,7 @@ def test_a_storm_on_every_input_leaves_a_synchronous_flight_exactly_as_it_was(tm
     # a storm process starts on a loaded machine: the storm is up before the flight.
     with domain_lease() as dom:
         pass  # a free domain for both (fly leases it again)
-    storm = InputStorm(dom, STORM_HZ, 120.0, True).start()
-    time.sleep(STORM_START_S)
+    storm = InputStorm(dom, STORM_HZ, 120.0, True).start().wait_ready()
     try:
         stormy = fly(s, 'event', 20.0, workdir=tmp_path / 'storm', sync=True, domain=dom)
     finally:
@@ -91,16 +80,24 @@ def test_a_storm_on_wall_time_is_dropped_and_counted_and_the_flight_goes_on(tmp_
     setpoints tilt 0.3 rad at twice the hover thrust, its odometry says 5 m up)."""
     s = get_scenario('demo')
     clean = fly(s, 'periodic', 10.0, workdir=tmp_path / 'clean')
-    storms = []
-    stormy = fly(
-        s,
-        'periodic',
-        10.0,
-        workdir=tmp_path / 'storm',
-        record=tmp_path / 'bag',
-        actions=[(2.0, _storm(storms, 5.0, False, 300.0))],
-    )
-    sent = storms[0].join(30)
+    with domain_lease() as dom:
+        pass  # a free domain for both (fly leases it again)
+    # Up and discovered before the flight; its 5 s window starts 2 s into it.
+    storm = InputStorm(dom, 300.0, 5.0, False, on_signal=True).start().wait_ready()
+    try:
+        stormy = fly(
+            s,
+            'periodic',
+            10.0,
+            workdir=tmp_path / 'storm',
+            record=tmp_path / 'bag',
+            domain=dom,
+            actions=[(2.0, lambda view: storm.go())],
+        )
+    except BaseException:
+        storm.stop()
+        raise
+    sent = storm.join(60)
     # 1500 per topic asked in 5 s; beside four CPU-bound processes the storm process managed 925.
     assert min(sent.values()) > 500, sent
     rms, clean_rms = stormy.report['tracking']['rms_m'], clean.report['tracking']['rms_m']

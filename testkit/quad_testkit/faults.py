@@ -122,15 +122,29 @@ STORM_TOPICS: dict[str, tuple[Callable[[str, float], Any], tuple[str, ...]]] = {
 }
 
 
+READY = 'storm ready'
+
+
 class InputStorm:
     """A separate process on the flight's domain (a rogue participant, with its own interpreter)
     publishing bad messages on every input topic at rate_hz each for duration_s of wall time;
     start(), then join() (or stop(), to end it early) for what it sent per topic. Stamps are read
-    from its own clock: simulated when use_sim_time (it follows /clock)."""
+    from its own clock: simulated when use_sim_time (it follows /clock). With on_signal the
+    process comes up and waits: go() starts its window (a storm injected at an instant of a
+    flight, its process start-up and discovery already behind it)."""
 
-    def __init__(self, domain: int, rate_hz: float, duration_s: float, use_sim_time: bool, namespace: str = '') -> None:
+    def __init__(
+        self,
+        domain: int,
+        rate_hz: float,
+        duration_s: float,
+        use_sim_time: bool,
+        namespace: str = '',
+        on_signal: bool = False,
+    ) -> None:
         self.args = [f'--rate={rate_hz}', f'--seconds={duration_s}', f'--namespace={namespace}']
         self.args += ['--sim-time'] if use_sim_time else []
+        self.args += ['--on-signal'] if on_signal else []
         self.domain = domain
         self.sent: dict[str, int] = {}
         self._proc: subprocess.Popen | None = None
@@ -143,6 +157,17 @@ class InputStorm:
         env['PYTHONPATH'] = os.pathsep.join(filter(None, (str(TESTKIT_DIR), env.get('PYTHONPATH'))))
         self._proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, text=True)
         return self
+
+    def wait_ready(self) -> InputStorm:
+        """Block until the storm process has its publishers (however long its start-up takes)."""
+        line = self._proc.stdout.readline()
+        if line.strip() != READY:
+            raise RuntimeError(f'the input storm did not come up: {line!r}, exit {self._proc.poll()}')
+        return self
+
+    def go(self) -> None:
+        """Start the window of a storm started with on_signal."""
+        self._proc.send_signal(signal.SIGUSR1)
 
     def stop(self, timeout: float = 30.0) -> dict[str, int]:
         """End the storm now (SIGTERM: it stops publishing and reports); what it sent."""
@@ -158,18 +183,22 @@ class InputStorm:
         return self.sent
 
 
-def storm(rate_hz: float, duration_s: float, use_sim_time: bool, namespace: str = '') -> dict[str, int]:
-    """Publish the storm from this process (ROS_DOMAIN_ID from the environment); sent per topic."""
+def storm(
+    rate_hz: float, duration_s: float, use_sim_time: bool, namespace: str = '', on_signal: bool = False
+) -> dict[str, int]:
+    """Publish the storm from this process (ROS_DOMAIN_ID from the environment); sent per topic.
+    Says READY once its publishers exist; with on_signal its window starts at SIGUSR1."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
 
-    stopped = threading.Event()
+    stopped, go = threading.Event(), threading.Event()
     # rclpy's own handlers would shut the context down under a publish in flight (seen in CI:
     # 'publisher's context is invalid'); SIGTERM only ends the loop, which then reports.
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGTERM, lambda *_: stopped.set())
+    signal.signal(signal.SIGTERM, lambda *_: (stopped.set(), go.set()))
+    signal.signal(signal.SIGUSR1, lambda *_: go.set())
     node = rclpy.create_node(
         'input_storm',
         namespace=namespace or '',
@@ -182,6 +211,10 @@ def storm(rate_hz: float, duration_s: float, use_sim_time: bool, namespace: str 
             topic: node.create_publisher(type(f(kinds[0], 0.0)), topic, 10)
             for topic, (f, kinds) in STORM_TOPICS.items()
         }
+        print(READY, flush=True)
+        if on_signal:
+            while not go.wait(0.05):
+                executor.spin_once(timeout_sec=0.0)  # discovery and /clock go on meanwhile
         return _publish_for(node, executor, pubs, rate_hz, duration_s, stopped)
     finally:
         executor.shutdown()
@@ -214,8 +247,9 @@ def main() -> None:
     ap.add_argument('--seconds', type=float, default=5.0, help='how long (wall time)')
     ap.add_argument('--sim-time', action='store_true', help='stamp from /clock')
     ap.add_argument('--namespace', default='', help="the vehicle's namespace")
+    ap.add_argument('--on-signal', action='store_true', help='start publishing at SIGUSR1, not at once')
     args = ap.parse_args()
-    print(json.dumps(storm(args.rate, args.seconds, args.sim_time, args.namespace)), flush=True)
+    print(json.dumps(storm(args.rate, args.seconds, args.sim_time, args.namespace, args.on_signal)), flush=True)
 
 
 if __name__ == '__main__':
