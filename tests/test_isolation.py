@@ -51,20 +51,24 @@ class Listener:
 
 @pytest.mark.graph
 def test_a_flight_and_another_domain_hear_nothing_of_each_other(tmp_path):
-    listeners, storms = [], []
+    listeners = []
 
     def intrude(view):
         listeners.append(Listener(view.domain))  # on the flight's own domain: shows the listener works
-        storms.append(InputStorm(storm_domain, 200.0, 3.0, False).start())
+        storm.go()  # up before the flight: its 3 s fall inside the flight, however slow its start
 
     with domain_lease() as storm_domain, domain_lease() as other:
         elsewhere = Listener(other)
+        storm = InputStorm(storm_domain, 200.0, 3.0, False, on_signal=True).start().wait_ready()
         try:
             f = fly(get_scenario('demo'), 'periodic', 6.0, workdir=tmp_path / 'run', actions=[(1.0, intrude)])
-            sent = storms[0].join(30)
+        except BaseException:
+            storm.stop()
+            raise
         finally:
             for listener in (elsewhere, *listeners):
                 listener.close()
+        sent = storm.join(30)
     assert min(sent.values()) > 300, sent  # the other domain was busy on the same topic names
     assert min(listeners[0].heard.values()) > 100, listeners[0].heard
     assert elsewhere.heard == {interfaces.ODOM: 0, interfaces.CONTROL: 0}
