@@ -75,3 +75,17 @@ def test_demo_names_a_node_that_failed_and_shows_the_end_of_its_log(tmp_path, ca
     assert 'event flight: plant exited with code 1' in err and 'RCLError: refused' in err
     assert 'attitude_controller' not in err
     assert report_failed_nodes('periodic', Flight({}, {'plant': 0}, {}, tmp_path))
+
+
+def test_a_reader_that_goes_away_ends_the_command_quietly():
+    """./quad ... --json | head: the pipe closes before the command prints; exit 0, no traceback."""
+    import os
+    import subprocess
+
+    from conftest import ROOT
+
+    env = dict(os.environ, QUAD_SKIP_SETUP='1')
+    p = subprocess.Popen([str(ROOT / 'quad'), 'scenarios'], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    p.stdout.close()  # no reader left when it writes
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 0 and not err.strip(), err.decode()

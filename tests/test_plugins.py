@@ -121,3 +121,49 @@ def test_a_plugin_that_takes_a_built_in_name_is_refused_in_one_line(tmp_path, mo
     assert out.returncode == 2, (out.stdout, out.stderr)
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "trigger 'lowpass' of lab_triggers.torque_norm would shadow" in lines[0], out.stderr
+
+
+def _quad_json(*args: str) -> dict:
+    out = run_quad(*args, '--json')
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+def test_a_trigger_from_another_package_is_a_name_in_the_monte_carlo_the_sweep_and_replay(lab_trigger, tmp_path):
+    """Its rule in each: a looser bound sends fewer. The Monte Carlo on a Dask cluster (workers
+    are fresh processes: they find the plugin as the command does), the sweep on forked workers."""
+    short = ('--scenario', 'demo', '--duration', '2', '--workers', '1')
+    sent = {}
+    for bound in ('0.01', '0.2'):
+        lab_trigger.write_text(
+            yaml.safe_dump(
+                {
+                    '/**/attitude_controller': {
+                        'ros__parameters': {'trigger': 'torque_norm', 'torque_norm.bound': float(bound)}
+                    }
+                }
+            )
+        )
+        mc = _quad_json('montecarlo', *short, '--runs', '4', '--mode', 'event', '--trigger-file', str(lab_trigger))
+        sent[bound] = mc['controllers']['pd']['control']['sent']
+    assert 0 < sent['0.2'] < sent['0.01'], sent
+    sweep = _quad_json(
+        'sweep',
+        *short,
+        '--runs',
+        '2',
+        '--backend',
+        'processes',
+        '--trigger',
+        'torque_norm',
+        '--grid',
+        'torque_norm.bound=0.01,0.2',
+    )
+    points = {p['values']['bound']: p for p in sweep['points'] if p['trigger'] == 'torque_norm'}
+    assert points[0.2]['sent_per_run'] < points[0.01]['sent_per_run'], points
+    bag = Path(__file__).resolve().parents[1] / 'bags' / 'demo' / 'periodic'
+    would = {
+        b: _quad_json('replay', str(bag), '--trigger', 'torque_norm', '--trigger-param', f'bound={b}')['would_send']
+        for b in ('0.01', '0.2')
+    }
+    assert would['0.01']['sent'] > would['0.2']['sent'] > 0, would
