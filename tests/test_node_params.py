@@ -115,7 +115,8 @@ def test_every_installed_executable_starts_and_stops_cleanly(tmp_path):
     from conftest import ROOT
 
     found = _installed_executables()
-    assert ('quad_cascade', 'vehicle') in found and ('quad_bag', 'player') in found and len(found) == 7
+    assert ('quad_cascade', 'vehicle') in found and ('quad_bag', 'player') in found and len(found) == 9
+    assert ('quad_cascade', 'lifecycle_manager') in found and ('quad_cascade', 'example_planner') in found
     args = {
         'recorder': ['--ros-args', '-p', f'output:={tmp_path / "rec"}'],
         'player': ['--ros-args', '-p', f'bag:={ROOT / "bags" / "demo" / "event"}', '-p', 'loop:=true'],

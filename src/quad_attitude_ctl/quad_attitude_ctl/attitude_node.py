@@ -26,7 +26,7 @@ from sensor_msgs.msg import JointState
 from quad_core.mixer import Mixer
 from quad_core.params import ParameterError
 from quad_core.timing import LoopTiming
-from quad_core.vehicles import VEHICLES, get_vehicle
+from quad_core.vehicles import VEHICLES, Vehicle, get_vehicle
 from quad_core.watchdog import COMMAND_TIMEOUT_S, heartbeat_problem
 from quad_msgs_util import interfaces
 from quad_node_framework.node_support import QuadNode, StartupError, declare, declare_schema, run_node
@@ -49,8 +49,19 @@ class AttitudeNode(QuadNode):
     def configure(self) -> None:
         """Parameters, publishers, subscriptions and timers (at construction, or on a managed
         node's configure transition)."""
-        registry = inner_registry()
-        name = declare(self, 'controller', 'rct002', 'inner-loop controller', choices=tuple(sorted(registry)))
+        name, vehicle, trigger_name = self._declare_settings()
+        self._build_loop(name, vehicle, trigger_name)
+        self._create_entities(vehicle)
+        self._reset_loop_state()
+        self.get_logger().info(
+            f'controller {name} at {self.rate:g} Hz, mode {self.mode}'
+            + (f' (trigger {trigger_name})' if self.mode == 'event' else '')
+        )
+
+    def _declare_settings(self) -> tuple[str, Vehicle, str]:
+        """The loop's read-only choices and settings, and the live mode under the heartbeat rule:
+        (controller name, nominal vehicle, event trigger name)."""
+        name = declare(self, 'controller', 'rct002', 'inner-loop controller', choices=tuple(sorted(inner_registry())))
         vehicle = declare(
             self, 'vehicle', 'paper002', 'nominal vehicle the controller assumes', choices=tuple(sorted(VEHICLES))
         )
@@ -70,7 +81,6 @@ class AttitudeNode(QuadNode):
         )
         event_triggers = tuple(sorted(n for n in TRIGGERS if n != 'periodic'))
         trigger_name = declare(self, 'trigger', 'relative', 'event rule used in mode event', choices=event_triggers)
-        trig_cls = TRIGGERS.get_class(trigger_name)
         self.mode = declare(
             self,
             'mode',
@@ -89,7 +99,7 @@ class AttitudeNode(QuadNode):
             choices=('sample', 'odom'),
         )
         self.stats_path = declare(self, 'stats_path', '', 'write the transmission counters as JSON here on exit')
-        rotor_output = declare(
+        self.rotor_output = declare(
             self,
             'rotor_output',
             False,
@@ -104,7 +114,12 @@ class AttitudeNode(QuadNode):
             0.0,
             10000.0,
         )
-        cls = registry.get_class(name)
+        return name, get_vehicle(vehicle), trigger_name
+
+    def _build_loop(self, name: str, vehicle: Vehicle, trigger_name: str) -> None:
+        """Controller, both triggers, envelope and failsafe, each from its schema's parameters."""
+        cls = inner_registry().get_class(name)
+        trig_cls = TRIGGERS.get_class(trigger_name)
         params = declare_schema(self, cls.Params, f'{name}.', on_change=self.retune_controller)
         trig_params = declare_schema(
             self,
@@ -117,21 +132,23 @@ class AttitudeNode(QuadNode):
         period = 1.0 / self.rate
         envelope = declare_schema(self, EnvelopeParams, 'envelope.', on_change=self.retune_envelope)
         try:
-            controller = cls(get_vehicle(vehicle), params, period)
+            controller = cls(vehicle, params, period)
             periodic = TRIGGERS.get_class('periodic')
             self.triggers = {'periodic': periodic(periodic.Params(), period), 'event': trig_cls(trig_params, period)}
             self.loop = InnerLoop(controller, self.triggers[self.mode], envelope)
         except (ValueError, ParameterError) as e:
             raise StartupError(str(e)) from None
         self.failsafe = Failsafe(
-            declare_schema(self, FailsafeParams, 'failsafe.', on_change=self.retune_failsafe), get_vehicle(vehicle)
+            declare_schema(self, FailsafeParams, 'failsafe.', on_change=self.retune_failsafe), vehicle
         )
-        self.failsafe_sent = 0
-        self.fixed_last_t = -float('inf')
+
+    def _create_entities(self, vehicle: Vehicle) -> None:
+        """control (and rotor_thrusts), ~/transmissions, the two inputs, and the timers."""
+        period = 1.0 / self.rate
         self.sync = self.declare_sync(period)
         control_qos = interfaces.output_qos(interfaces.COMMAND_PUB_QOS, self.sync)
         self.control_pub = self.create_publisher(WrenchStamped, interfaces.CONTROL, control_qos)
-        self.mixer = Mixer([get_vehicle(vehicle)]) if rotor_output else None
+        self.mixer = Mixer([vehicle]) if self.rotor_output else None
         if self.mixer is not None:
             self.rotor_pub = self.create_publisher(JointState, interfaces.ROTOR_THRUSTS, control_qos)
         self.stats_pub = self.create_publisher(DiagnosticStatus, interfaces.TRANSMISSIONS, interfaces.STATE_QOS)
@@ -141,6 +158,13 @@ class AttitudeNode(QuadNode):
         # Read from its bytes (sample_cdr): a setpoint arrives at every outer sample.
         self.create_subscription(JointState, interfaces.ATTITUDE_SETPOINT, self.on_setpoint, setpoint_qos, raw=True)
         self.single_publisher_topics = [interfaces.ATTITUDE_SETPOINT]
+        self.sample_timer = None if self.sync else self.create_timer(period, self.on_sample)
+        self.create_timer(1.0, self.publish_stats)
+
+    def _reset_loop_state(self) -> None:
+        """No setpoint, no sample and nothing sent yet."""
+        self.failsafe_sent = 0
+        self.fixed_last_t = -float('inf')
         self.setpoint = None
         self.setpoint_t = -float('inf')
         self.setpoint_rx = -float('inf')  # node clock at the last valid setpoint
@@ -149,13 +173,7 @@ class AttitudeNode(QuadNode):
         self.pending_t: float | None = None
         self.sent = 0
         self.t_start: float | None = None
-        self.timing = LoopTiming(period)
-        self.sample_timer = None if self.sync else self.create_timer(period, self.on_sample)
-        self.create_timer(1.0, self.publish_stats)
-        self.get_logger().info(
-            f'controller {name} at {self.rate:g} Hz, mode {self.mode}'
-            + (f' (trigger {trigger_name})' if self.mode == 'event' else '')
-        )
+        self.timing = LoopTiming(1.0 / self.rate)
 
     def set_mode(self, mode: str) -> None:
         """Live mode switch: the next sample is decided by the other trigger (an event trigger

@@ -50,6 +50,7 @@ class ExamplePlanner(Node):
         self.path_pub = self.create_publisher(Path, interfaces.PATH, interfaces.STATE_QOS)
         self.create_subscription(String, interfaces.VEHICLE_STATE, self.on_vehicle_state, interfaces.VEHICLE_STATE_QOS)
         self.create_timer(CHECK_PERIOD_S, self.maybe_send)
+        self.get_logger().info(f'a path of {len(self.waypoints)} waypoints, sent once the vehicle flies')
 
     def on_vehicle_state(self, msg: String) -> None:
         self.flying = self.flying or msg.data == interfaces.FLYING

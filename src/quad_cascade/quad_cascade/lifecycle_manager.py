@@ -14,6 +14,7 @@ line) names the node and the transition; the node's own log says why. ``~/manage
 from __future__ import annotations
 
 import threading
+import time
 from typing import Any
 
 from lifecycle_msgs.msg import Transition
@@ -37,6 +38,7 @@ SHUTDOWN_FROM = {
 }
 STATE_QOS = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 APPEAR_LOG_S = 10.0  # how often it says which node it still waits for
+STOP_LOOK_S = 0.1  # how often a wait looks whether the manager is being stopped
 
 
 class LifecycleManager(Node):
@@ -76,6 +78,8 @@ class LifecycleManager(Node):
         if self.autostart:
             self._autostart = self.create_timer(0.0, self._on_autostart, callback_group=self.group)
         self.say('starting' if self.autostart else 'waiting for ~/startup')
+        then = 'configuring and activating them' if self.autostart else 'waiting for ~/startup'
+        self.get_logger().info(f'managing {", ".join(self.node_names)}: {then}')
 
     def _on_autostart(self) -> None:
         self._autostart.cancel()
@@ -152,10 +156,13 @@ class LifecycleManager(Node):
         (a node's first start on a busy machine can take tens of seconds), said every
         APPEAR_LOG_S. This runs in a callback of a multi-threaded executor, which takes the
         response on another thread."""
-        while not client.wait_for_service(timeout_sec=APPEAR_LOG_S):
+        said = time.monotonic()
+        while not client.wait_for_service(timeout_sec=STOP_LOOK_S):
             if stop_requested():
                 return None
-            self.get_logger().info(f'waiting for {client.srv_name}')
+            if time.monotonic() - said >= APPEAR_LOG_S:
+                said = time.monotonic()
+                self.get_logger().info(f'waiting for {client.srv_name}')
         done = threading.Event()
         future = client.call_async(request)
         future.add_done_callback(lambda _f: done.set())

@@ -24,11 +24,11 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
-from std_msgs.msg import String
+from std_msgs.msg import Header, String
 
 from quad_core.params import ParameterError
 from quad_core.timing import DurationHistogram
-from quad_core.vehicles import PER_AXIS_SCALES, SCALABLE, VEHICLES, get_vehicle
+from quad_core.vehicles import PER_AXIS_SCALES, SCALABLE, VEHICLES, Vehicle, get_vehicle
 from quad_core.watchdog import COMMAND_TIMEOUT_S
 from quad_msgs_util import interfaces
 from quad_msgs_util.odometry_cdr import OdometryEncoder
@@ -54,6 +54,19 @@ class PlantNode(QuadNode):
     def configure(self) -> None:
         """Parameters, publishers, subscriptions and timers (at construction, or on a managed
         node's configure transition)."""
+        vehicle = self._declare_plant()
+        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self._reset_flight_state()
+        self._create_entities()
+        self.announce_state()
+        self.get_logger().info(
+            f'vehicle {vehicle.name} ({vehicle.mass:.3g} kg), physics {1 / self.dt:.0f} Hz, odom '
+            f'{self.odom_rate:g} Hz, {"sim time x" + format(self.rtf, "g") if self.use_sim_time else "wall time"};'
+            ' holding until the first control command'
+        )
+
+    def _declare_plant(self) -> Vehicle:
+        """Every setting, and the core plant they make, held at its start pose; the true vehicle."""
         vehicle_name = declare(self, 'vehicle', 'paper002', 'vehicle parameter set', choices=tuple(sorted(VEHICLES)))
         self.dt = declare(self, 'physics_dt', 0.001, 'fixed RK4 step (s)', 1e-5, 0.1)
         self.odom_rate = declare(self, 'odom_rate_hz', 100.0, 'odometry publish rate (Hz)', 0.1, 10000.0)
@@ -81,8 +94,19 @@ class PlantNode(QuadNode):
         )
         self.fallback = declare_schema(self, FallbackParams, 'fallback.', on_change=self._set_fallback)
         self.stats_path = declare(self, 'stats_path', '', 'write counters and latencies as JSON here on exit')
+        self.control_reliability = declare(
+            self,
+            'control_reliability',
+            'reliable',
+            'QoS of the control subscription; best_effort: a command lost on the network is not resent',
+            choices=('reliable', 'best_effort'),
+        )
         self.use_sim_time = self.get_parameter('use_sim_time').value
         self.schedule = self._declare_sync()
+        if self.control_reliability == 'best_effort' and self.schedule is not None:
+            raise StartupError(
+                'control_reliability:=best_effort cannot fly on sync (every instant waits for its command)'
+            )
         if len(position) != 3:
             raise StartupError('initial_position needs 3 values')
         try:
@@ -92,42 +116,35 @@ class PlantNode(QuadNode):
         self.plant = QuadrotorPlant(vehicle, dt=self.dt, disturbance=disturbance, noise=noise, seed=seed, ground=ground)
         self.plant.reset(np.array(position), yaw)
         self.vehicle = vehicle
+        return vehicle
 
+    def _create_entities(self) -> None:
+        """odom, ground_truth/odom, /clock, vehicle_state; control (and sync/done); the tick."""
         sync = self.schedule is not None
         # Serialized directly (odometry_cdr): at 1 kHz building the Python message costs more than the physics.
         self.odom_cdr = OdometryEncoder(interfaces.WORLD_FRAME, interfaces.BODY_FRAME)
-        self.odom_pub = self.create_publisher(
-            Odometry, interfaces.ODOM, interfaces.output_qos(interfaces.STATE_QOS, sync)
-        )
-        self.truth_pub = self.create_publisher(
-            Odometry, interfaces.GROUND_TRUTH, interfaces.output_qos(interfaces.STATE_QOS, sync)
-        )
-        clock_qos = interfaces.output_qos(interfaces.STATE_QOS, sync) if sync else 10
+        state_qos = interfaces.output_qos(interfaces.STATE_QOS, sync)
+        self.odom_pub = self.create_publisher(Odometry, interfaces.ODOM, state_qos)
+        self.truth_pub = self.create_publisher(Odometry, interfaces.GROUND_TRUTH, state_qos)
+        clock_qos = state_qos if sync else 10
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', clock_qos) if self.use_sim_time else None
+        self.state_pub = self.create_publisher(String, interfaces.VEHICLE_STATE, interfaces.VEHICLE_STATE_QOS)
         control_qos = interfaces.output_qos(interfaces.INPUT_QOS, sync)
-        reliability = declare(
-            self,
-            'control_reliability',
-            'reliable',
-            'QoS of the control subscription; best_effort: a command lost on the network is not resent',
-            choices=('reliable', 'best_effort'),
-        )
-        if reliability == 'best_effort':
-            if sync:
-                raise StartupError(
-                    'control_reliability:=best_effort cannot fly on sync (every instant waits for its command)'
-                )
+        if self.control_reliability == 'best_effort':
             control_qos = interfaces.best_effort(control_qos)
         # Commands and sync/done are read from their bytes (sample_cdr): they arrive every sample.
         self.create_subscription(WrenchStamped, interfaces.CONTROL, self.on_control, control_qos, raw=True)
         self.single_publisher_topics = [interfaces.CONTROL]
-        if self.schedule is not None:
-            from std_msgs.msg import Header
-
+        if sync:
             self.create_subscription(Header, interfaces.SYNC_DONE, self.on_sync_done, interfaces.SYNC_QOS, raw=True)
             # At the end of the flight: how many commands arrived (observers wait for as many).
             self.sync_done_pub = self.create_publisher(Header, interfaces.SYNC_DONE, interfaces.SYNC_QOS)
-        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
+            self.sync_start_timer = self.create_timer(0.05, self.on_sync_start, clock=self.wall)
+        else:
+            self.create_timer(1.0 / self.tick_rate, self.on_tick, clock=self.wall)
+
+    def _reset_flight_state(self) -> None:
+        """Held, nothing received, nothing published, no watchdog engaged."""
         self.t0_ros = self.get_clock().now().nanoseconds * 1e-9 if not self.use_sim_time else 0.0
         self.started = False
         self.wall_start = 0.0
@@ -148,18 +165,7 @@ class PlantNode(QuadNode):
         # Constant memory over any flight length (docs/reliability.md, soak); the first command's
         # latency includes discovery and is left out.
         self.latency = DurationHistogram()
-        self.state_pub = self.create_publisher(String, interfaces.VEHICLE_STATE, interfaces.VEHICLE_STATE_QOS)
         self.announced: str | None = None
-        self.announce_state()
-        if self.schedule is None:
-            self.create_timer(1.0 / self.tick_rate, self.on_tick, clock=self.wall)
-        else:
-            self.sync_start_timer = self.create_timer(0.05, self.on_sync_start, clock=self.wall)
-        self.get_logger().info(
-            f'vehicle {vehicle.name} ({vehicle.mass:.3g} kg), physics {1 / self.dt:.0f} Hz, odom '
-            f'{self.odom_rate:g} Hz, {"sim time x" + format(self.rtf, "g") if self.use_sim_time else "wall time"};'
-            ' holding until the first control command'
-        )
 
     def stamp_now(self) -> float:
         """Clock time of the current physics state."""

@@ -46,10 +46,19 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
     def configure(self) -> None:
         """Parameters, publishers, subscriptions and timers (at construction, or on a managed
         node's configure transition)."""
-        registry = outer_registry()
-        name = declare(self, 'controller', 'rct002', 'outer-loop controller', choices=tuple(sorted(registry)))
-        vehicle = declare(
-            self, 'vehicle', 'paper002', 'nominal vehicle the controller assumes', choices=tuple(sorted(VEHICLES))
+        name, ref_name = self._declare_settings()
+        self._build_controller(name)
+        self._create_entities(ref_name)
+        self._reset_loop_state()
+        self.get_logger().info(f'controller {name} at {self.rate:g} Hz, reference {ref_name}')
+
+    def _declare_settings(self) -> tuple[str, str]:
+        """The loop's choices, timeouts and offset: (controller name, reference name)."""
+        name = declare(self, 'controller', 'rct002', 'outer-loop controller', choices=tuple(sorted(outer_registry())))
+        self.vehicle = get_vehicle(
+            declare(
+                self, 'vehicle', 'paper002', 'nominal vehicle the controller assumes', choices=tuple(sorted(VEHICLES))
+            )
         )
         self.rate = declare(self, 'rate_hz', 50.0, 'control rate (Hz)', 0.1, 10000.0)
         ref_name = declare(
@@ -88,14 +97,21 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
                 length=3,
             )
         )
+        return name, ref_name
+
+    def _build_controller(self, name: str) -> None:
+        """The controller from its schema's parameters, and the failsafe state machine."""
         self.failsafe = PositionFailsafe()
-        cls = registry.get_class(name)
+        cls = outer_registry().get_class(name)
         params = declare_schema(self, cls.Params, f'{name}.', on_change=self.retune_controller)
-        self.vehicle = get_vehicle(vehicle)
         try:
             self.controller = cls(self.vehicle, params, 1.0 / self.rate)
         except (ValueError, ParameterError) as e:
             raise StartupError(str(e)) from None
+
+    def _create_entities(self, ref_name: str) -> None:
+        """The reference (published, or followed), attitude_setpoint, the inputs, the planner's
+        inputs and services, the visuals and the sampling timer."""
         self.sync = self.declare_sync(1.0 / self.rate)
         self.builtin = None
         self.ref_pub = None
@@ -114,19 +130,21 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         self.setpoint_pub = self.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, setpoint_qos)
         self.declare_wait_readers()
         self.subscribe_odometry(self.on_sync_odometry if self.sync else None, self.sync)
-        self.vehicle_state: str | None = None  # the plant's, from vehicle_state
         self.create_subscription(String, interfaces.VEHICLE_STATE, self.on_vehicle_state, interfaces.VEHICLE_STATE_QOS)
+        self.declare_planner_inputs()
+        self.declare_visuals()
+        self.sample_timer = None if self.sync else self.create_timer(1.0 / self.rate, self.on_timer)
+
+    def _reset_loop_state(self) -> None:
+        """No vehicle state, reference or sample yet."""
+        self.vehicle_state: str | None = None  # the plant's, from vehicle_state
         self.topic_ref: RefSample | None = None
         self.reference_rx = -float('inf')
         self.t_start: float | None = None
         self.clock_fields += ['reference_rx', 't_start']
         self.published = 0
         self.source = TOPIC if self.builtin is None else 'builtin'
-        self.declare_planner_inputs()
-        self.declare_visuals()
         self.timing = LoopTiming(1.0 / self.rate)
-        self.sample_timer = None if self.sync else self.create_timer(1.0 / self.rate, self.on_timer)
-        self.get_logger().info(f'controller {name} at {self.rate:g} Hz, reference {ref_name}')
 
     def retune_controller(self, params: object) -> None:
         self.controller.retune(params)
