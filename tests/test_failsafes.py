@@ -15,10 +15,11 @@ from quad_bag.store import iter_decoded, read_bag
 from quad_cascade.launch_checks import check_params_file
 from quad_core.params import ParameterError
 from quad_lab.core.scenarios import get_scenario
+from quad_plant.plant_node import MAX_CATCH_UP_S
 from quad_position_ctl.core.failsafe import CANNOT_FLY
 from quad_runner.graph import fly
 
-SLACK_S = 0.5  # a loaded machine's scheduling delay on top of a timeout
+BLIP_S = 0.5  # an odometry outage shorter than this is a loaded machine's, not a lost plant
 
 
 def _failsafe_timeline(bag) -> list[tuple[float, str]]:
@@ -40,13 +41,35 @@ def _first_log_time(log: Path, text: str, after: float) -> float:
     raise AssertionError(f'{log.name}: no line with {text!r} after {after}')
 
 
+def _age_at(log: Path, line: str, after: float) -> float:
+    """The input age (s) a node logged when it engaged a failsafe, in the first line of log after
+    `after` that matches the regular expression line (its group 1 is the age)."""
+    for text in log.read_text().splitlines():
+        found = re.search(line, text)
+        if found and float(text.split('[')[2].split(']')[0]) > after:
+            return float(found.group(1))
+    raise AssertionError(f'{log.name}: no line matching {line!r} after {after}')
+
+
+def _caught_in_time(age_s: float, timeout_s: float, check_gap_s: float) -> bool:
+    """A watchdog that checks an input's age every check_gap_s at most engages at an age past
+    its timeout by no more than that gap (the age is logged to 10 ms)."""
+    return timeout_s - 0.005 <= age_s <= timeout_s + check_gap_s + 0.005
+
+
+def _attitude_gap(f) -> float:
+    """The attitude loop's longest time between two samples in this flight (it checks its
+    inputs' ages at each sample)."""
+    return f.node_stats['attitude_controller']['loop']['max_interval_s']
+
+
 def _without_odom_blips(timeline: list[tuple[float, str]]) -> list[tuple[float, str]]:
-    """The timeline without odom_lost episodes shorter than SLACK_S (a loaded machine can delay
+    """The timeline without odom_lost episodes shorter than BLIP_S (a loaded machine can delay
     odometry past its 0.25 s timeout, most of all while a node restarts), repeats merged."""
     out = []
     for k, (t, state) in enumerate(timeline):
         t_next = timeline[k + 1][0] if k + 1 < len(timeline) else float('inf')
-        if state == 'odom_lost' and t_next - t < SLACK_S:
+        if state == 'odom_lost' and t_next - t < BLIP_S:
             continue
         if not out or out[-1][1] != state:
             out.append((t, state))
@@ -94,11 +117,11 @@ def test_a_killed_position_controller_lands_the_vehicle_and_its_restart_flies_ag
     # kill time the runner takes); the descent from 1 m at 0.5 m/s
     # takes about 2 s.
     last_setpoint = max(t for t in _log_times(bag, 'attitude_setpoint') if t < t_kill + 0.3)
-    assert t_descend - last_setpoint >= 0.5 - 0.05 and t_descend - t_kill <= 0.5 + SLACK_S, (
-        t_kill,
-        last_setpoint,
-        t_descend,
-    )
+    assert t_descend - last_setpoint >= 0.5 - 0.05, (t_kill, last_setpoint, t_descend)
+    # Caught by the loop's own clock: at most one of its sample gaps (as measured) after the timeout.
+    attitude_log = tmp_path / 'run' / 'attitude_controller.log'
+    age = _age_at(attitude_log, r'failsafe: descend \(setpoint (\d+\.\d+) s old', t_kill)
+    assert _caught_in_time(age, 0.5, _attitude_gap(f)), (age, _attitude_gap(f))
     assert t_landed - t_descend < 4.0
     assert t_nominal > t_back
     times, z = _heights(bag)
@@ -127,10 +150,10 @@ def test_a_killed_attitude_controller_with_motors_off_chosen_drops_the_vehicle_a
     assert not answer.success and answer.message in CANNOT_FLY.values(), answer
     assert f.exit_codes['attitude_controller'] == -9 and f.exit_codes['plant'] == 0
     log = (Path(tmp_path) / 'plant.log').read_text()
-    stamp = re.search(r'\[WARN\] \[(\d+\.\d+)\] \[plant\]: no control for .* motors off', log)
-    assert stamp, log
-    # command_timeout_s = 1 s after the last command (a heartbeat at most 0.3 s before the kill).
-    assert 1.0 - 0.3 <= float(stamp.group(1)) - t_kill <= 1.0 + SLACK_S, log
+    # command_timeout_s = 1 s of the plant's time after the last command, which advances at most
+    # MAX_CATCH_UP_S between two of its checks (a starved plant falls behind instead).
+    silent = _age_at(Path(tmp_path) / 'plant.log', r'no control for (\d+\.\d+) s .* motors off', t_kill)
+    assert _caught_in_time(silent, 1.0, MAX_CATCH_UP_S), (silent, log)
     fs = f.report['failsafe']['plant']
     assert fs['motors_off'] == 1
     # From 1 m with the motors off: a 4.4 m/s touchdown, a crash, about 0.45 s after.
@@ -155,8 +178,9 @@ def test_a_killed_attitude_controller_under_the_shipped_defaults_lands_near_wher
     assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
     log = tmp_path / 'run' / 'plant.log'
     t_levelling = _first_log_time(log, 'levelling and descending', t_kill)
-    # command_timeout_s = 1 s after the last command (a heartbeat at most 0.3 s before the kill).
-    assert 1.0 - 0.3 <= t_levelling - t_kill <= 1.0 + SLACK_S, (t_kill, t_levelling)
+    # command_timeout_s = 1 s of the plant's time after the last command (as above).
+    silent = _age_at(log, r'no control for (\d+\.\d+) s .* levelling and descending', t_kill)
+    assert _caught_in_time(silent, 1.0, MAX_CATCH_UP_S), silent
     t_back = _first_log_time(log, 'motors on', t_levelling)
     fs = f.report['failsafe']['plant']
     # The attitude loop stops first, so on a loaded machine the plant can outlive its last command by
@@ -213,8 +237,10 @@ def test_a_killed_plant_is_lost_odometry_and_its_restart_hands_control_back(tmp_
     # When the loop engaged it, by its own log line (wall clock, as t_kill): the bag's log time
     # adds the recorder's delivery, 0.75 s once in a fresh-clone run (0.99 s after the kill where
     # the loop had logged 0.25 s).
-    t_lost = _first_log_time(tmp_path / 'run' / 'attitude_controller.log', 'failsafe: odom_lost', t_kill)
-    assert 0.25 - 0.05 <= t_lost - t_kill <= 0.25 + SLACK_S, (t_kill, t_lost)
+    attitude_log = tmp_path / 'run' / 'attitude_controller.log'
+    t_lost = _first_log_time(attitude_log, 'failsafe: odom_lost', t_kill)
+    age = _age_at(attitude_log, r'failsafe: odom_lost \(setpoint \d+\.\d+ s old, odom (\d+\.\d+) s old', t_kill)
+    assert _caught_in_time(age, 0.25, _attitude_gap(f)), (age, _attitude_gap(f))
     assert timeline[1][0] >= t_lost - 0.05  # and the bag has it after that
     assert timeline[-1][0] > t_back
     position = f.node_stats['position_controller']['failsafe']

@@ -36,8 +36,8 @@ def _qos(profiles: list[dict]) -> QoSProfile:
 
 
 class PlayerNode(QuadNode):
-    def __init__(self) -> None:
-        super().__init__('player')
+    def __init__(self, **node_options: Any) -> None:
+        super().__init__('player', **node_options)
         path = declare(self, 'bag', '', 'bag folder or .mcap file to play')
         self.rate = declare(self, 'rate', 1.0, 'playback speed factor', 1e-3, 1e3)
         self.offset = declare(self, 'start_offset_s', 0.0, 'skip this much of the bag (s)', 0.0, 1e9)

@@ -41,8 +41,8 @@ IDLE_SLEEP_S = 0.001
 
 
 class RecorderNode(QuadNode):
-    def __init__(self) -> None:
-        super().__init__('recorder')
+    def __init__(self, **node_options: Any) -> None:
+        super().__init__('recorder', **node_options)
         output = declare(self, 'output', '', 'bag folder to create (default: bag_<date>_<time>)')
         self.topics = list(
             declare(

@@ -10,6 +10,8 @@ with ``reference:=topic`` flies the path.
 
 from __future__ import annotations
 
+from typing import Any
+
 from nav_msgs.msg import Path
 from rclpy.node import Node
 from std_msgs.msg import String
@@ -31,8 +33,8 @@ def waypoints_of(values: tuple[float, ...]) -> list[tuple[float, float, float]]:
 
 
 class ExamplePlanner(Node):
-    def __init__(self) -> None:
-        super().__init__('example_planner')
+    def __init__(self, **node_options: Any) -> None:
+        super().__init__('example_planner', **node_options)
         values = declare(
             self,
             'waypoints',

@@ -42,8 +42,8 @@ STOP_LOOK_S = 0.1  # how often a wait looks whether the manager is being stopped
 
 
 class LifecycleManager(Node):
-    def __init__(self) -> None:
-        super().__init__('lifecycle_manager')
+    def __init__(self, **node_options: Any) -> None:
+        super().__init__('lifecycle_manager', **node_options)
         self.node_names = declare(
             self,
             'node_names',

@@ -42,6 +42,7 @@ class LoopTiming:
         self.last_instant = 0
         self._jitter = np.zeros(WINDOW)
         self._count = 0
+        self.max_interval: float | None = None  # the longest time between two samples (s)
 
     def set_grid(self, instant: float) -> None:
         """The sampling timer's instants are instant + k T (its next call, say)."""
@@ -60,6 +61,7 @@ class LoopTiming:
                 self.late += int(steps == 1 and interval - self.period > LATE_FRACTION * self.period)
             self._jitter[self._count % WINDOW] = abs(interval - self.period)
             self._count += 1
+            self.max_interval = interval if self.max_interval is None else max(self.max_interval, interval)
         self.last_t = t
 
     def _on_grid(self, t: float) -> None:
@@ -106,6 +108,7 @@ class LoopTiming:
             'missed_share': self.missed_share,
             'jitter_p50_s': p50,
             'jitter_p99_s': p99,
+            'max_interval_s': self.max_interval,
         }
 
 

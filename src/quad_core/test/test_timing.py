@@ -128,5 +128,6 @@ def test_a_pause_with_resume_misses_nothing_and_without_it_every_paused_instant_
 
     paused = flown(resume=True)
     assert (paused.samples, paused.skipped, paused.late) == (21, 2, 0)
+    assert paused.report()['max_interval_s'] == pytest.approx(0.03)  # 0.09 to 0.12; the pause is none
     unpaused = flown(resume=False)
-    assert unpaused.skipped == 2 + 37
+    assert unpaused.skipped == 2 + 37 and unpaused.max_interval == pytest.approx(0.38)

@@ -315,7 +315,7 @@ def run_node(
     if set, is the exit code after a clean stop. loop(node, executor), if
     given, replaces the plain spin (it must return once stop_requested()). A factory may
     return several nodes: they share the process and its executor (composition), and each is
-    closed in turn.
+    closed in turn. Once every node was shut down by its lifecycle manager, the process exits.
 
     rclpy's own signal handlers would invalidate the context before the node could publish its
     final counters, so the signals set a flag here instead; the spin loop wakes at least every
@@ -323,15 +323,7 @@ def run_node(
 
     With QUAD_PROFILE=DIR in the environment the process runs under cProfile and writes
     DIR/<node name>.prof on exit (docs/results.md: where a sample's time goes)."""
-    import os
-
-    profile_dir = os.environ.get('QUAD_PROFILE')
-    profiler = None
-    if profile_dir:
-        import cProfile
-
-        profiler = cProfile.Profile()
-        profiler.enable()
+    profiler = _start_profile()
     import faulthandler
 
     # A process that does not stop can be asked where it is: SIGUSR1 prints every thread's stack
@@ -362,21 +354,43 @@ def run_node(
         print(f'{name}: {_one_line(e)}', file=sys.stderr)
         code = 2
     finally:
-        errors = _finish(nodes)
-        # A node that failed at its job but kept running (a recorder whose disk filled) says so here.
-        code = code or (1 if errors else 0) or max((getattr(n, 'exit_code', 0) for n in nodes), default=0)
-        _teardown_deadline(name, code)
-        # The executor lets go of the nodes' entities before they are destroyed, so none is
-        # finalised from inside the executor's shutdown (where the one hang of the plant that
-        # printed its stacks was, docs/reliability.md: a node that does not exit).
-        executor.shutdown()
-        _destroy(nodes, executor)
-        rclpy.try_shutdown()
-        if profiler is not None:
-            profiler.disable()
-            profiler.dump_stats(os.path.join(profile_dir, f'{name}.prof'))
-        if errors:
-            raise errors[0]
+        code = _shut_down(nodes, executor, name, code, profiler)
+    return code
+
+
+def _start_profile() -> Any:
+    """A running cProfile.Profile with QUAD_PROFILE=DIR in the environment, else None."""
+    import os
+
+    if not os.environ.get('QUAD_PROFILE'):
+        return None
+    import cProfile
+
+    profiler = cProfile.Profile()
+    profiler.enable()
+    return profiler
+
+
+def _shut_down(nodes: list[Node], executor: Any, name: str, code: int, profiler: Any) -> int:
+    """Close the nodes, tear the middleware down within its deadline, write the profile; the
+    exit code (a node's error in close() is raised once everything is down)."""
+    import os
+
+    errors = _finish(nodes)
+    # A node that failed at its job but kept running (a recorder whose disk filled) says so here.
+    code = code or (1 if errors else 0) or max((getattr(n, 'exit_code', 0) for n in nodes), default=0)
+    _teardown_deadline(name, code)
+    # The executor lets go of the nodes' entities before they are destroyed, so none is
+    # finalised from inside the executor's shutdown (where the one hang of the plant that
+    # printed its stacks was, docs/reliability.md: a node that does not exit).
+    executor.shutdown()
+    _destroy(nodes, executor)
+    rclpy.try_shutdown()
+    if profiler is not None:
+        profiler.disable()
+        profiler.dump_stats(os.path.join(os.environ['QUAD_PROFILE'], f'{name}.prof'))
+    if errors:
+        raise errors[0]
     return code
 
 

@@ -158,6 +158,7 @@ class PlantNode(QuadNode):
         self.motors_off_count = 0
         self.levelling = False  # the vehicle-side fallback flies (fallback.on_command_loss)
         self.levelled_count = 0
+        self.set_down = False  # the fallback landed the vehicle (its last centimetres fall)
         self.crash_reported = False
         self.odom_published = 0
         self.odom_published_idle = 0  # before the first control command (a recorder may not have matched yet)
@@ -334,7 +335,7 @@ class PlantNode(QuadNode):
         self.received += 1
         self.last_command_t = self.plant.t
         if self.motors_off:
-            self.motors_off = self.levelling = False
+            self.motors_off = self.levelling = self.set_down = False
             self.get_logger().info(f'control back at t = {self.plant.t:.3f} s: motors on')
         arrival = self.get_clock().now().nanoseconds * 1e-9
         if self.received > 1:
@@ -445,6 +446,7 @@ class PlantNode(QuadNode):
         self.plant.command(u)
         if landed:
             self.levelling = False
+            self.set_down = True
             self.get_logger().warning(f'fallback landed at t = {self.plant.t:.3f} s: motors off')
 
     def _set_fallback(self, params: FallbackParams) -> None:
@@ -456,13 +458,13 @@ class PlantNode(QuadNode):
     def state(self) -> str:
         """held (before the first command), flying, levelling (the fallback descends), motors_off
         (in the air), landed (on the ground, motors idle or off: a vehicle at rest there is not in
-        trouble) or crashed."""
+        trouble; or set down by the fallback, which cuts the motors a few centimetres up) or crashed."""
         ground = self.plant.ground
         if ground is not None and ground.crashed[0]:
             return interfaces.CRASHED
         if not self.started:
             return interfaces.HELD
-        if ground is not None and self.plant.x[0, 2] <= 0.0:
+        if ground is not None and (self.plant.x[0, 2] <= 0.0 or self.set_down):
             return interfaces.LANDED
         if self.levelling:
             return interfaces.LEVELLING

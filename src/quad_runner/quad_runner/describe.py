@@ -58,7 +58,9 @@ def _range(lo: Any, hi: Any, choices: Any) -> str:
 
 
 def node_tables() -> str:
-    """Each node's own parameters, read from a running instance of it (defaults, descriptors)."""
+    """Each node's own parameters, read from an instance of it built on a context of its own
+    (defaults, descriptors); the bag nodes get a scratch bag to start on."""
+    import shutil
     import tempfile
     from pathlib import Path
 
@@ -69,61 +71,50 @@ def node_tables() -> str:
     from quad_runner.graph import domain_lease
 
     scratch = Path(tempfile.mkdtemp(prefix='quad-describe-'))
-    tiny = BagWriter(scratch / 'tiny')
-    tiny.close()
+    BagWriter(scratch / 'tiny').close()
     overrides = {
         'recorder': [Parameter('output', Parameter.Type.STRING, str(scratch / 'rec'))],
         'player': [Parameter('bag', Parameter.Type.STRING, str(scratch / 'tiny'))],
     }
-    prefixes = _part_prefixes()
     out = []
     with domain_lease() as dom:
         ctx = rclpy.Context()
         rclpy.init(context=ctx, domain_id=dom)
         try:
             for spec in (*CASCADE, *BAG_NODES, *STACK_NODES):
-                node_name, cls = spec.name, spec.load()
-                original = rclpy.node.Node.__init__
-
-                def init(self, name, *a, _orig=original, _extra=overrides.get(node_name, []), **kw):  # noqa: B008 -- bound per node
-                    kw['context'] = ctx
-                    kw['parameter_overrides'] = list(kw.get('parameter_overrides') or []) + _extra
-                    _orig(self, name, *a, **kw)
-
-                rclpy.node.Node.__init__ = init
-                try:
-                    node = cls()
-                finally:
-                    rclpy.node.Node.__init__ = original
-                out.append(f'#### `{node_name}`\n')
-                out.append('| parameter | default | range | live | description |')
-                out.append('|---|---|---|---|---|')
-                for name in sorted(node._parameters):
-                    if name.startswith(prefixes) or name in ('use_sim_time', 'start_type_description_service'):
-                        continue
-                    d = node.describe_parameter(name)
-                    value = SHOWN.get((node_name, name), node.get_parameter(name).value)
-                    rng = ''
-                    if d.floating_point_range:
-                        r = d.floating_point_range[0]
-                        rng = _range(r.from_value, r.to_value, None)
-                    elif d.integer_range:
-                        r = d.integer_range[0]
-                        rng = _range(r.from_value, r.to_value, None)
-                    elif d.additional_constraints:
-                        rng = d.additional_constraints.removeprefix('one of: ')
-                    live = '' if d.read_only else 'yes'
-                    out.append(f'| `{name}` | {_fmt_value(value)} | {rng} | {live} | {d.description} |')
-                out.append('')
-                if hasattr(node, 'close') and node_name == 'recorder':
+                node = spec.load()(context=ctx, parameter_overrides=overrides.get(spec.name, []))
+                out += _node_table(spec.name, node)
+                if spec.name == 'recorder':
                     node.writer.close()
                 node.destroy_node()
         finally:
             rclpy.try_shutdown(context=ctx)
-            import shutil
-
             shutil.rmtree(scratch, ignore_errors=True)
     return '\n'.join(out)
+
+
+def _node_table(node_name: str, node: Any) -> list[str]:
+    """The markdown table of one node's own parameters (its parts' prefixed ones have their own)."""
+    prefixes = _part_prefixes()
+    out = [f'#### `{node_name}`\n', '| parameter | default | range | live | description |', '|---|---|---|---|---|']
+    for name in sorted(node._parameters):
+        if name.startswith(prefixes) or name in ('use_sim_time', 'start_type_description_service'):
+            continue
+        d = node.describe_parameter(name)
+        value = SHOWN.get((node_name, name), node.get_parameter(name).value)
+        rng = ''
+        if d.floating_point_range:
+            r = d.floating_point_range[0]
+            rng = _range(r.from_value, r.to_value, None)
+        elif d.integer_range:
+            r = d.integer_range[0]
+            rng = _range(r.from_value, r.to_value, None)
+        elif d.additional_constraints:
+            rng = d.additional_constraints.removeprefix('one of: ')
+        live = '' if d.read_only else 'yes'
+        out.append(f'| `{name}` | {_fmt_value(value)} | {rng} | {live} | {d.description} |')
+    out.append('')
+    return out
 
 
 def schema_tables() -> str:
