@@ -26,6 +26,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from quad_cascade.nodes import CASCADE
+from quad_node_framework.lifecycle import ANSWER_ATTEMPT_S, GOAL_OF
 from quad_node_framework.node_support import declare, run_node, stop_requested
 
 # (transition, its label, the states (lifecycle_msgs/State labels) in which a node is left as it is)
@@ -55,7 +56,7 @@ class LifecycleManager(Node):
             self,
             'transition_timeout_s',
             30.0,
-            'longest wait for a node to answer get_state or a transition (s; a node not yet there is waited for)',
+            'longest wait for a node to answer get_state or take a transition (s; a node not yet there is waited for)',
             0.1,
             3600.0,
         )
@@ -143,19 +144,33 @@ class LifecycleManager(Node):
         return None
 
     def transit(self, name: str, transition: int) -> bool:
-        response = self.wait(self.change[name], ChangeState.Request(transition=Transition(id=transition)))
-        return response is not None and response.success
+        """Whether the node took the transition. Unanswered (a response lost, GOAL_OF), its state
+        says whether it did; a node still where it was is asked again."""
+        deadline = time.monotonic() + self.timeout_s
+        request = ChangeState.Request(transition=Transition(id=transition))
+        while time.monotonic() < deadline and not stop_requested():
+            response = self.wait(self.change[name], request, ANSWER_ATTEMPT_S)
+            if response is not None:
+                return response.success
+            if self.state_of(name) == GOAL_OF[transition]:
+                return True
+        return False
 
     def state_of(self, name: str) -> str | None:
-        response = self.wait(self.get[name], GetState.Request())
-        return None if response is None else response.current_state.label
+        """The node's state label, asked again while unanswered; None after transition_timeout_s."""
+        deadline = time.monotonic() + self.timeout_s
+        while time.monotonic() < deadline and not stop_requested():
+            response = self.wait(self.get[name], GetState.Request(), ANSWER_ATTEMPT_S)
+            if response is not None:
+                return response.current_state.label
+        return None
 
-    def wait(self, client: Any, request: Any) -> Any:
-        """The response, or None when the node did not answer within transition_timeout_s or the
-        manager is stopped. A node that has not appeared yet is waited for as long as it takes
-        (a node's first start on a busy machine can take tens of seconds), said every
-        APPEAR_LOG_S. This runs in a callback of a multi-threaded executor, which takes the
-        response on another thread."""
+    def wait(self, client: Any, request: Any, answer_s: float) -> Any:
+        """The response, or None when the node did not answer within answer_s or the manager is
+        stopped. A node that has not appeared yet is waited for as long as it takes (a node's
+        first start on a busy machine can take tens of seconds), said every APPEAR_LOG_S. This
+        runs in a callback of a multi-threaded executor, which takes the response on another
+        thread."""
         said = time.monotonic()
         while not client.wait_for_service(timeout_sec=STOP_LOOK_S):
             if stop_requested():
@@ -166,7 +181,7 @@ class LifecycleManager(Node):
         done = threading.Event()
         future = client.call_async(request)
         future.add_done_callback(lambda _f: done.set())
-        if not done.wait(self.timeout_s):
+        if not done.wait(answer_s):
             client.remove_pending_request(future)
             return None
         return future.result()

@@ -22,6 +22,12 @@ SUCCESS = TransitionCallbackReturn.SUCCESS
 FAILURE = TransitionCallbackReturn.FAILURE
 
 UNCONFIGURED, INACTIVE, ACTIVE, FINALIZED = 'unconfigured', 'inactive', 'active', 'finalized'
+# lifecycle_msgs/Transition id -> the state a node is in once that transition succeeded: how a
+# manager whose request went unanswered learns whether it was taken. A service response can be
+# lost while the server has not yet discovered the client's reader (the two topics of a ROS 2
+# service match separately; seen here on a loaded machine).
+GOAL_OF = {1: INACTIVE, 2: UNCONFIGURED, 3: ACTIVE, 4: INACTIVE, 5: FINALIZED, 6: FINALIZED, 7: FINALIZED}
+ANSWER_ATTEMPT_S = 5.0  # a request unanswered this long is asked again (or its outcome looked up)
 
 # (the node's entity list, the method that destroys one of its entities)
 _ENTITY_KINDS = (

@@ -32,6 +32,7 @@ from quad_lab.core.scenarios import Scenario
 from quad_lab.errors import CommandError
 from quad_lab.node_params import as_params_file, check_watchdog, node_parameters, share_command_timeout
 from quad_msgs_util import interfaces
+from quad_node_framework.lifecycle import ANSWER_ATTEMPT_S, GOAL_OF
 from quad_node_framework.node_support import make_executor
 
 VEHICLE_PROCESS = VEHICLE.name  # the process that hosts all three nodes with one_process
@@ -237,20 +238,37 @@ class GraphClient:
 
     def change_state(self, node_name: str, transition: int, timeout_s: float = 15.0) -> bool:
         """Ask a managed node for a lifecycle transition (lifecycle_msgs/Transition id), as a
-        lifecycle manager does; whether it succeeded."""
+        lifecycle manager does; whether it succeeded. A request left unanswered is looked up
+        with get_state and, if the node did not take it, asked again (GOAL_OF)."""
         from lifecycle_msgs.msg import Transition
         from lifecycle_msgs.srv import ChangeState
 
         request = ChangeState.Request(transition=Transition(id=transition))
-        return self._call(ChangeState, f'{node_name}/change_state', request, timeout_s).success
+        deadline = time.monotonic() + timeout_s
+        while True:
+            response = self._call(ChangeState, f'{node_name}/change_state', request, timeout_s, ANSWER_ATTEMPT_S)
+            if response is not None:
+                return response.success
+            if self.lifecycle_state(node_name, max(deadline - time.monotonic(), 0.1)) == GOAL_OF[transition]:
+                return True
+            if time.monotonic() > deadline:
+                raise GraphError(f'{node_name}/change_state did not answer within {timeout_s:g} s')
 
     def lifecycle_state(self, node_name: str, timeout_s: float = 15.0) -> str:
-        """A managed node's state label (unconfigured, inactive, active, finalized)."""
+        """A managed node's state label (unconfigured, inactive, active, finalized); asked again
+        while unanswered."""
         from lifecycle_msgs.srv import GetState
 
-        return self._call(GetState, f'{node_name}/get_state', GetState.Request(), timeout_s).current_state.label
+        deadline = time.monotonic() + timeout_s
+        while True:
+            response = self._call(GetState, f'{node_name}/get_state', GetState.Request(), timeout_s, ANSWER_ATTEMPT_S)
+            if response is not None:
+                return response.current_state.label
+            if time.monotonic() > deadline:
+                raise GraphError(f'{node_name}/get_state did not answer within {timeout_s:g} s')
 
-    def _call(self, srv_type: Any, service: str, request: Any, timeout_s: float) -> Any:
+    def _call(self, srv_type: Any, service: str, request: Any, timeout_s: float, attempt_s: float | None = None) -> Any:
+        """The response; with attempt_s, None when unanswered for that long (else GraphError)."""
         name = self._name(service)
         client = self.clients.get(name)
         if client is None:
@@ -258,10 +276,13 @@ class GraphClient:
         if not client.wait_for_service(timeout_sec=timeout_s):
             raise GraphError(f'service {name} not found within {timeout_s:g} s')
         future = client.call_async(request)
-        self.executor.spin_until_future_complete(future, timeout_sec=timeout_s)
-        if not future.done():
-            raise GraphError(f'{name} did not answer within {timeout_s:g} s')
-        return future.result()
+        self.executor.spin_until_future_complete(future, timeout_sec=attempt_s or timeout_s)
+        if future.done():
+            return future.result()
+        client.remove_pending_request(future)
+        if attempt_s is not None:
+            return None
+        raise GraphError(f'{name} did not answer within {timeout_s:g} s')
 
     def count_messages(self, topics: list[str]) -> dict[str, int]:
         """Count control messages on each topic from now on (the dict fills while spinning)."""
