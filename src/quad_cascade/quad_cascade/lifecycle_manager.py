@@ -5,7 +5,7 @@
 
 With ``autostart`` (default) it configures every node of ``node_names`` in order, then activates
 them in the same order; ``~/startup``, ``~/pause`` (deactivate, in reverse order), ``~/resume``
-(activate) and ``~/shutdown`` (deactivate, clean up and shut down, in reverse order) are
+(activate) and ``~/shutdown`` (deactivate and shut down, in reverse order) are
 std_srvs/Trigger services. A transition that fails stops the sequence: the response (and one log
 line) names the node and the transition; the node's own log says why. ``~/managed_state``
 (std_msgs/String, latched) is ``starting``, ``active``, ``paused``, ``failed: ...`` or ``shut down``.

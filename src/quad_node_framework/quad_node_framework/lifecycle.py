@@ -14,6 +14,9 @@ Without ``lifecycle`` (the default) the node configures and activates itself at 
 
 from __future__ import annotations
 
+import traceback
+
+from lifecycle_msgs.msg import Transition
 from rclpy.lifecycle import LifecycleNodeMixin, LifecycleState, TransitionCallbackReturn
 
 from quad_core.params import ParameterError
@@ -26,7 +29,15 @@ UNCONFIGURED, INACTIVE, ACTIVE, FINALIZED = 'unconfigured', 'inactive', 'active'
 # manager whose request went unanswered learns whether it was taken. A service response can be
 # lost while the server has not yet discovered the client's reader (the two topics of a ROS 2
 # service match separately; seen here on a loaded machine).
-GOAL_OF = {1: INACTIVE, 2: UNCONFIGURED, 3: ACTIVE, 4: INACTIVE, 5: FINALIZED, 6: FINALIZED, 7: FINALIZED}
+GOAL_OF = {
+    Transition.TRANSITION_CONFIGURE: INACTIVE,
+    Transition.TRANSITION_CLEANUP: UNCONFIGURED,
+    Transition.TRANSITION_ACTIVATE: ACTIVE,
+    Transition.TRANSITION_DEACTIVATE: INACTIVE,
+    Transition.TRANSITION_UNCONFIGURED_SHUTDOWN: FINALIZED,
+    Transition.TRANSITION_INACTIVE_SHUTDOWN: FINALIZED,
+    Transition.TRANSITION_ACTIVE_SHUTDOWN: FINALIZED,
+}
 ANSWER_ATTEMPT_S = 5.0  # a request unanswered this long is asked again (or its outcome looked up)
 
 # (the node's entity list, the method that destroys one of its entities)
@@ -52,7 +63,7 @@ def sync_problem(managed: bool, sync: bool) -> str | None:
 class ManagedNode(LifecycleNodeMixin):
     """The lifecycle half of QuadNode. A node that can be managed calls start_managed() at the
     end of its constructor and builds itself in configure(); the transitions call that and the
-    on_activated/on_deactivated hooks. A plain node (recorder, player) never calls it and is
+    on_activated hook. A plain node (recorder, player) never calls it and is
     active from its constructor on."""
 
     configured = True
@@ -65,9 +76,6 @@ class ManagedNode(LifecycleNodeMixin):
 
     def on_activated(self) -> None:
         """Sampling resumes: nodes re-anchor clocks and re-initialise what integrates."""
-
-    def on_deactivated(self) -> None:
-        """Sampling stopped."""
 
     def lifecycle_state(self) -> str:
         if self.finalized:
@@ -101,8 +109,11 @@ class ManagedNode(LifecycleNodeMixin):
             problem = self._sync_problem()
             if problem:
                 raise ParameterError(problem)
-        except Exception as e:  # StartupError or ParameterError: one line; anything else is a bug, said too
-            self.get_logger().error(f'configure failed: {_one_line(e)}')
+        except Exception as e:  # the node stays unconfigured whatever went wrong
+            from quad_node_framework.node_support import StartupError
+
+            expected = isinstance(e, (StartupError, ParameterError))
+            self.get_logger().error(f'configure failed: {_one_line(e)}' + ('' if expected else traceback.format_exc()))
             self._release()
             return FAILURE
         self.configured = True
@@ -126,7 +137,6 @@ class ManagedNode(LifecycleNodeMixin):
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
         self.active = False
         self.live.defer_group_rules = True
-        self.on_deactivated()
         self.get_logger().info('deactivated: inactive, nothing sampled or sent')
         return SUCCESS
 
