@@ -4,7 +4,6 @@ import ast
 import os
 import signal
 import subprocess
-import time
 from pathlib import Path
 
 import pytest
@@ -136,9 +135,11 @@ def test_parameter_file_applies_under_any_namespace():
             '__ns:=/fleet/uav3',
         ]
         p = subprocess.Popen(cmd, env=graph_env(dom), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        time.sleep(2.5)
+        # Its first log line says it is up (a busy machine can spend many seconds in the imports).
+        first = p.stdout.readline()
         p.send_signal(signal.SIGINT)
-        out, _ = p.communicate(timeout=15)
+        out, _ = p.communicate(timeout=60)
+        out = first + out
     assert p.returncode == 0, out
     assert 'fleet.uav3.attitude_controller' in out
     assert f'controller pd at 100 Hz, mode event (trigger {get_scenario("demo").trigger})' in out

@@ -85,6 +85,12 @@ def main() -> int:
             sorted([*LOOPS * 3, 'recorder']),
         ),
         (
+            'python, the stack example (managed cascade, stand-in manager and planner)',
+            share / 'stack_example.launch.py',
+            {},
+            sorted([*LOOPS, 'example_planner', 'lifecycle_manager']),
+        ),
+        (
             'xml, heartbeat the plant would not wait for',
             share / 'cascade.launch.xml',
             {'mode': 'event', 'params_file': str(slow)},
