@@ -106,7 +106,6 @@ def test_a_plain_node_is_active_from_its_constructor_and_has_no_lifecycle_servic
 
 WAIT_S = 300.0  # a guard against a hang only: each wait ends on what the nodes say
 AT_GOAL_M = 0.15  # the demo's PD cascade under its odometry noise and wind, at rest at a waypoint
-STATE_LATCHED = interfaces.VEHICLE_STATE_QOS  # reliable, transient local, depth 1: as ~/managed_state
 
 
 class VehicleStates:
@@ -211,8 +210,9 @@ def test_the_stack_example_brings_the_cascade_up_flies_the_planners_path_and_shu
         client = GraphClient(dom)
         try:
             managed, here = [], []
+            latched = interfaces.VEHICLE_STATE_QOS  # as the manager publishes ~/managed_state
             client.node.create_subscription(
-                String, 'lifecycle_manager/managed_state', lambda m: managed.append(m.data), STATE_LATCHED
+                String, 'lifecycle_manager/managed_state', lambda m: managed.append(m.data), latched
             )
             client.node.create_subscription(
                 Odometry, interfaces.ODOM, lambda m: here.append(m.pose.pose.position), interfaces.MONITOR_QOS

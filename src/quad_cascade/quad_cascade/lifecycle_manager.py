@@ -21,11 +21,11 @@ from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from quad_cascade.nodes import CASCADE
+from quad_msgs_util import interfaces
 from quad_node_framework.lifecycle import ANSWER_ATTEMPT_S, GOAL_OF
 from quad_node_framework.node_support import declare, run_node, stop_requested
 
@@ -37,7 +37,6 @@ SHUTDOWN_FROM = {
     'inactive': Transition.TRANSITION_INACTIVE_SHUTDOWN,
     'unconfigured': Transition.TRANSITION_UNCONFIGURED_SHUTDOWN,
 }
-STATE_QOS = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 APPEAR_LOG_S = 10.0  # how often it says which node it still waits for
 STOP_LOOK_S = 0.1  # how often a wait looks whether the manager is being stopped
 
@@ -67,7 +66,7 @@ class LifecycleManager(Node):
         self.get = {
             n: self.create_client(GetState, f'{n}/get_state', callback_group=self.group) for n in self.node_names
         }
-        self.state_pub = self.create_publisher(String, '~/managed_state', STATE_QOS)
+        self.state_pub = self.create_publisher(String, '~/managed_state', interfaces.VEHICLE_STATE_QOS)
         self.busy = threading.Lock()
         for name, sequence in (
             ('startup', self.startup),
