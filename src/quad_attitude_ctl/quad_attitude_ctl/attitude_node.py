@@ -30,6 +30,7 @@ from quad_core.vehicles import VEHICLES, Vehicle, get_vehicle
 from quad_core.watchdog import COMMAND_TIMEOUT_S, heartbeat_problem
 from quad_msgs_util import interfaces
 from quad_node_framework.node_support import QuadNode, StartupError, declare, declare_schema, run_node
+from quad_node_framework.sampling import SampledLoop
 
 from .core.base import inner_registry
 from .core.envelope import EnvelopeParams
@@ -41,7 +42,7 @@ MODES = ('periodic', 'event')
 FIXED_COMMAND_PERIOD_S = 0.1  # landed or without odometry: the fixed command at 10 Hz
 
 
-class AttitudeNode(QuadNode):
+class AttitudeNode(SampledLoop, QuadNode):
     def __init__(self, **node_options: Any) -> None:
         super().__init__('attitude_controller', **node_options)
         self.start_managed()
@@ -145,7 +146,7 @@ class AttitudeNode(QuadNode):
     def _create_entities(self, vehicle: Vehicle) -> None:
         """control (and rotor_thrusts), ~/transmissions, the two inputs, and the timers."""
         period = 1.0 / self.rate
-        self.sync = self.declare_sync(period)
+        self.start_sampling(period)
         control_qos = interfaces.output_qos(interfaces.COMMAND_PUB_QOS, self.sync)
         self.control_pub = self.create_publisher(WrenchStamped, interfaces.CONTROL, control_qos)
         self.mixer = Mixer([vehicle]) if self.rotor_output else None
@@ -153,12 +154,11 @@ class AttitudeNode(QuadNode):
             self.rotor_pub = self.create_publisher(JointState, interfaces.ROTOR_THRUSTS, control_qos)
         self.stats_pub = self.create_publisher(DiagnosticStatus, interfaces.TRANSMISSIONS, interfaces.STATE_QOS)
         self.declare_wait_readers()
-        self.subscribe_odometry(self.on_sync_odometry if self.sync else None, self.sync)
+        self.subscribe_odometry(self.on_instant_odometry if self.sync else None, self.sync)
         setpoint_qos = interfaces.output_qos(interfaces.INPUT_QOS, self.sync)
         # Read from its bytes (sample_cdr): a setpoint arrives at every outer sample.
         self.create_subscription(JointState, interfaces.ATTITUDE_SETPOINT, self.on_setpoint, setpoint_qos, raw=True)
         self.single_publisher_topics = [interfaces.ATTITUDE_SETPOINT]
-        self.sample_timer = None if self.sync else self.create_timer(period, self.on_sample)
         self.create_timer(1.0, self.publish_stats)
 
     def _reset_loop_state(self) -> None:
@@ -170,7 +170,6 @@ class AttitudeNode(QuadNode):
         self.setpoint_rx = -float('inf')  # node clock at the last valid setpoint
         self.clock_fields += ['setpoint_rx', 't_start', 'fixed_last_t']
         self.restart_pending = False
-        self.pending_t: float | None = None
         self.sent = 0
         self.t_start: float | None = None
         self.timing = LoopTiming(1.0 / self.rate)
@@ -238,42 +237,24 @@ class AttitudeNode(QuadNode):
         self.setpoint = sp
         self.setpoint_t = stamp
         self.setpoint_rx = self.clock_s()
-        self.try_sync_sample()
+        self.try_instant()
 
-    def on_sync_odometry(self) -> None:
-        """Synchronous simulated time: odometry stamped at one of this loop's instants is its
-        sample; at an instant the outer loop shares, only once that instant's setpoint is here
-        (outer before inner, as in the lockstep)."""
-        t = self.meas.t
-        if not self.is_instant(t, 1.0 / self.rate):
-            return
-        self.pending_t = t
-        self.try_sync_sample()
+    done_by_output = True  # the plant takes a command stamped t as this loop's done at t
 
-    def try_sync_sample(self) -> None:
-        """Sample the pending instant once its setpoint is here and every observer of control listens."""
-        t = self.pending_t
-        if t is None or self.setpoint is None:
-            return
-        if not self.outputs_matched(self.control_pub):
-            self.sync_wait_timer.reset()  # look again shortly (a steady-clock timer)
-            return
+    def inputs_ready(self) -> bool:
+        return self.meas is not None and self.setpoint is not None
+
+    def instant_complete(self, t: float) -> bool:
+        """At an instant the outer loop shares, only once that instant's setpoint is here (outer
+        before inner, as in the lockstep)."""
         outer_due = self.outer_rate > 0 and self.is_instant(t, 1.0 / self.outer_rate)
-        if not outer_due or self.setpoint_t >= t - 1e-6:
-            self.sync_sample()
+        return not outer_due or self.setpoint_t >= t - 1e-6
 
-    def on_sync_wait(self) -> None:
-        self.try_sync_sample()
+    def outputs(self) -> list:
+        return [self.control_pub]
 
-    def sync_sample(self) -> None:
-        """Sample the pending instant and report done, unless a command went out: the plant
-        takes a command stamped t as this loop's done at t (docs/architecture.md)."""
-        t, self.pending_t = self.pending_t, None
-        sent_before = self.sent
-        if self.new_instant(t):
-            self.sample(t)
-        if self.sent == sent_before:
-            self.sync_done(t, self.sent)
+    def output_count(self) -> int:
+        return self.sent
 
     def all_counters(self) -> dict[str, int]:
         """Transmissions, dropped input and the loop's timing, as integers (jitter in us)."""
@@ -296,14 +277,6 @@ class AttitudeNode(QuadNode):
 
     def on_activated(self) -> None:
         self.restart_pending = self.t_start is not None  # the controller starts afresh from here
-
-    def on_sample(self) -> None:
-        if not self.active or self.meas is None or self.setpoint is None or not self.outputs_matched(self.control_pub):
-            return
-        now = self.get_clock().now().nanoseconds * 1e-9
-        if not self.new_instant(now, self.sample_timer):
-            return
-        self.sample(now)
 
     def sample(self, now: float) -> None:
         """One inner-loop step at clock time now; control out when the trigger sends. Off sync,
@@ -348,8 +321,6 @@ class AttitudeNode(QuadNode):
         self.publish_stats()
 
     def health(self) -> tuple[int, str]:
-        from diagnostic_msgs.msg import DiagnosticStatus
-
         state = self.failsafe.state
         if state != NOMINAL:
             return DiagnosticStatus.ERROR if state == ODOM_LOST else DiagnosticStatus.WARN, f'failsafe: {state}'

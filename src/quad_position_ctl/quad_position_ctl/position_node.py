@@ -18,6 +18,7 @@ import json
 from typing import Any
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticStatus
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import MultiDOFJointTrajectory
@@ -28,6 +29,7 @@ from quad_core.timing import LoopTiming
 from quad_core.vehicles import VEHICLES, get_vehicle
 from quad_msgs_util import interfaces
 from quad_node_framework.node_support import QuadNode, StartupError, declare, declare_schema, run_node
+from quad_node_framework.sampling import SampledLoop
 
 from .core.base import outer_registry
 from .core.failsafe import ODOM_LOST, REFERENCE_HELD, PositionFailsafe, on_the_ground
@@ -38,7 +40,7 @@ from .visualization import FlightVisuals
 TOPIC = 'topic'
 
 
-class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
+class PositionNode(PlannerInputs, FlightVisuals, SampledLoop, QuadNode):
     def __init__(self, **node_options: Any) -> None:
         super().__init__('position_controller', **node_options)
         self.start_managed()
@@ -112,7 +114,7 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
     def _create_entities(self, ref_name: str) -> None:
         """The reference (published, or followed), attitude_setpoint, the inputs, the planner's
         inputs and services, the visuals and the sampling timer."""
-        self.sync = self.declare_sync(1.0 / self.rate)
+        self.start_sampling(1.0 / self.rate)
         self.builtin = None
         self.ref_pub = None
         if ref_name != TOPIC:
@@ -129,11 +131,10 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         setpoint_qos = interfaces.output_qos(interfaces.COMMAND_PUB_QOS, self.sync)
         self.setpoint_pub = self.create_publisher(JointState, interfaces.ATTITUDE_SETPOINT, setpoint_qos)
         self.declare_wait_readers()
-        self.subscribe_odometry(self.on_sync_odometry if self.sync else None, self.sync)
+        self.subscribe_odometry(self.on_instant_odometry if self.sync else None, self.sync)
         self.create_subscription(String, interfaces.VEHICLE_STATE, self.on_vehicle_state, interfaces.VEHICLE_STATE_QOS)
         self.declare_planner_inputs()
         self.declare_visuals()
-        self.sample_timer = None if self.sync else self.create_timer(1.0 / self.rate, self.on_timer)
 
     def _reset_loop_state(self) -> None:
         """No vehicle state, reference or sample yet."""
@@ -220,37 +221,14 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         # an observer subscribes to the reference from the same participant at the same time.
         return [self.setpoint_pub]
 
-    def on_sync_wait(self) -> None:
-        """An instant waited for the observers of this loop's outputs: look again."""
-        if self.meas is not None:
-            self.on_sync_odometry()
-
-    def on_sync_odometry(self) -> None:
-        """Synchronous simulated time: odometry stamped at one of this loop's instants is its
-        sample; the flight, and the reference, start at the first one."""
-        t = self.meas.t
-        if not self.is_instant(t, 1.0 / self.rate):
-            return
-        if not self.outputs_matched(*self.outputs()):
-            self.sync_wait_timer.reset()  # look again shortly (a steady-clock timer)
-            return
-        if not self.new_instant(t):
-            return
-        if self.t_start is None:
-            self.t_start = t
-        self.sample(t)
-        self.sync_done(t, self.published)
+    def output_count(self) -> int:
+        return self.published
 
     def on_activated(self) -> None:
         self.failsafe.needs_reset = True  # the controller starts afresh from here
 
-    def on_timer(self) -> None:
-        if not self.active or self.meas is None or not self.outputs_matched(*self.outputs()):
-            return
-        now = self.get_clock().now().nanoseconds * 1e-9
-        if not self.new_instant(now, self.sample_timer) or self.odometry_lost(now):
-            return
-        self.sample(now)
+    def watchdogs_pass(self, now: float) -> bool:
+        return not self.odometry_lost(now)
 
     def odometry_lost(self, now: float) -> bool:
         """Failsafe: stale odometry stops the setpoints; fresh again, the controller restarts."""
@@ -262,8 +240,6 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
         return self.failsafe.odom_lost
 
     def health(self) -> tuple[int, str]:
-        from diagnostic_msgs.msg import DiagnosticStatus
-
         if self.failsafe.odom_lost:
             return DiagnosticStatus.ERROR, 'odometry lost: no setpoints'
         if self.failsafe.reference_held:
@@ -272,7 +248,9 @@ class PositionNode(PlannerInputs, FlightVisuals, QuadNode):
 
     def sample(self, now: float) -> None:
         """One outer-loop sample at clock time now: setpoint (and a built-in reference) out."""
-        if self.builtin is None and self.t_start is None:
+        if self.t_start is None and (self.builtin is None or self.sync):
+            # A planner's flight starts at its first sample; a built-in reference's when the
+            # vehicle first flies (on_vehicle_state), or on sync at the first instant.
             self.t_start = now
         ref = self.current_reference(0.0 if self.t_start is None else now - self.t_start)
         self.last_ref = ref
