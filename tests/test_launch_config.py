@@ -156,9 +156,16 @@ def test_the_launch_file_checks_the_heartbeat_of_its_parameter_file_before_it_st
     (cascades,) = [f for f in ast.walk(tree) if isinstance(f, ast.FunctionDef) and f.name == 'cascades']
     calls = [c for c in ast.walk(cascades) if isinstance(c, ast.Call) and isinstance(c.func, ast.Name)]
     check = min(c.lineno for c in calls if c.func.id == 'check_params_file')
-    assert check < min(c.lineno for c in calls if c.func.id == 'Node')
+    # Every Node is made by a function that cascades calls after the check.
+    makers = {f.name for f in ast.walk(tree) if isinstance(f, ast.FunctionDef) and _makes_nodes(f)}
+    assert makers == {'vehicle_nodes', 'recorder_node'}
+    assert check < min(c.lineno for c in calls if c.func.id in makers)
     opaque = [c for c in ast.walk(tree) if isinstance(c, ast.Call) and getattr(c.func, 'id', '') == 'OpaqueFunction']
     assert [k.value.id for c in opaque for k in c.keywords] == ['cascades']
+
+
+def _makes_nodes(fn: ast.FunctionDef) -> bool:
+    return any(isinstance(c, ast.Call) and getattr(c.func, 'id', '') == 'Node' for c in ast.walk(fn))
 
 
 def _merged(node) -> dict:

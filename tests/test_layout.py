@@ -221,3 +221,71 @@ def test_quad_core_installs_with_pip_beside_numpy_alone(tmp_path):
     )
     out = subprocess.run([str(py), '-c', code], capture_output=True, text=True, check=True, cwd=tmp_path)
     assert out.stdout.strip() == '[]', out.stdout
+
+
+# A function's code lines (its docstring left out) above which it is split; a longer one is named
+# here with the reason it stays whole.
+LONGEST_FUNCTION_LINES = 60
+LONG_FUNCTIONS: dict[str, str] = {}
+
+
+def _code_lines(fn: ast.FunctionDef | ast.AsyncFunctionDef) -> int:
+    body = fn.body
+    if body and isinstance(body[0], ast.Expr) and isinstance(getattr(body[0], 'value', None), ast.Constant):
+        doc = body[0]
+        return fn.end_lineno - fn.lineno + 1 - (doc.end_lineno - doc.lineno + 1)
+    return fn.end_lineno - fn.lineno + 1
+
+
+def test_no_function_is_longer_than_a_screen():
+    long = []
+    for path in sorted((ROOT / 'src').rglob('*.py')):
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef) and _code_lines(node) > LONGEST_FUNCTION_LINES:
+                where = f'{path.relative_to(ROOT)}:{node.name}'
+                if where not in LONG_FUNCTIONS:
+                    long.append(f'{where} ({_code_lines(node)} lines)')
+    assert not long, f'split these, or name them with a reason in LONG_FUNCTIONS: {long}'
+
+
+# Outside the CLI (each command loads what it needs when it runs: ./quad --help 0.34 s against
+# 1.6-1.8 s, docs/results.md "Start-up") and the launch files, a function imports only these
+# modules itself, each slow to import or optional and needed by one path (measured here), or
+# names the import cycle it breaks on its line.
+LAZY_IMPORTS = {
+    'matplotlib': 'plots only; 0.3-0.5 s',
+    'dask': 'the dask backend only; about 1 s with distributed',
+    'distributed': 'the dask backend only',
+    'numba': 'optional: QUAD_JIT=0 or not installed',
+    'importlib.metadata': 'registries with plugins only; 0.1 s',
+    'mcap': 'bag writing and reading only; mcap.writer 0.26 s',
+    'rclpy.serialization': 'the bag library reads bags without rclpy; only decoding needs it',
+    'rclpy.experimental': 'may be missing: tried, with the classic executor as fallback',
+}
+
+
+def _function_imports(tree: ast.AST):
+    for fn in ast.walk(tree):
+        if isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef):
+            for node in ast.walk(fn):
+                if isinstance(node, ast.Import):
+                    yield node, [a.name for a in node.names]
+                elif isinstance(node, ast.ImportFrom):
+                    yield node, [node.module or '']
+
+
+def test_imports_are_at_the_top_unless_measured_lazy():
+    lazy = []
+    for path in sorted((ROOT / 'src').rglob('*.py')):
+        rel = path.relative_to(ROOT).as_posix()
+        if '/cli/' in rel or '/launch/' in rel or '/test/' in rel:
+            continue
+        text = path.read_text()
+        lines = text.splitlines()
+        for node, modules in _function_imports(ast.parse(text, rel)):
+            if '# cycle' in lines[node.lineno - 1]:
+                continue
+            for module in modules:
+                if not any(module == m or module.startswith(m + '.') for m in LAZY_IMPORTS):
+                    lazy.append(f'{rel}:{node.lineno} {module}')
+    assert not lazy, f'import these at the top of their module, or say why in LAZY_IMPORTS: {sorted(set(lazy))}'

@@ -17,6 +17,7 @@ from quad_core.params import ParameterError
 from quad_lab.core import sweep
 from quad_lab.core.lockstep import simulate
 from quad_lab.core.scenarios import get_scenario
+from quad_lab.node_params import tuned_parameter_file
 from quad_runner.graph import domain_lease, executable, graph_env
 
 DEMO = get_scenario('demo')
@@ -124,13 +125,13 @@ def test_draws_fly_the_monte_carlo_chunks():
 
 def test_parameter_file_is_the_scenarios_attitude_node_with_every_trigger_parameter():
     point = sweep.Point('noise_aware', {'k_sigma': 2.5, 'min_inter_event_s': 0.1})
-    params = sweep.parameter_file(DEMO, point)['/**/attitude_controller']['ros__parameters']
+    params = tuned_parameter_file(DEMO, point)['/**/attitude_controller']['ros__parameters']
     assert params['mode'] == 'event' and params['trigger'] == 'noise_aware'
     assert params['controller'] == 'pd' and params['vehicle'] == 'paper002' and params['rate_hz'] == 100.0
     assert params['noise_aware.k_sigma'] == 2.5 and params['noise_aware.min_inter_event_s'] == 0.1
     assert params['noise_aware.max_silence_s'] == 0.3  # the default, written out
     assert not any(k.startswith('relative.') for k in params)
-    assert list(sweep.parameter_file(DEMO, point, 'fleet/uav1')) == ['/fleet/uav1/attitude_controller']
+    assert list(tuned_parameter_file(DEMO, point, 'fleet/uav1')) == ['/fleet/uav1/attitude_controller']
 
 
 SMALL = [

@@ -44,6 +44,23 @@ def transmissions_counters(msg: Any) -> dict[str, int]:
     return {kv.key: int(kv.value) for kv in msg.values if kv.value.lstrip('-').isdigit()}
 
 
+def _control_metrics(ctl_arr: np.ndarray, ctl_t: np.ndarray, in_ctl: np.ndarray, transmissions: dict) -> dict:
+    """Inter-event times from the stamps (the sampling instants the trigger chose); the same from
+    arrival times shows what the transport added (queueing on a busy machine bunches arrivals)."""
+    control = metrics.transmission_metrics(
+        ctl_t[in_ctl], heartbeats=transmissions.get('heartbeats'), events=transmissions.get('events')
+    )
+    arrival = metrics.transmission_metrics(ctl_arr[in_ctl])
+    control.update(
+        {f'arrival_{k}': arrival[k] for k in ('min_inter_event_s', 'mean_inter_event_s', 'max_inter_event_s')}
+    )
+    control['sender_sent'] = transmissions.get('sent')
+    # Every control message that arrived, in the window or not (the flight can start before the
+    # window opens); equal to sender_sent when nothing was lost.
+    control['received_total'] = int(len(ctl_arr))
+    return control
+
+
 def _scored(
     t: np.ndarray,
     states: np.ndarray,
@@ -110,19 +127,7 @@ def flight_report(
 
     ctl_arr, _, ctl_t, ctl = data[interfaces.CONTROL]
     in_ctl = (ctl_arr >= t_start) & (ctl_arr <= t_end)
-    # Inter-event times from the stamps (the sampling instants the trigger chose); the same from
-    # arrival times shows what the transport added (queueing on a busy machine bunches arrivals).
-    control = metrics.transmission_metrics(
-        ctl_t[in_ctl], heartbeats=transmissions.get('heartbeats'), events=transmissions.get('events')
-    )
-    arrival = metrics.transmission_metrics(ctl_arr[in_ctl])
-    control.update(
-        {f'arrival_{k}': arrival[k] for k in ('min_inter_event_s', 'mean_inter_event_s', 'max_inter_event_s')}
-    )
-    control['sender_sent'] = transmissions.get('sent')
-    # Every control message that arrived, in the window or not (the flight can start before the
-    # window opens); equal to sender_sent when nothing was lost.
-    control['received_total'] = int(len(ctl_arr))
+    control = _control_metrics(ctl_arr, ctl_t, in_ctl, transmissions)
     # Achieved real-time factor: simulated seconds the odometry stamps advanced per wall second.
     wall = odom_wall[inside]
     rtf = None

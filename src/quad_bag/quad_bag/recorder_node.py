@@ -22,6 +22,7 @@ import json
 import time
 from typing import Any
 
+from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from quad_bag.qos import profile_dict
@@ -213,8 +214,6 @@ class RecorderNode(QuadNode):
         return values
 
     def health(self) -> tuple[int, str]:
-        from diagnostic_msgs.msg import DiagnosticStatus
-
         if self.write_error:
             return DiagnosticStatus.ERROR, f'cannot write: {self.write_error}'
         return DiagnosticStatus.OK, 'recording'

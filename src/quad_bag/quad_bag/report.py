@@ -7,6 +7,7 @@ serializer and scored by the same flight_report as live flights.
 from __future__ import annotations
 
 import csv
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -46,8 +47,6 @@ def vehicles(bag: Bag) -> list[str]:
 
 def vehicle_view(bag: Bag, namespace: str) -> Bag:
     """The bag as one vehicle's: only its topics (under namespace) and the global ones."""
-    import dataclasses
-
     ns = '/' + namespace.strip('/')
     known = vehicles(bag)
     if ns not in known:

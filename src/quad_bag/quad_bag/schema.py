@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import functools
+import importlib
 import json
 import os
 import re
+
+from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
 
 PRIMITIVES = {
     'bool',
@@ -44,8 +47,6 @@ def split_type(type_name: str) -> tuple[str, str]:
 
 
 def _share(pkg: str) -> str:
-    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
-
     try:
         return get_package_share_directory(pkg)
     except PackageNotFoundError:
@@ -115,8 +116,6 @@ def type_hash(type_name: str) -> str:
 
 def message_class(type_name: str):
     """The Python class of 'pkg/msg/Type' (imports the ROS message package)."""
-    import importlib
-
     pkg, name = split_type(type_name)
     try:
         return getattr(importlib.import_module(f'{pkg}.msg'), name)

@@ -35,14 +35,7 @@ from launch_ros.actions import Node
 def cascades(context):
     """The nodes of every vehicle (and the recorder), once the parameter file has passed the
     heartbeat check; vehicle k of vehicles:=N runs under <namespace>/uav<k>, spacing:=M m apart."""
-    from quad_cascade.launch_checks import (
-        attitude_overrides,
-        check_lifecycle,
-        check_params_file,
-        dds_environment,
-        fleet_overrides,
-    )
-    from quad_cascade.nodes import CASCADE, RECORDER
+    from quad_cascade.launch_checks import check_lifecycle, check_params_file, dds_environment
 
     def arg(name):
         return LaunchConfiguration(name).perform(context)
@@ -57,42 +50,57 @@ def cascades(context):
     if count > 1 and sim_time:
         raise RuntimeError('vehicles:=N above 1 flies on the wall clock (each plant would publish /clock)')
     env = dds_environment(arg('dds_transport'), os.environ)
+    common = [params_file, {'use_sim_time': sim_time, 'sync': sync, 'lifecycle': lifecycle}]
     actions = []
     for k in range(count):
         ns = base if count == 1 else f'{base}/uav{k + 1}'.strip('/')
-        apart = fleet_overrides(params_file, k, float(arg('spacing')))
-        common = [params_file, {'use_sim_time': sim_time, 'sync': sync, 'lifecycle': lifecycle}]
-        attitude = {**apart.get('attitude_controller', {}), **attitude_overrides(params_file), 'mode': mode}
-        position = {
-            **apart.get('position_controller', {}),
-            **({'reference': arg('reference')} if arg('reference') else {}),
-        }
-        per_node = {**apart, 'attitude_controller': attitude, 'position_controller': position}
-        actions += [
-            Node(
-                package=spec.package,
-                executable=spec.executable,
-                name=spec.name,
-                namespace=ns,
-                parameters=common + [per_node.get(spec.name, {})],
-                output='screen',
-                additional_env=env,
-            )
-            for spec in CASCADE
-        ]
+        actions += vehicle_nodes(arg, k, ns, common, env)
     if arg('record').lower() == 'true':
-        actions.append(
-            Node(
-                package=RECORDER.package,
-                executable=RECORDER.executable,
-                name=RECORDER.name,
-                namespace=base,
-                parameters=[{'output': arg('bag'), 'use_sim_time': sim_time}],
-                output='screen',
-                additional_env=env,
-            )
-        )
+        actions.append(recorder_node(arg('bag'), base, sim_time, env))
     return actions
+
+
+def vehicle_nodes(arg, k, ns, common, env):
+    """The cascade of vehicle k under ns: the shared parameters, then the vehicle's own (its place
+    in the fleet, the heartbeat the attitude loop needs, the mode and reference arguments)."""
+    from quad_cascade.launch_checks import attitude_overrides, fleet_overrides
+    from quad_cascade.nodes import CASCADE
+
+    params_file = arg('params_file')
+    apart = fleet_overrides(params_file, k, float(arg('spacing')))
+    attitude = {**apart.get('attitude_controller', {}), **attitude_overrides(params_file), 'mode': arg('mode')}
+    position = {
+        **apart.get('position_controller', {}),
+        **({'reference': arg('reference')} if arg('reference') else {}),
+    }
+    per_node = {**apart, 'attitude_controller': attitude, 'position_controller': position}
+    return [
+        Node(
+            package=spec.package,
+            executable=spec.executable,
+            name=spec.name,
+            namespace=ns,
+            parameters=common + [per_node.get(spec.name, {})],
+            output='screen',
+            additional_env=env,
+        )
+        for spec in CASCADE
+    ]
+
+
+def recorder_node(bag, namespace, sim_time, env):
+    """The bag recorder of the whole launch, on the launch's clock."""
+    from quad_cascade.nodes import RECORDER
+
+    return Node(
+        package=RECORDER.package,
+        executable=RECORDER.executable,
+        name=RECORDER.name,
+        namespace=namespace,
+        parameters=[{'output': bag, 'use_sim_time': sim_time}],
+        output='screen',
+        additional_env=env,
+    )
 
 
 def generate_launch_description() -> LaunchDescription:

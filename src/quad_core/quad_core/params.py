@@ -7,7 +7,10 @@ headless tools build the same dataclasses from scenario dictionaries. Validation
 from __future__ import annotations
 
 import dataclasses
+import functools
+import importlib
 import math
+import pkgutil
 from collections.abc import Mapping
 from dataclasses import field
 from typing import Any, TypeVar
@@ -120,6 +123,17 @@ def build(cls: type[T], values: Mapping[str, Any] | None = None, prefix: str = '
     return validate(cls(**values), prefix)
 
 
+@functools.cache
+def announced_entry_points() -> Any:
+    """Every installed package's entry points (importlib.metadata.EntryPoints), read once per
+    process: each read walks every installed distribution (40-70 ms here), and a node has two
+    registries to fill."""
+    # importlib.metadata costs 0.1 s to import; ./quad --help and part-free code never need it.
+    from importlib.metadata import entry_points
+
+    return entry_points()
+
+
 class Registry(dict):
     """Name -> class, for controllers, triggers, references and vehicles; unknown names fail clearly.
 
@@ -139,9 +153,6 @@ class Registry(dict):
 
     def load(self) -> Registry:
         if not self._loaded:
-            import importlib
-            import pkgutil
-
             self._loaded = True
             if self.plugins:
                 package = importlib.import_module(self.plugins)
@@ -152,9 +163,7 @@ class Registry(dict):
         return self
 
     def _load_entry_points(self) -> None:
-        from importlib.metadata import entry_points
-
-        for ep in entry_points(group=self.entry_group):
+        for ep in announced_entry_points().select(group=self.entry_group):
             try:
                 loaded = ep.load()
             except Exception as e:  # a broken plugin is named in one line, not a traceback

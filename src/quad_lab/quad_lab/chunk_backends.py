@@ -190,36 +190,10 @@ def _run_dask(
     progress: Callable[[], None],
 ) -> tuple[list[Any], dict[str, Any]]:
     try:
-        from distributed import Client, LocalCluster, wait
+        from distributed import Client
     except ImportError as e:
         raise BackendError(f'the dask backend needs dask.distributed ({e}); or use --backend processes') from None
-    cluster = None
-    if address is None:
-        n = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
-        # One single-threaded worker process per core: the chunks are numpy loops holding the GIL.
-        # Without a dashboard nobody reads the workers' statistical profiler, which samples the
-        # running chunk's stack every 10 ms under the GIL. Dask's nannies also start workers with
-        # MALLOC_TRIM_THRESHOLD_=65536, so glibc hands freed memory back to the kernel at once
-        # and takes it again for the next sample's arrays: half of the CPU time went to page
-        # faults (1000 runs of 16 s: 17.6 s against 11.9 s on forked workers; docs/scaling.md).
-        import dask
-
-        embedded = {
-            'distributed.worker.profile.enabled': False,
-            'distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_': None,
-            # Forked from a forkserver, as the processes backend's workers (_worker_context).
-            'distributed.worker.multiprocessing-method': 'forkserver',
-            # Every worker's event loop ticks every 20 ms by default to notice that it is blocked;
-            # each tick takes the GIL from the running chunk: 1000 runs of paper 001 took 26.4-28.8 s
-            # with a 1 s tick against 29.4-30.5 s (docs/scaling.md). Blocked-loop warnings still come
-            # at the tick limit (3 s).
-            'distributed.admin.tick.interval': '1s',
-        }
-        _worker_context(fn)
-        with dask.config.set(embedded):
-            cluster = LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
-            )
+    cluster = _local_cluster(fn, max(1, min(workers or os.cpu_count() or 1, len(jobs)))) if address is None else None
     try:
         # The connect timeout is the user's Dask config (distributed.comm.timeouts.connect, 30 s).
         client = Client(cluster if cluster is not None else address)
@@ -230,29 +204,68 @@ def _run_dask(
     try:
         client.subscribe_topic(PROGRESS_TOPIC, lambda event: _note(done, event))
         names = client.scheduler_info().get('workers', {})
-        pending = [
-            client.submit(_dask_task, fn, i, job, key=f'quad-chunk-{i}-{os.getpid()}-{id(jobs)}', pure=False)
-            for i, job in enumerate(jobs)
-        ]
-        index = {f.key: i for i, f in enumerate(pending)}
-        results: list[Any] = [None] * len(jobs)
-        peak = 0.0
-        remaining = set(pending)
-        while remaining:
-            with contextlib.suppress(TimeoutError):  # a timeout only refreshes the progress
-                wait(list(remaining), timeout=0.5, return_when='FIRST_COMPLETED')
-            for f in [f for f in remaining if f.done()]:
-                remaining.discard(f)
-                i = index[f.key]
-                results[i], mb = f.result()
-                peak = max(peak, mb)
-                done[i] = 1.0
-            progress()
+        results, peak = _gather(client, fn, jobs, done, progress)
         return results, {'backend': 'dask', 'workers': len(names), 'peak_worker_rss_mb': peak}
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _local_cluster(fn: ChunkFn, n: int) -> Any:
+    """A LocalCluster of n single-threaded worker processes, configured for numpy chunks."""
+    import dask
+    from distributed import LocalCluster
+
+    # One single-threaded worker process per core: the chunks are numpy loops holding the GIL.
+    # Without a dashboard nobody reads the workers' statistical profiler, which samples the
+    # running chunk's stack every 10 ms under the GIL. Dask's nannies also start workers with
+    # MALLOC_TRIM_THRESHOLD_=65536, so glibc hands freed memory back to the kernel at once
+    # and takes it again for the next sample's arrays: half of the CPU time went to page
+    # faults (1000 runs of 16 s: 17.6 s against 11.9 s on forked workers; docs/scaling.md).
+    embedded = {
+        'distributed.worker.profile.enabled': False,
+        'distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_': None,
+        # Forked from a forkserver, as the processes backend's workers (_worker_context).
+        'distributed.worker.multiprocessing-method': 'forkserver',
+        # Every worker's event loop ticks every 20 ms by default to notice that it is blocked;
+        # each tick takes the GIL from the running chunk: 1000 runs of paper 001 took 26.4-28.8 s
+        # with a 1 s tick against 29.4-30.5 s (docs/scaling.md). Blocked-loop warnings still come
+        # at the tick limit (3 s).
+        'distributed.admin.tick.interval': '1s',
+    }
+    _worker_context(fn)
+    with dask.config.set(embedded):
+        return LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
+        )
+
+
+def _gather(
+    client: Any, fn: ChunkFn, jobs: Sequence[Any], done: list[float], progress: Callable[[], None]
+) -> tuple[list[Any], float]:
+    """Every job's result in job order, and the largest worker memory any chunk reported (MB)."""
+    from distributed import wait
+
+    pending = [
+        client.submit(_dask_task, fn, i, job, key=f'quad-chunk-{i}-{os.getpid()}-{id(jobs)}', pure=False)
+        for i, job in enumerate(jobs)
+    ]
+    index = {f.key: i for i, f in enumerate(pending)}
+    results: list[Any] = [None] * len(jobs)
+    peak = 0.0
+    remaining = set(pending)
+    while remaining:
+        with contextlib.suppress(TimeoutError):  # a timeout only refreshes the progress
+            wait(list(remaining), timeout=0.5, return_when='FIRST_COMPLETED')
+        for f in [f for f in remaining if f.done()]:
+            remaining.discard(f)
+            i = index[f.key]
+            results[i], mb = f.result()
+            peak = max(peak, mb)
+            done[i] = 1.0
+        progress()
+    return results, peak
 
 
 def _note(done: list[float], event: Any) -> None:

@@ -3,10 +3,11 @@ file or a user's ``--ros-args`` would set to get the same flight."""
 
 from __future__ import annotations
 
-from typing import Any
+import dataclasses
+from typing import TYPE_CHECKING, Any
 
 from quad_attitude_ctl.core.base import inner_registry
-from quad_attitude_ctl.core.triggers import TRIGGERS
+from quad_attitude_ctl.core.triggers import TRIGGERS, make_trigger
 from quad_core.params import ParameterError, build, fields_of
 from quad_core.vehicles import PER_AXIS_SCALES
 from quad_core.watchdog import COMMAND_TIMEOUT_S, heartbeat_problem
@@ -16,6 +17,9 @@ from quad_plant.core.fallback import FallbackParams
 from quad_plant.core.ground import GroundParams
 from quad_position_ctl.core.base import outer_registry
 from quad_position_ctl.core.references import REFERENCES
+
+if TYPE_CHECKING:  # the sweep's Monte Carlo kernels are not needed to write a file
+    from quad_lab.core.sweep import Point
 
 
 def _typed(schema: type, values: dict, prefix: str) -> dict[str, Any]:
@@ -112,3 +116,12 @@ def as_params_file(params: dict[str, dict[str, Any]], namespace: str = '') -> di
     keys are the fully qualified node names, as ROS matches them."""
     ns = '/' + namespace.strip('/') if namespace.strip('/') else ''
     return {(f'{ns}/{node}' if ns else node): {'ros__parameters': values} for node, values in params.items()}
+
+
+def tuned_parameter_file(s: Scenario, point: Point, namespace: str = '**') -> dict[str, Any]:
+    """The attitude node's parameters for scenario s in event mode with point's trigger (every
+    parameter of the trigger written out), as a ROS 2 parameter file (YAML dictionary)."""
+    values = dataclasses.asdict(make_trigger(point.trigger, point.values).p)
+    flown = s.with_changes(trigger=point.trigger, trigger_params=values)
+    node = {'attitude_controller': node_parameters(flown, 'event')['attitude_controller']}
+    return as_params_file(node, namespace)

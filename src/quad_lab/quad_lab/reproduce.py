@@ -12,7 +12,9 @@ import numpy as np
 
 from quad_core import metrics
 from quad_core.rotations import wrap_angle
+from quad_lab import mc_runner
 from quad_lab.core.lockstep import SimResult, simulate
+from quad_lab.core.montecarlo import STATES, parse_controllers
 from quad_lab.core.scenarios import get_scenario
 
 PAPERS = ('000', '001', '002', '003')
@@ -113,9 +115,6 @@ def reproduce_000(out: str, **_: Any) -> tuple[list[dict], list[str]]:
 def reproduce_001(
     out: str, runs: int = 1000, workers: int | None = None, progress: bool = False, **backend: Any
 ) -> tuple[list[dict], list[str]]:
-    from quad_lab import mc_runner
-    from quad_lab.core.montecarlo import STATES, parse_controllers
-
     s = get_scenario('paper001')
     result = mc_runner.run(
         s, parse_controllers(MC_CONTROLLERS, s), runs, seed=1, workers=workers, progress=progress, **backend

@@ -141,6 +141,27 @@ def pareto_plot(result: dict[str, Any], path: str) -> None:
 
     fig, ax = plt.subplots(figsize=(7.5, 5))
     points = [{k: (math.nan if v is None else v) for k, v in p.items()} for p in result['points']]
+    _draw_fronts(ax, points, result)
+    _mark_chosen(ax, points, result)
+    ax.axhline(result['bounds']['max_rms_ratio'], color='grey', linestyle=':', linewidth=1)
+    # A diverged point's ratio is inf (None in JSON): the axis stops at 3x the bound.
+    ratios = [p['rms_ratio'] for p in points if p['rms_ratio'] is not None and math.isfinite(p['rms_ratio'])]
+    top = min(max(ratios, default=1.0), 3.0 * result['bounds']['max_rms_ratio'])
+    ax.set_ylim(0.95, max(1.05, top * 1.02))
+    ax.set_xlabel('control messages saved against periodic (%)')
+    ax.set_ylabel('tracking RMS / periodic (mean over runs)')
+    ax.set_title(
+        f'{result["scenario"]} ({result["outer"]}/{result["inner"]}): {result["runs"]} runs, seed {result["seed"]}'
+    )
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc='upper left')
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def _draw_fronts(ax: Any, points: list[dict[str, Any]], result: dict[str, Any]) -> None:
+    """Every point of each trigger faint, its Pareto front as a line."""
     for n, (trigger, front) in enumerate(result['pareto'].items()):
         colour = f'C{n}'
         own = [p for p in points if p['trigger'] == trigger]
@@ -153,6 +174,10 @@ def pareto_plot(result: dict[str, Any], path: str) -> None:
             markersize=4,
             label=f'{trigger} (front)',
         )
+
+
+def _mark_chosen(ax: Any, points: list[dict[str, Any]], result: dict[str, Any]) -> None:
+    """The points within every bound circled, the periodic point and the chosen one marked."""
     bounds = sweep.Bounds(**{k: tuple(v) if isinstance(v, list) else v for k, v in result['bounds'].items()})
     ok = [p for p in points if p['rms_ratio'] is not None and p['rms_ratio_max'] is not None and bounds.met(p)]
     ax.scatter(
@@ -178,18 +203,3 @@ def pareto_plot(result: dict[str, Any], path: str) -> None:
             zorder=4,
             label=f'chosen: {c["saving_pct"]:.1f} % at {c["rms_ratio"]:.3f}x',
         )
-    ax.axhline(result['bounds']['max_rms_ratio'], color='grey', linestyle=':', linewidth=1)
-    # A diverged point's ratio is inf (None in JSON): the axis stops at 3x the bound.
-    ratios = [p['rms_ratio'] for p in points if p['rms_ratio'] is not None and math.isfinite(p['rms_ratio'])]
-    top = min(max(ratios, default=1.0), 3.0 * result['bounds']['max_rms_ratio'])
-    ax.set_ylim(0.95, max(1.05, top * 1.02))
-    ax.set_xlabel('control messages saved against periodic (%)')
-    ax.set_ylabel('tracking RMS / periodic (mean over runs)')
-    ax.set_title(
-        f'{result["scenario"]} ({result["outer"]}/{result["inner"]}): {result["runs"]} runs, seed {result["seed"]}'
-    )
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc='upper left')
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)

@@ -30,7 +30,9 @@ from geometry_msgs.msg import PoseStamped, Transform, Twist, WrenchStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
 from quad_core.rotations import euler_to_quat, rotate_one
@@ -292,8 +294,6 @@ def wrench_fields(raw: bytes) -> tuple[float, str, tuple[float, ...]] | None:
 
 def deserialized(raw: bytes, cls: type) -> object | None:
     """raw read by rclpy as a cls (the slow, general path), or None."""
-    from rclpy.serialization import deserialize_message
-
     try:
         return deserialize_message(raw, cls)
     except Exception:  # whatever the deserializer raises for bytes that are not a cls
@@ -418,8 +418,6 @@ def path_to_msg(points: list[tuple[Sequence[float], float]], frame_id: str, t: f
 
 def sync_done_to_msg(t: float, loop: str, published: int):
     """Loop `loop` finished instant t having published `published` messages in all."""
-    from std_msgs.msg import Header
-
     msg = Header()
     sec_to_stamp(t, msg.stamp)
     msg.frame_id = f'{loop} {published}'
@@ -444,8 +442,6 @@ def sync_done_from_msg(msg) -> tuple[float, str, int] | None:
 def sync_done_from_cdr(raw: bytes) -> tuple[float, str, int] | None:
     """sync_done_from_msg of the serialized message (another encoding through rclpy's
     deserializer)."""
-    from std_msgs.msg import Header
-
     header = sample_cdr.read_header(raw)
     if header is not None:
         return _sync_done(header[0], header[1])

@@ -86,7 +86,7 @@ class ManagedNode(LifecycleNodeMixin):
 
     def start_managed(self) -> None:
         """Configure and activate now, or with lifecycle:=true wait unconfigured for a manager."""
-        from quad_node_framework.node_support import declare
+        from quad_node_framework.node_support import declare  # cycle: node_support's QuadNode uses this mixin
 
         self.managed = declare(
             self,
@@ -110,7 +110,7 @@ class ManagedNode(LifecycleNodeMixin):
             if problem:
                 raise ParameterError(problem)
         except Exception as e:  # the node stays unconfigured whatever went wrong
-            from quad_node_framework.node_support import StartupError
+            from quad_node_framework.node_support import StartupError  # cycle, as in start_managed
 
             expected = isinstance(e, (StartupError, ParameterError))
             self.get_logger().error(f'configure failed: {_one_line(e)}' + ('' if expected else traceback.format_exc()))

@@ -4,13 +4,20 @@ on bad parameters, and the rclpy ``main()`` idiom."""
 
 from __future__ import annotations
 
+import cProfile
 import dataclasses
+import faulthandler
+import os
 import signal
 import sys
+import threading
+import time
 from collections.abc import Callable
 from typing import Any
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import (
     FloatingPointRange,
     IntegerRange,
@@ -18,13 +25,20 @@ from rcl_interfaces.msg import (
     ParameterType,
     SetParametersResult,
 )
+from rclpy.clock import Clock, ClockType, JumpThreshold
+from rclpy.duration import Duration
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException, ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
+from rclpy.qos import ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import Header
 
 from quad_core.params import ParameterError, build, check_field, fields_of
 from quad_core.timing import LoopTiming
+from quad_msgs_util import interfaces, odometry_cdr
+from quad_node_framework.exit_timer import exit_later
 from quad_node_framework.lifecycle import ManagedNode
 
 _BIG = 1.0e300
@@ -283,11 +297,7 @@ def make_executor(kind: str = 'events', context: Any = None) -> Any:
     SingleThreadedExecutor. kind='single' (needed for raw subscriptions, which the
     EventsExecutor of Jazzy cannot take) or QUAD_EXECUTOR=single forces the classic one;
     kind='multi' is the MultiThreadedExecutor."""
-    import os
-
     if kind == 'multi':  # callbacks that wait for a service's response (the lifecycle manager)
-        from rclpy.executors import MultiThreadedExecutor
-
         return MultiThreadedExecutor(context=context)
     if kind == 'events' and os.environ.get('QUAD_EXECUTOR', 'events') == 'events':
         try:
@@ -324,7 +334,6 @@ def run_node(
     With QUAD_PROFILE=DIR in the environment the process runs under cProfile and writes
     DIR/<node name>.prof on exit (docs/results.md: where a sample's time goes)."""
     profiler = _start_profile()
-    import faulthandler
 
     # A process that does not stop can be asked where it is: SIGUSR1 prints every thread's stack
     # (the runner sends it before it kills a node that outlived its stop timeout).
@@ -360,11 +369,8 @@ def run_node(
 
 def _start_profile() -> Any:
     """A running cProfile.Profile with QUAD_PROFILE=DIR in the environment, else None."""
-    import os
-
     if not os.environ.get('QUAD_PROFILE'):
         return None
-    import cProfile
 
     profiler = cProfile.Profile()
     profiler.enable()
@@ -374,8 +380,6 @@ def _start_profile() -> Any:
 def _shut_down(nodes: list[Node], executor: Any, name: str, code: int, profiler: Any) -> int:
     """Close the nodes, tear the middleware down within its deadline, write the profile; the
     exit code (a node's error in close() is raised once everything is down)."""
-    import os
-
     errors = _finish(nodes)
     # A node that failed at its job but kept running (a recorder whose disk filled) says so here.
     code = code or (1 if errors else 0) or max((getattr(n, 'exit_code', 0) for n in nodes), default=0)
@@ -410,11 +414,6 @@ def _teardown_deadline(name: str, code: int) -> None:
     the interpreter, so that no Python thread can run, faulthandler's thread still prints the
     stacks and a timer of libc's exits with that code (exit_timer); where there is no such timer,
     faulthandler exits 1."""
-    import faulthandler
-    import os
-    import threading
-
-    from quad_node_framework.exit_timer import exit_later
 
     def expire() -> None:
         print(
@@ -457,11 +456,6 @@ def _deliver(nodes: list[Node]) -> None:
     writer that exits takes with it what it had not delivered, and a sample lost on the way is
     repaired only while its writer lives (seen: a bag one setpoint short of a two-minute flight
     beside four busy processes, with nothing counted as missed)."""
-    import time
-
-    from rclpy.duration import Duration
-    from rclpy.qos import ReliabilityPolicy
-
     deadline = time.monotonic() + DELIVERY_WAIT_S
     for node in nodes:
         for pub in list(node.publishers):
@@ -482,8 +476,6 @@ def _destroy(nodes: list[Node], executor: Any) -> None:
 
 
 def _program() -> str:
-    import os
-
     return os.path.basename(sys.argv[0]) if sys.argv else 'node'
 
 
@@ -532,9 +524,6 @@ class QuadNode(ManagedNode, Node):
         reported in one log line and counted; every kept node-clock time moves with it and the
         node re-initialises its controller (on_clock_jump), so no age turns negative or huge and
         no integrator sees the jump (docs/reliability.md, time)."""
-        from rclpy.clock import JumpThreshold
-        from rclpy.duration import Duration
-
         threshold = JumpThreshold(
             min_forward=Duration(seconds=CLOCK_JUMP_FORWARD_S), min_backward=Duration(nanoseconds=-1)
         )
@@ -573,19 +562,12 @@ class QuadNode(ManagedNode, Node):
         """/diagnostics (diagnostic_msgs/DiagnosticArray, what diagnostic aggregators and rqt's
         robot monitor read) every DIAGNOSTICS_PERIOD_S of steady time, so it keeps coming when a
         simulated clock stops; hardware_id is the vehicle's namespace."""
-        from diagnostic_msgs.msg import DiagnosticArray
-        from rclpy.clock import Clock, ClockType
-
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._diag_last: tuple[float, dict[str, int], dict[str, int]] | None = None
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.diagnostics_timer = self.create_timer(DIAGNOSTICS_PERIOD_S, self.publish_diagnostics, clock=steady)
 
     def publish_diagnostics(self) -> None:
-        import time
-
-        from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-
         now = time.monotonic()
         last_t, last_taken, last_dropped = self._diag_last or (now, {}, {})
         span = now - last_t
@@ -645,8 +627,6 @@ class QuadNode(ManagedNode, Node):
     def health(self) -> tuple[int, str]:
         """(DiagnosticStatus level, one-line message); WARN when the loop misses more than
         MISSED_WARN_SHARE of its samples. Nodes with more to say override and call this."""
-        from diagnostic_msgs.msg import DiagnosticStatus
-
         if self.timing is not None:
             t = self.timing.report()
             if (t['missed_share'] or 0.0) > MISSED_WARN_SHARE:
@@ -673,8 +653,6 @@ class QuadNode(ManagedNode, Node):
         """Count (and log, at most every DROP_LOG_PERIOD_S per kind) a message that was not used:
         malformed, or why says. The throttle is kept here: rclpy's own costs about 0.2 ms a call,
         which a flood of bad messages turns into a starved node (docs/reliability.md)."""
-        import time
-
         self.dropped[what] = self.dropped.get(what, 0) + 1
         now = time.monotonic()
         if now - self._drop_logged.get(what, -float('inf')) < DROP_LOG_PERIOD_S:
@@ -689,10 +667,6 @@ class QuadNode(ManagedNode, Node):
         machine) is counted per topic, logged at most every DROP_LOG_PERIOD_S and shown on
         /diagnostics: one lost message, like a lost packet, never a node that dies
         (docs/reliability.md, publish refused)."""
-        import time
-
-        from rclpy.impl.implementation_singleton import rclpy_implementation
-
         try:
             pub.publish(msg)
             return True
@@ -713,14 +687,10 @@ class QuadNode(ManagedNode, Node):
         """Whether a well-formed input may be used: in frame (None: any) and stamped neither older
         than max_age_s nor ahead of the node clock (interfaces.stamp_problem); otherwise it is
         dropped and counted as <what>_frame, <what>_stale or <what>_future (docs/reliability.md)."""
-        from quad_msgs_util import interfaces
-
         return self.admit_stamped(what, header.frame_id, interfaces.stamp_to_sec(header.stamp), frame, max_age_s)
 
     def admit_stamped(self, what: str, frame_id: str, stamp: float, frame: str | None, max_age_s: float | None) -> bool:
         """admit() for a message read without its Python class (frame_id and stamp in s)."""
-        from quad_msgs_util import interfaces
-
         if frame is not None and frame_id != frame:
             self.drop(f'{what}_frame', f'{what} in frame {frame_id!r}, not {frame!r}:')
             return False
@@ -734,10 +704,6 @@ class QuadNode(ManagedNode, Node):
         """Keep the newest valid odometry in self.meas (a one-row Measurement); on_new() after each.
         Odometry in another frame than world_frame (a parameter, REP 105's odom by default) is
         dropped and counted: no other participant can name the frame by speaking first."""
-        from nav_msgs.msg import Odometry
-
-        from quad_msgs_util import interfaces, odometry_cdr
-
         self.odom_frame = declare(
             self, 'world_frame', interfaces.WORLD_FRAME, "the frame of odom's header (odometry in another is dropped)"
         )
@@ -773,11 +739,6 @@ class QuadNode(ManagedNode, Node):
             self, 'sync', False, "synchronous simulated time: sample on odometry at this loop's instants, report done"
         )
         if sync:
-            from rclpy.clock import Clock, ClockType
-            from std_msgs.msg import Header
-
-            from quad_msgs_util import interfaces
-
             self.sync_period = period
             self.sync_pub = self.create_publisher(Header, interfaces.SYNC_DONE, interfaces.SYNC_QOS)
             # Armed when an instant waits for its output's readers; a steady clock, since on
@@ -817,8 +778,6 @@ class QuadNode(ManagedNode, Node):
         return abs(k * period - t) < 1e-6
 
     def sync_done(self, t: float, published: int) -> None:
-        from quad_msgs_util import interfaces
-
         self.publish_counted(self.sync_pub, interfaces.sync_done_to_cdr(t, self.get_name(), published))
 
     def close(self) -> None:

@@ -20,6 +20,7 @@ import time
 from typing import Any
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
@@ -471,8 +472,6 @@ class PlantNode(QuadNode):
         return interfaces.MOTORS_OFF if self.motors_off else interfaces.FLYING
 
     def health(self) -> tuple[int, str]:
-        from diagnostic_msgs.msg import DiagnosticStatus
-
         state = self.state()
         if state == 'crashed':
             return DiagnosticStatus.ERROR, 'crashed'

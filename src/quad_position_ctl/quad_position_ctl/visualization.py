@@ -6,6 +6,7 @@ POSE_RATE_HZ for the last HISTORY_S seconds (memory stays flat however long the 
 
 from __future__ import annotations
 
+import math
 from collections import deque
 
 from geometry_msgs.msg import PoseStamped
@@ -74,8 +75,6 @@ class FlightVisuals:
 
 
 def _yaw_quat(yaw: float) -> tuple[float, float, float, float]:
-    import math
-
     return 0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw)
 
 

@@ -5,10 +5,22 @@ docs/parameters.md is this output; tests/test_docs.py keeps the two equal."""
 from __future__ import annotations
 
 import dataclasses
+import shutil
+import tempfile
+from pathlib import Path
 from typing import Any
 
+import rclpy
+from rclpy.parameter import Parameter
+
+from quad_attitude_ctl.core.base import inner_registry
+from quad_attitude_ctl.core.triggers import TRIGGERS
+from quad_bag.store import BagWriter
 from quad_cascade.nodes import BAG_NODES, CASCADE, STACK_NODES
 from quad_core.params import fields_of
+from quad_position_ctl.core.base import outer_registry
+from quad_position_ctl.core.references import REFERENCES
+from quad_runner.graph import domain_lease
 
 # Shown as defaults in the table instead of what the describe run had to pass to build the node.
 SHOWN = {('recorder', 'output'): '', ('player', 'bag'): ''}
@@ -17,11 +29,6 @@ SHOWN = {('recorder', 'output'): '', ('player', 'bag'): ''}
 def _part_registries() -> tuple[tuple[str, Any], ...]:
     """(title, registry) of every kind of selectable part, whose parameters each node declares
     under ``<part>.`` for the part it selected (tabulated from the schemas, not per node)."""
-    from quad_attitude_ctl.core.base import inner_registry
-    from quad_attitude_ctl.core.triggers import TRIGGERS
-    from quad_position_ctl.core.base import outer_registry
-    from quad_position_ctl.core.references import REFERENCES
-
     return (
         ('Outer controllers (`position_controller`, parameter prefix `<controller>.`, all live)', outer_registry()),
         ('Inner controllers (`attitude_controller`, prefix `<controller>.`, all live)', inner_registry()),
@@ -60,16 +67,6 @@ def _range(lo: Any, hi: Any, choices: Any) -> str:
 def node_tables() -> str:
     """Each node's own parameters, read from an instance of it built on a context of its own
     (defaults, descriptors); the bag nodes get a scratch bag to start on."""
-    import shutil
-    import tempfile
-    from pathlib import Path
-
-    import rclpy
-    from rclpy.parameter import Parameter
-
-    from quad_bag.store import BagWriter
-    from quad_runner.graph import domain_lease
-
     scratch = Path(tempfile.mkdtemp(prefix='quad-describe-'))
     BagWriter(scratch / 'tiny').close()
     overrides = {

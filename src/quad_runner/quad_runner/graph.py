@@ -24,16 +24,29 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import rclpy
 import yaml
+from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+from geometry_msgs.msg import WrenchStamped
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState, GetState
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rclpy.signals import SignalHandlerOptions
+from std_srvs.srv import Trigger
 
+from quad_bag.flight_report import flight_report
 from quad_cascade.launch_checks import dds_environment
 from quad_cascade.nodes import CASCADE, RECORDER, VEHICLE
+from quad_lab.core.lockstep import _steps
 from quad_lab.core.scenarios import Scenario
 from quad_lab.errors import CommandError
 from quad_lab.node_params import as_params_file, check_watchdog, node_parameters, share_command_timeout
 from quad_msgs_util import interfaces
 from quad_node_framework.lifecycle import ANSWER_ATTEMPT_S, GOAL_OF
 from quad_node_framework.node_support import make_executor
+from quad_position_ctl.core.references import make_reference
+from quad_runner.monitor import Monitor
 
 VEHICLE_PROCESS = VEHICLE.name  # the process that hosts all three nodes with one_process
 STALL_S = 60.0  # a sync flight whose clock does not move for this long has stopped
@@ -59,8 +72,6 @@ class GraphError(CommandError):
 
 def executable(package: str, name: str) -> str:
     """The path ``ros2 run package name`` would execute."""
-    from ament_index_python.packages import PackageNotFoundError, get_package_prefix
-
     try:
         prefix = get_package_prefix(package)
     except PackageNotFoundError:
@@ -216,8 +227,6 @@ class GraphClient:
     publish messages (as ``ros2 topic pub``); its own rclpy context on the flight's domain."""
 
     def __init__(self, domain: int, namespace: str = '') -> None:
-        import rclpy
-
         self.namespace = namespace
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain)
@@ -232,17 +241,12 @@ class GraphClient:
 
     def call_trigger(self, service: str, timeout_s: float = 15.0) -> Any:
         """Call a std_srvs/Trigger service (e.g. 'position_controller/takeoff'); its response."""
-        from std_srvs.srv import Trigger
-
         return self._call(Trigger, service, Trigger.Request(), timeout_s)
 
     def change_state(self, node_name: str, transition: int, timeout_s: float = 15.0) -> bool:
         """Ask a managed node for a lifecycle transition (lifecycle_msgs/Transition id), as a
         lifecycle manager does; whether it succeeded. A request left unanswered is looked up
         with get_state and, if the node did not take it, asked again (GOAL_OF)."""
-        from lifecycle_msgs.msg import Transition
-        from lifecycle_msgs.srv import ChangeState
-
         request = ChangeState.Request(transition=Transition(id=transition))
         deadline = time.monotonic() + timeout_s
         while True:
@@ -257,8 +261,6 @@ class GraphClient:
     def lifecycle_state(self, node_name: str, timeout_s: float = 15.0) -> str:
         """A managed node's state label (unconfigured, inactive, active, finalized); asked again
         while unanswered."""
-        from lifecycle_msgs.srv import GetState
-
         deadline = time.monotonic() + timeout_s
         while True:
             response = self._call(GetState, f'{node_name}/get_state', GetState.Request(), timeout_s, ANSWER_ATTEMPT_S)
@@ -286,8 +288,6 @@ class GraphClient:
 
     def count_messages(self, topics: list[str]) -> dict[str, int]:
         """Count control messages on each topic from now on (the dict fills while spinning)."""
-        from geometry_msgs.msg import WrenchStamped
-
         counts = dict.fromkeys(topics, 0)
         for topic in topics:
             self.node.create_subscription(
@@ -315,9 +315,6 @@ class GraphClient:
     def set(self, node_name: str, values: dict[str, Any], timeout_s: float = 15.0) -> list[Any]:
         """One request (each value's type from Python), atomic: all values are taken or none;
         the SetParametersResults (one)."""
-        from rclpy.parameter import Parameter
-        from rclpy.parameter_client import AsyncParameterClient
-
         target = self._name(node_name)
         client = self.clients.get(target)
         if client is None:
@@ -331,8 +328,6 @@ class GraphClient:
         return [future.result().result]
 
     def close(self) -> None:
-        import rclpy
-
         self.executor.shutdown()
         if destroy_within(self.node.destroy_node, 'the graph client'):
             rclpy.try_shutdown(context=self.context)
@@ -419,52 +414,103 @@ def fly(
     if start_order is not None and not one_process:
         rank = {name: k for k, name in enumerate(('recorder', *start_order))}
         commands.sort(key=lambda c: rank[c[0]])
-    simulated = rtf is not None or sync
-    with domain_lease(domain) as dom, MonitorSession(dom, namespace, simulated, sync=sync) as monitor:
+    with domain_lease(domain) as dom, MonitorSession(dom, namespace, rtf is not None or sync, sync=sync) as monitor:
         launch = Launch(graph_env(dom), workdir, connect_timeout_s)
+        window = FlightWindow(s, dom, duration_s, rtf, sync, record is not None)
         setter = GraphClient(dom, namespace) if actions else None
+        done = window.fly(launch, monitor, setter, commands, actions, companions, progress)
+        data, transmissions = observed(monitor, sync)
+    return window.outcome(mode, data, transmissions, launch, workdir, record, extra_params, done)
+
+
+@dataclass
+class FlightWindow:
+    """One flight's window on the graph: start the processes, fly duration_s from the window's
+    opening (running the actions on the way), stop them in order (fly's arguments)."""
+
+    s: Scenario
+    domain: int
+    duration_s: float
+    rtf: float | None
+    sync: bool
+    recording: bool
+    t_start: float = 0.0
+    t_end: float = 0.0
+
+    def fly(
+        self,
+        launch: Launch,
+        monitor: Any,
+        setter: GraphClient | None,
+        commands: list,
+        actions: Sequence[tuple[float, Callable[[FlightView], Any]]],
+        companions: Sequence[tuple[str, list[str]]],
+        progress: Callable[[float], None] | None,
+    ) -> list[tuple[float, Any]]:
+        """The actions run, as (flight clock when each ran, what it returned)."""
         try:
-            launch.start_in_order(commands, monitor, record is not None, sync)
+            launch.start_in_order(commands, monitor, self.recording, self.sync)
             for name, cmd in companions:
                 launch.spawn(name, cmd)
                 launch.companions.append(name)
-            t_start = launch.wait_for_window(monitor)
-            if sync:  # the plant's clock starts at 0 once every loop and observer listens
-                t_start = 0.0
-            t_end = t_start + duration_s
+            self.t_start = launch.wait_for_window(monitor)
+            if self.sync:  # the plant's clock starts at 0 once every loop and observer listens
+                self.t_start = 0.0
+            self.t_end = self.t_start + self.duration_s
+            scheduled = [(self.t_start + t, fn) for t, fn in sorted(actions, key=lambda a: a[0])]
+            view = FlightView(self.domain, monitor, launch, setter)
             # On sync the plant's clock passes the end only once the last instant is complete.
-            scheduled = [(t_start + t, fn) for t, fn in sorted(actions, key=lambda a: a[0])]
-            view = FlightView(dom, monitor, launch, setter)
-            end = t_end + (0.5 * s.physics_dt if sync else 0.0)
-            done = launch.fly_until(monitor, end, duration_s, rtf, sync, scheduled, view, progress)
-            if sync:
-                catch_up(monitor, sync_instants(s, duration_s))
-                if record is not None:
+            end = self.t_end + (0.5 * self.s.physics_dt if self.sync else 0.0)
+            done = launch.fly_until(monitor, end, self.duration_s, self.rtf, self.sync, scheduled, view, progress)
+            if self.sync:
+                catch_up(monitor, sync_instants(self.s, self.duration_s))
+                if self.recording:
                     recorder_catch_up(monitor)
-            launch.stop_in_order(record is not None)
+            launch.stop_in_order(self.recording)
         finally:
             launch.stop_all()
             if setter is not None:
                 setter.close()
-        data = monitor.snapshot()
-        if sync:
-            # On synchronous time a message belongs to the instant it is stamped with; when it
-            # reached a monitor that lags behind the flight says nothing about the flight.
-            data = {topic: (stamp, wall, stamp, values) for topic, (_, wall, stamp, values) in data.items()}
-        transmissions = dict(monitor.transmissions)
-    stats = read_node_stats(workdir)
-    if stats.get('attitude_controller'):
-        # The sender's own count at exit is complete even if its last diagnostic was missed.
-        counters = {k: v for k, v in stats['attitude_controller'].items() if k != 'loop'}
-        transmissions = {**transmissions, **counters}
-    # On sync the flight is the headless run: scored as ./quad sim scores it, against the
-    # scenario's reference itself at every instant (unless the test changed the position loop).
-    reference_at = scenario_reference(s) if sync and 'position_controller' not in (extra_params or {}) else None
-    report = flight_report_of(s, mode, data, transmissions, t_start, t_end, rtf, launch, stats, record, reference_at)
+        return done
+
+    def outcome(
+        self,
+        mode: str,
+        data: dict,
+        transmissions: dict,
+        launch: Launch,
+        workdir: Path,
+        record: str | os.PathLike | None,
+        extra_params: dict[str, dict[str, Any]] | None,
+        done: list[tuple[float, Any]],
+    ) -> Flight:
+        """The flight scored from what was heard and what the nodes wrote at exit."""
+        stats = read_node_stats(workdir)
+        if stats.get('attitude_controller'):
+            # The sender's own count at exit is complete even if its last diagnostic was missed.
+            counters = {k: v for k, v in stats['attitude_controller'].items() if k != 'loop'}
+            transmissions = {**transmissions, **counters}
+        # On sync the flight is the headless run: scored as ./quad sim scores it, against the
+        # scenario's reference itself at every instant (unless the test changed the position loop).
+        changed_outer = 'position_controller' in (extra_params or {})
+        reference_at = scenario_reference(self.s) if self.sync and not changed_outer else None
+        report = flight_report_of(
+            self.s, mode, data, transmissions, self.t_start, self.t_end, self.rtf, launch, stats, record, reference_at
+        )
+        if self.sync:
+            report['clock'] = 'synchronous'
+            report['sync'] = (stats.get('plant') or {}).get('sync')
+        return Flight(report, launch.codes, stats, workdir, [(t - self.t_start, out) for t, out in done])
+
+
+def observed(monitor: Any, sync: bool) -> tuple[dict, dict]:
+    """What the monitor heard (per topic) and counted (transmissions)."""
+    data = monitor.snapshot()
     if sync:
-        report['clock'] = 'synchronous'
-        report['sync'] = (stats.get('plant') or {}).get('sync')
-    return Flight(report, launch.codes, stats, workdir, [(t - t_start, out) for t, out in done])
+        # On synchronous time a message belongs to the instant it is stamped with; when it
+        # reached a monitor that lags behind the flight says nothing about the flight.
+        data = {topic: (stamp, wall, stamp, values) for topic, (_, wall, stamp, values) in data.items()}
+    return data, dict(monitor.transmissions)
 
 
 def write_parameters(
@@ -557,11 +603,6 @@ class MonitorSession:
         self.domain, self.namespace, self.simulated, self.sync = domain, namespace, simulated, sync
 
     def __enter__(self) -> Any:
-        import rclpy
-        from rclpy.signals import SignalHandlerOptions
-
-        from quad_runner.monitor import Monitor
-
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=self.domain, signal_handler_options=SignalHandlerOptions.NO)
@@ -579,8 +620,6 @@ class MonitorSession:
             self.executor.spin_once(timeout_sec=0.05)
 
     def __exit__(self, *exc: Any) -> None:
-        import rclpy
-
         self.spinning.clear()
         self.spinner.join(timeout=2.0)
         self.executor.shutdown()
@@ -803,8 +842,6 @@ def recorder_catch_up(monitor: Any) -> None:
 
 def sync_instants(s: Scenario, duration_s: float) -> int:
     """The instants of a synchronous flight of duration_s: where a loop is due, from 0 to the end."""
-    from quad_lab.core.lockstep import _steps
-
     n_outer = _steps(1.0 / s.outer_rate_hz, s.physics_dt, 'outer loop')
     n_inner = _steps(1.0 / s.inner_rate_hz, s.physics_dt, 'inner loop')
     k = np.arange(int(round(duration_s / s.physics_dt)) + 1)
@@ -838,8 +875,6 @@ def recorder_missed(stats: dict[str, Any], topic: str) -> int:
 
 def scenario_reference(s: Scenario) -> Callable[[np.ndarray], np.ndarray]:
     """The reference positions (N, 3) of scenario s at times t, as the headless run samples them."""
-    from quad_position_ctl.core.references import make_reference
-
     reference = make_reference(s.reference, s.reference_params)
     return lambda t: np.array([reference.sample(float(ti)).position for ti in t]).reshape(len(t), 3)
 
@@ -859,8 +894,6 @@ def flight_report_of(
 ) -> dict[str, Any]:
     """The metrics of what the monitor received in the window, with clock, exit codes,
     latency and timings (docs/cli.md: JSON keys)."""
-    from quad_bag.flight_report import flight_report
-
     report = flight_report(data, transmissions, s.transient_s, mode, t_start, t_end, reference_at)
     report['scenario'] = s.name
     report['clock'] = 'simulated' if rtf is not None else 'wall'

@@ -13,8 +13,11 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from quad_bag.flight_report import TOPICS, TRANSMISSIONS_TOPIC, message_row, transmissions_counters
@@ -34,8 +37,6 @@ class Monitor(Node):
         topic's publisher is matched (the plant starts when its odometry has every subscriber, so
         the monitor misses nothing), and every subscription queues SYNC_HISTORY samples (the
         flight does not wait for the monitor)."""
-        from rclpy.parameter import Parameter
-
         super().__init__(
             'quad_monitor',
             namespace=namespace or '',
@@ -63,11 +64,8 @@ class Monitor(Node):
         self.sync = sync
         self.plant_received: int | None = None  # on sync: the plant's "plant N" on sync/done
         if sync:
-            from std_msgs.msg import Header
-
             self.create_subscription(Header, interfaces.SYNC_DONE, self._on_sync_done, interfaces.SYNC_QOS)
             self.matched_at: float | None = None
-            from rclpy.clock import Clock, ClockType
 
             # A steady clock: on simulated time there is no /clock before the plant starts.
             steady = Clock(clock_type=ClockType.STEADY_TIME)

@@ -52,6 +52,13 @@ def add_sweep_options(p: argparse.ArgumentParser) -> None:
         '--duration', type=positive_float, default=None, metavar='S', help="seconds per run (default: the scenario's)"
     )
     add_backend_options(p, chunks=False)
+    add_bound_options(p)
+    p.add_argument('--plot', metavar='FILE.png', help='write the Pareto front')
+    p.add_argument('--json', action='store_true', help='print one JSON object')
+
+
+def add_bound_options(p: argparse.ArgumentParser) -> None:
+    """The bounds a chosen point must meet (``sweep`` and ``tune-trigger``)."""
     p.add_argument(
         '--max-rms-ratio',
         type=positive_float,
@@ -80,8 +87,6 @@ def add_sweep_options(p: argparse.ArgumentParser) -> None:
         metavar='P',
         help='also require this share of runs within 5 cm / 2 deg at steady state (e.g. 0.99 for paper 001)',
     )
-    p.add_argument('--plot', metavar='FILE.png', help='write the Pareto front')
-    p.add_argument('--json', action='store_true', help='print one JSON object')
 
 
 def steady_bounds(text: str) -> tuple[float, float, float]:

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from quad_attitude_ctl.core.base import inner_registry
 from quad_attitude_ctl.core.triggers import EVENT, HEARTBEAT, NONE
 from quad_core.compiled import kernel
 from quad_core.params import ParameterError
@@ -27,6 +28,7 @@ from quad_core.state import Measurement, RefSample
 from quad_core.vehicles import get_vehicle
 from quad_lab.core.lockstep import Sink, simulate
 from quad_lab.core.scenarios import Scenario
+from quad_position_ctl.core.base import outer_registry
 
 CHUNK_RUNS = 500
 STATES = ('x', 'y', 'z', 'roll', 'pitch', 'yaw')
@@ -244,9 +246,6 @@ def accumulate_errors(
 
 def parse_controllers(spec: str, scenario: Scenario) -> list[tuple[str, str, str]]:
     """'hinf001,rct002,pd' or 'outer/inner' items -> [(label, outer, inner)]; '' = the scenario's."""
-    from quad_attitude_ctl.core.base import inner_registry
-    from quad_position_ctl.core.base import outer_registry
-
     outers, inners = outer_registry(), inner_registry()
     items = [c.strip() for c in spec.split(',') if c.strip()] if spec else []
     if not items:

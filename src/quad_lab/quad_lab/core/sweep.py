@@ -240,14 +240,3 @@ def choose(scores: list[dict[str, Any]], bounds: Bounds) -> int | None:
     if not feasible:
         return None
     return max(feasible, key=lambda i: (scores[i]['saving_pct'], -scores[i]['rms_ratio']))
-
-
-def parameter_file(s: Scenario, point: Point, namespace: str = '**') -> dict[str, Any]:
-    """The attitude node's parameters for scenario s in event mode with point's trigger (every
-    parameter of the trigger written out), as a ROS 2 parameter file (YAML dictionary)."""
-    from quad_lab.node_params import as_params_file, node_parameters
-
-    values = dataclasses.asdict(make_trigger(point.trigger, point.values).p)
-    flown = s.with_changes(trigger=point.trigger, trigger_params=values)
-    node = {'attitude_controller': node_parameters(flown, 'event')['attitude_controller']}
-    return as_params_file(node, namespace)
