@@ -10,7 +10,8 @@ heard by this process: the plant's ``odom``, then with the plant running the pos
 --repeats times idle and as often beside --busy CPU-bound processes (``python3 -c 'while 1:
 pass'``). The first start after a build also compiles the kernels' cache; it is reported apart
 (``cold``) and never counted in the warm figures. Targets (docs/results.md, "Start-up"):
-``./quad --help`` at most 0.5 s, each node's first message at most 1.5 s, idle and warm.
+``./quad --help`` at most 0.5 s, each node's first message at most 1.5 s, idle and warm. The
+first row, a process that only imports rclpy and numba, is the floor every node starts from.
 """
 
 from __future__ import annotations
@@ -113,7 +114,8 @@ def cascade_start_s(params_file: Path) -> dict[str, float]:
 
 def one_round(params_file: Path) -> dict[str, float]:
     quad = str(ROOT / 'quad')
-    row = {'quad --help': command_s([quad, '--help'])}
+    row = {'floor: python -c "import rclpy, numba"': command_s([sys.executable, '-c', 'import rclpy, numba'])}
+    row['quad --help'] = command_s([quad, '--help'])
     row['quad sim (1 s hover)'] = command_s([quad, 'sim', '--scenario', 'hover', '--duration', '1', '--json'])
     row.update(cascade_start_s(params_file))
     return row
