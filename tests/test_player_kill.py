@@ -26,6 +26,9 @@ HOVER_S = 2.0
 RATE_HZ = 50.0
 HOLD_M = 0.06  # the demo's odometry noise (six standard deviations: 0.03 m) and a little settling
 TRACKING_M = 0.1  # the demo's PD cascade following a smooth reference under its noise and wind
+# The demo's PD after its reference jumped 0.30 m ahead (measured: at most 0.22 m off 1-1.5 s
+# later, 0.05 m after 2 s, 0.03 m after 3 s).
+SETTLE_S = 3.0
 
 
 def _reference(t: float) -> RefSample:
@@ -68,7 +71,9 @@ def test_a_killed_player_holds_the_vehicle_and_its_restart_hands_the_reference_b
     f = fly(
         get_scenario('demo'),
         'periodic',
-        16.0,
+        # The restart at 7 s; the player took 6.8 s from its restart to its first message here
+        # idle (starting 4.7 s, then waiting for its three subscribers), more on a busy machine.
+        24.0,
         workdir=tmp_path / 'run',
         record=tmp_path / 'bag',
         extra_params={'position_controller': {'reference': 'topic'}},
@@ -96,6 +101,9 @@ def test_a_killed_player_holds_the_vehicle_and_its_restart_hands_the_reference_b
     resumed = ref_t > t_restart
     assert resumed.any(), 'the restarted player published nothing'
     assert ref[resumed][0] > last + 0.5 * SPEED_M_S * (t_restart - t_kill), (last, ref[resumed][0])
-    late = odom_t > odom_t[-1] - 2.0
+    # The resumed reference jumps ahead to where the planner is (SPEED_M_S times the gap); the
+    # vehicle is judged once it had SETTLE_S to catch up, however long the restart took.
+    late = odom_t > max(odom_t[-1] - 2.0, ref_t[resumed][0] + SETTLE_S)
+    assert np.sum(late) > 50, f'the player resumed {ref_t[resumed][0] - t_restart:.1f} s after its restart'
     wanted = np.interp(odom_t[late], ref_t[resumed], ref[resumed])
     assert np.max(np.abs(odom[late] - wanted)) < TRACKING_M, np.max(np.abs(odom[late] - wanted))
