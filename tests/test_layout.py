@@ -257,7 +257,7 @@ LAZY_IMPORTS = {
     'dask': 'the dask backend only; about 1 s with distributed',
     'distributed': 'the dask backend only',
     'numba': 'optional: QUAD_JIT=0 or not installed',
-    'importlib.metadata': 'registries with plugins only; 0.1 s',
+    'importlib.metadata': 'the registries and the command list only; 0.1 s',
     'mcap': 'bag writing and reading only; mcap.writer 0.26 s',
     'rclpy.serialization': 'the bag library reads bags without rclpy; only decoding needs it',
     'rclpy.experimental': 'may be missing: tried, with the classic executor as fallback',

@@ -126,9 +126,10 @@ def build(cls: type[T], values: Mapping[str, Any] | None = None, prefix: str = '
 @functools.cache
 def announced_entry_points() -> Any:
     """Every installed package's entry points (importlib.metadata.EntryPoints), read once per
-    process: each read walks every installed distribution (40-70 ms here), and a node has two
-    registries to fill."""
-    # importlib.metadata costs 0.1 s to import; ./quad --help and part-free code never need it.
+    process: each read walks every installed distribution (40-70 ms here), and a node fills two
+    registries, ./quad its command list and then the registries of the parts."""
+    # importlib.metadata costs 0.1 s to import; code that fills no registry and lists no command
+    # never needs it.
     from importlib.metadata import entry_points
 
     return entry_points()

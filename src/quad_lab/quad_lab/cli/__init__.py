@@ -12,10 +12,9 @@ import argparse
 import importlib
 import os
 import sys
-from importlib.metadata import entry_points
 from types import ModuleType
 
-from quad_core.params import ParameterError
+from quad_core.params import ParameterError, announced_entry_points
 from quad_lab.cli import montecarlo, params, reproduce, scenarios, sim, sweep, tune
 from quad_lab.cli.common import scenario_help
 from quad_lab.errors import CommandError
@@ -29,7 +28,7 @@ HELP_ORDER = ('sim', 'montecarlo', 'sweep', 'tune', 'reproduce', 'fly', 'demo', 
 def plugin_commands() -> dict[str, ModuleType]:
     """The command modules other installed packages register, by command name."""
     found = {}
-    for ep in entry_points(group=COMMAND_GROUP):
+    for ep in announced_entry_points().select(group=COMMAND_GROUP):  # one read per process
         found[ep.name] = importlib.import_module(ep.value)
     return found
 
