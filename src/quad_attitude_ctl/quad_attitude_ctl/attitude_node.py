@@ -26,19 +26,19 @@ from sensor_msgs.msg import JointState
 from quad_core.mixer import Mixer
 from quad_core.params import ParameterError
 from quad_core.timing import LoopTiming
-from quad_core.vehicles import VEHICLES, Vehicle, get_vehicle
-from quad_core.watchdog import COMMAND_TIMEOUT_S, heartbeat_problem
+from quad_core.vehicles import Vehicle, get_vehicle
+from quad_core.watchdog import heartbeat_problem
 from quad_msgs_util import interfaces
-from quad_node_framework.node_support import QuadNode, StartupError, declare, declare_schema, run_node
+from quad_node_framework.node_support import QuadNode, StartupError, declare_schema, declare_settings, run_node
 from quad_node_framework.sampling import SampledLoop
 
 from .core.base import inner_registry
 from .core.envelope import EnvelopeParams
 from .core.failsafe import DESCEND, NOMINAL, ODOM_LOST, Failsafe, FailsafeParams
 from .core.inner_loop import InnerLoop
+from .core.settings import AttitudeSettings
 from .core.triggers import TRIGGERS
 
-MODES = ('periodic', 'event')
 FIXED_COMMAND_PERIOD_S = 0.1  # landed or without odometry: the fixed command at 10 Hz
 
 
@@ -60,62 +60,28 @@ class AttitudeNode(SampledLoop, QuadNode):
         )
 
     def _declare_settings(self) -> tuple[str, Vehicle, str]:
-        """The loop's read-only choices and settings, and the live mode under the heartbeat rule:
-        (controller name, nominal vehicle, event trigger name)."""
-        name = declare(self, 'controller', 'rct002', 'inner-loop controller', choices=tuple(sorted(inner_registry())))
-        vehicle = declare(
-            self, 'vehicle', 'paper002', 'nominal vehicle the controller assumes', choices=tuple(sorted(VEHICLES))
-        )
-        self.rate = declare(self, 'rate_hz', 100.0, 'sampling rate of the attitude loop (Hz)', 0.1, 10000.0)
-        self.mode: str | None = None  # declared below: the heartbeat rule reads all three
+        """The loop's settings (core/settings.py), the live mode and plant timeout under the
+        heartbeat rule: (controller name, nominal vehicle, event trigger name)."""
+        self.mode: str | None = None  # the heartbeat rule reads mode, trigger and timeout: none yet
         self.event_params = None
-        self.plant_timeout = declare(
+        self.plant_timeout = None
+        s = declare_settings(
             self,
-            'plant_command_timeout_s',
-            COMMAND_TIMEOUT_S,
-            "the plant's command_timeout_s: in event mode the trigger's heartbeat (max_silence_s) must "
-            'stay shorter, at start and when set live (s; 0: the plant never cuts the motors)',
-            0.0,
-            3600.0,
-            on_change=lambda v: setattr(self, 'plant_timeout', v),
-            check=lambda timeout: self.check_heartbeat(timeout=timeout),
+            AttitudeSettings,
+            choices={
+                'controller': tuple(sorted(inner_registry())),
+                'trigger': tuple(sorted(n for n in TRIGGERS if n != 'periodic')),
+            },
+            live={'plant_command_timeout_s': lambda v: setattr(self, 'plant_timeout', v), 'mode': self.set_mode},
+            checks={
+                'plant_command_timeout_s': lambda timeout: self.check_heartbeat(timeout=timeout),
+                'mode': lambda mode: self.check_heartbeat(mode=mode),
+            },
         )
-        event_triggers = tuple(sorted(n for n in TRIGGERS if n != 'periodic'))
-        trigger_name = declare(self, 'trigger', 'relative', 'event rule used in mode event', choices=event_triggers)
-        self.mode = declare(
-            self,
-            'mode',
-            'periodic',
-            'periodic: send every sample; event: send on trigger (live: switches at the next sample)',
-            choices=MODES,
-            on_change=self.set_mode,
-            check=lambda mode: self.check_heartbeat(mode=mode),
-        )
-        self.command_stamp = declare(
-            self,
-            'command_stamp',
-            'sample',
-            'header stamp of control: sample = when the loop sampled and '
-            'sent it; odom = stamp of the odometry it was computed from (end-to-end latency at the plant)',
-            choices=('sample', 'odom'),
-        )
-        self.stats_path = declare(self, 'stats_path', '', 'write the transmission counters as JSON here on exit')
-        self.rotor_output = declare(
-            self,
-            'rotor_output',
-            False,
-            'also publish each command as per-rotor thrusts on rotor_thrusts (JointState efforts, N), '
-            "through the vehicle's mixer, for simulators that take rotor commands",
-        )
-        self.outer_rate = declare(
-            self,
-            'sync_outer_rate_hz',
-            0.0,
-            'with sync: rate of the outer loop whose setpoint an instant waits for (0: none)',
-            0.0,
-            10000.0,
-        )
-        return name, get_vehicle(vehicle), trigger_name
+        self.rate, self.mode, self.plant_timeout = s.rate_hz, s.mode, s.plant_command_timeout_s
+        self.command_stamp, self.stats_path = s.command_stamp, s.stats_path
+        self.rotor_output, self.outer_rate = s.rotor_output, s.sync_outer_rate_hz
+        return s.controller, get_vehicle(s.vehicle), s.trigger
 
     def _build_loop(self, name: str, vehicle: Vehicle, trigger_name: str) -> None:
         """Controller, both triggers, envelope and failsafe, each from its schema's parameters."""

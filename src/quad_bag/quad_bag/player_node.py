@@ -18,8 +18,9 @@ from rosgraph_msgs.msg import Clock
 
 from quad_bag.qos import parse_profiles
 from quad_bag.schema import SchemaError, message_class
+from quad_bag.settings import PlayerSettings
 from quad_bag.store import BagError, read_bag
-from quad_node_framework.node_support import QuadNode, StartupError, declare, run_node, stop_requested
+from quad_node_framework.node_support import QuadNode, StartupError, declare_settings, run_node, stop_requested
 
 _RELIABILITY = {'reliable': ReliabilityPolicy.RELIABLE, 'best_effort': ReliabilityPolicy.BEST_EFFORT}
 _DURABILITY = {'transient_local': DurabilityPolicy.TRANSIENT_LOCAL, 'volatile': DurabilityPolicy.VOLATILE}
@@ -38,18 +39,11 @@ def _qos(profiles: list[dict]) -> QoSProfile:
 class PlayerNode(QuadNode):
     def __init__(self, **node_options: Any) -> None:
         super().__init__('player', **node_options)
-        path = declare(self, 'bag', '', 'bag folder or .mcap file to play')
-        self.rate = declare(self, 'rate', 1.0, 'playback speed factor', 1e-3, 1e3)
-        self.offset = declare(self, 'start_offset_s', 0.0, 'skip this much of the bag (s)', 0.0, 1e9)
-        self.loop = declare(self, 'loop', False, 'start again at the end')
-        include = [t for t in declare(self, 'topics', [''], 'topics to play; empty: all') if t]
-        exclude = {t for t in declare(self, 'exclude', [''], 'topics not to play') if t}
-        self.clock = declare(self, 'clock', False, 'publish /clock from bag time')
-        self.clock_rate = declare(self, 'clock_rate_hz', 100.0, '/clock publish rate in bag time (Hz)', 1.0, 1e4)
-        self.wait_subscribers = declare(
-            self, 'wait_subscribers', 1, 'matched subscribers each topic needs before playing', 0, 1000
-        )
-        self.wait_timeout = declare(self, 'wait_timeout_s', 10.0, 'longest wait for subscribers (s)', 0.0, 3600.0)
+        s = declare_settings(self, PlayerSettings)
+        path, self.rate, self.offset, self.loop = s.bag, s.rate, s.start_offset_s, s.loop
+        include, exclude = [t for t in s.topics if t], {t for t in s.exclude if t}
+        self.clock, self.clock_rate = s.clock, s.clock_rate_hz
+        self.wait_subscribers, self.wait_timeout = s.wait_subscribers, s.wait_timeout_s
         if not path:
             raise StartupError('parameter bag is required (-p bag:=FOLDER)')
         try:

@@ -27,12 +27,13 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from quad_bag.qos import profile_dict
 from quad_bag.schema import SchemaError, message_class
+from quad_bag.settings import RecorderSettings
 from quad_bag.store import BagError, BagWriter
 from quad_node_framework.node_support import (
     DIAGNOSTICS_PERIOD_S,
     QuadNode,
     StartupError,
-    declare,
+    declare_settings,
     run_node,
     stop_requested,
 )
@@ -44,38 +45,12 @@ IDLE_SLEEP_S = 0.001
 class RecorderNode(QuadNode):
     def __init__(self, **node_options: Any) -> None:
         super().__init__('recorder', **node_options)
-        output = declare(self, 'output', '', 'bag folder to create (default: bag_<date>_<time>)')
-        self.topics = list(
-            declare(
-                self,
-                'topics',
-                [''],
-                'topics to record (relative names resolve in the node namespace); empty: every topic, as they appear',
-            )
-        )
-        types = list(
-            declare(
-                self,
-                'types',
-                [''],
-                'optional message types of topics, in the same order '
-                '(pkg/msg/Type): subscribe before any publisher appears',
-            )
-        )
-        self.exclude = set(declare(self, 'exclude', [''], 'topics never recorded'))
-        self.discovery_period = declare(
-            self, 'discovery_period_s', 0.2, 'how often to look for new topics (s)', 0.01, 60.0
-        )
-        self.flush_period = declare(
-            self, 'flush_period_s', 1.0, 'how often chunks are written to disk (s)', 0.01, 3600.0
-        )
-        self.depth = declare(self, 'queue_depth', 1000, 'subscription queue depth per topic', 1, 1000000)
-        self.stats_path = declare(self, 'stats_path', '', 'write what was recorded and missed as JSON here on exit')
-        self.topics = [self.resolve_topic_name(t) for t in self.topics if t]
-        self.exclude = {self.resolve_topic_name(t) for t in self.exclude if t}
-        types = [t for t in types if t]
-        if types and len(types) != len(self.topics):
-            raise StartupError(f'types has {len(types)} entries for {len(self.topics)} topics')
+        s = declare_settings(self, RecorderSettings)
+        output, self.stats_path, self.depth = s.output, s.stats_path, s.queue_depth
+        self.discovery_period, self.flush_period = s.discovery_period_s, s.flush_period_s
+        self.topics = [self.resolve_topic_name(t) for t in s.topics if t]
+        self.exclude = {self.resolve_topic_name(t) for t in s.exclude if t}
+        types = [t for t in s.types if t]
         if not output:
             output = time.strftime('bag_%Y_%m_%d-%H_%M_%S')
         try:

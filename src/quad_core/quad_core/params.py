@@ -28,12 +28,16 @@ def param(
     lo: float | None = None,
     hi: float | None = None,
     choices: tuple[str, ...] | None = None,
+    any_length: bool = False,
 ) -> Any:
     """A dataclass field with the metadata a ROS ParameterDescriptor needs.
 
     lo/hi bound every element of a numeric or list value (inclusive); choices bound a string.
+    A list value needs as many elements as its default, unless any_length.
     """
     meta = {'description': description, 'lo': lo, 'hi': hi, 'choices': choices}
+    if any_length:
+        meta['length'] = None
     if isinstance(default, (list, tuple)):
         return field(default_factory=lambda d=tuple(default): d, metadata=meta)
     return field(default=default, metadata=meta)

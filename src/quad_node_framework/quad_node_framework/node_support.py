@@ -12,8 +12,8 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Callable
-from typing import Any
+from collections.abc import Callable, Mapping
+from typing import Any, TypeVar
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -42,6 +42,7 @@ from quad_node_framework.exit_timer import exit_later
 from quad_node_framework.lifecycle import ManagedNode
 
 _BIG = 1.0e300
+T = TypeVar('T')
 SPIN_WAKE_S = 0.1
 
 
@@ -144,7 +145,12 @@ def _declare_field(node: Node, name: str, f: dataclasses.Field, default: Any, li
         return _checked(name, f, default, node.get_parameter(name).value)
     try:
         p = node.declare_parameter(name, value, _descriptor(f, default, live))
-    except (InvalidParameterTypeException, InvalidParameterValueException, ParameterException) as e:
+    except InvalidParameterValueException as e:
+        given = node._parameter_overrides.get(name)  # rclpy's range refusal: say it as the schema says it
+        if given is not None:
+            _checked(name, f, default, given.value)
+        raise StartupError(f'parameter {name}: {_one_line(e)}') from None
+    except (InvalidParameterTypeException, ParameterException) as e:
         raise StartupError(f'parameter {name}: {_one_line(e)}') from None
     return _checked(name, f, default, p.value)
 
@@ -184,6 +190,43 @@ def declare_schema(
     if on_change is not None:
         node.live.add(prefix, fields, values, make, on_change)
     return built
+
+
+def declare_settings(
+    node: Node,
+    schema: type[T],
+    choices: Mapping[str, tuple[str, ...]] | None = None,
+    live: Mapping[str, Callable[[Any], None]] | None = None,
+    checks: Mapping[str, Callable[[Any], None]] | None = None,
+) -> T:
+    """A node's own settings from one schema (docs/parameters.md): each field declared under its
+    own name, in the schema's order, and the schema built from them. choices: the allowed values
+    of a field known only at run time (the registered parts). A field named in live takes
+    ``ros2 param set``, and a valid set calls live[name](value); the others are read-only.
+    checks[name]: a rule beyond the field's (raising ParameterError), held at start and live."""
+    choices, live, checks = choices or {}, live or {}, checks or {}
+    named = {f.name for f in fields_of(schema)}
+    unknown = sorted((set(choices) | set(live) | set(checks)) - named)
+    if unknown:
+        raise TypeError(f'{schema.__name__} has no setting {unknown[0]}')
+    values = {}
+    for f in fields_of(schema):
+        if f.name in choices:
+            f = _with_choices(f, choices[f.name])
+        default = _default_of(f)
+        value = _declare_field(node, f.name, f, default, live=f.name in live)
+        make = _checked_by(checks.get(f.name), lambda v, name=f.name: v[name])
+        values[f.name] = _start_check(make, {f.name: value})
+        if f.name in live:
+            node.live.add('', {f.name: (f, default)}, {f.name: value}, make, live[f.name])
+    return _start_check(lambda v: build(schema, v), values)
+
+
+def _with_choices(f: dataclasses.Field, choices: tuple[str, ...]) -> dataclasses.Field:
+    """A copy of field f whose allowed values are choices."""
+    copy = dataclasses.field(default=_default_of(f), metadata={**f.metadata, 'choices': tuple(choices)})
+    copy.name = f.name
+    return copy
 
 
 @dataclasses.dataclass

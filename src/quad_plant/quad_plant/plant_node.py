@@ -29,16 +29,16 @@ from std_msgs.msg import Header, String
 
 from quad_core.params import ParameterError
 from quad_core.timing import DurationHistogram
-from quad_core.vehicles import PER_AXIS_SCALES, SCALABLE, VEHICLES, Vehicle, get_vehicle
-from quad_core.watchdog import COMMAND_TIMEOUT_S
+from quad_core.vehicles import PER_AXIS_SCALES, SCALABLE, Vehicle, get_vehicle
 from quad_msgs_util import interfaces
 from quad_msgs_util.odometry_cdr import OdometryEncoder
-from quad_node_framework.node_support import QuadNode, StartupError, declare, declare_schema, run_node
+from quad_node_framework.node_support import QuadNode, StartupError, declare, declare_schema, declare_settings, run_node
 
 from .core.disturbances import DisturbanceParams, NoiseParams
 from .core.dynamics import QuadrotorPlant
 from .core.fallback import LEVEL_DESCEND, FallbackParams, fallback_command
 from .core.ground import GroundParams
+from .core.settings import BEST_EFFORT, PlantSettings
 from .core.sync import SyncDigest, SyncSchedule
 
 # Longest stretch of physics one tick may integrate: if the process is starved, simulated time
@@ -67,55 +67,28 @@ class PlantNode(QuadNode):
         )
 
     def _declare_plant(self) -> Vehicle:
-        """Every setting, and the core plant they make, held at its start pose; the true vehicle."""
-        vehicle_name = declare(self, 'vehicle', 'paper002', 'vehicle parameter set', choices=tuple(sorted(VEHICLES)))
-        self.dt = declare(self, 'physics_dt', 0.001, 'fixed RK4 step (s)', 1e-5, 0.1)
-        self.odom_rate = declare(self, 'odom_rate_hz', 100.0, 'odometry publish rate (Hz)', 0.1, 10000.0)
-        self.rtf = declare(
-            self, 'real_time_factor', 1.0, 'simulated seconds per wall second, with use_sim_time only', 0.001, 100.0
-        )
-        self.tick_rate = declare(
-            self, 'tick_rate_hz', 250.0, 'how often physics catches up with the clock (Hz)', 1.0, 10000.0
-        )
-        position = declare(self, 'initial_position', (0.0, 0.0, 1.0), 'start position (m, world ENU)')
-        yaw = declare(self, 'initial_yaw', 0.0, 'start yaw (rad)', -np.pi, np.pi)
-        seed = declare(self, 'seed', 1, 'seed of the disturbance and noise generators', 0, 2**31 - 1)
+        """Every setting (core/settings.py, then the scales and the schemas), and the core plant
+        they make, held at its start pose; the true vehicle."""
+        s = declare_settings(self, PlantSettings)
+        self.dt, self.odom_rate, self.tick_rate = s.physics_dt, s.odom_rate_hz, s.tick_rate_hz
+        self.rtf, self.command_timeout = s.real_time_factor, s.command_timeout_s
+        self.stats_path, self.control_reliability = s.stats_path, s.control_reliability
+        self.sync_subscribers, self.sync_stop_s = s.sync_subscribers, s.sync_stop_s
         scales = {k: self._declare_scale(k) for k in SCALABLE}
         disturbance = declare_schema(self, DisturbanceParams, 'disturbance.')
         noise = declare_schema(self, NoiseParams, 'noise.')
         ground = declare_schema(self, GroundParams, 'ground.')
-        self.command_timeout = declare(
-            self,
-            'command_timeout_s',
-            COMMAND_TIMEOUT_S,
-            'motors off when no control came for this long (s of the node clock; 0: never); '
-            "longer than the attitude loop's heartbeat",
-            0.0,
-            3600.0,
-        )
         self.fallback = declare_schema(self, FallbackParams, 'fallback.', on_change=self._set_fallback)
-        self.stats_path = declare(self, 'stats_path', '', 'write counters and latencies as JSON here on exit')
-        self.control_reliability = declare(
-            self,
-            'control_reliability',
-            'reliable',
-            'QoS of the control subscription; best_effort: a command lost on the network is not resent',
-            choices=('reliable', 'best_effort'),
-        )
         self.use_sim_time = self.get_parameter('use_sim_time').value
-        self.schedule = self._declare_sync()
-        if self.control_reliability == 'best_effort' and self.schedule is not None:
-            raise StartupError(
-                'control_reliability:=best_effort cannot fly on sync (every instant waits for its command)'
-            )
-        if len(position) != 3:
-            raise StartupError('initial_position needs 3 values')
+        self.schedule = self._sync_schedule(s)
         try:
-            vehicle = get_vehicle(vehicle_name).scaled(**{k: v for k, v in scales.items() if v != 1.0})
+            vehicle = get_vehicle(s.vehicle).scaled(**{k: v for k, v in scales.items() if v != 1.0})
         except ParameterError as e:
             raise StartupError(str(e)) from None
-        self.plant = QuadrotorPlant(vehicle, dt=self.dt, disturbance=disturbance, noise=noise, seed=seed, ground=ground)
-        self.plant.reset(np.array(position), yaw)
+        self.plant = QuadrotorPlant(
+            vehicle, dt=self.dt, disturbance=disturbance, noise=noise, seed=s.seed, ground=ground
+        )
+        self.plant.reset(np.array(s.initial_position), s.initial_yaw)
         self.vehicle = vehicle
         return vehicle
 
@@ -131,7 +104,7 @@ class PlantNode(QuadNode):
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', clock_qos) if self.use_sim_time else None
         self.state_pub = self.create_publisher(String, interfaces.VEHICLE_STATE, interfaces.VEHICLE_STATE_QOS)
         control_qos = interfaces.output_qos(interfaces.INPUT_QOS, sync)
-        if self.control_reliability == 'best_effort':
+        if self.control_reliability == BEST_EFFORT:
             control_qos = interfaces.best_effort(control_qos)
         # Commands and sync/done are read from their bytes (sample_cdr): they arrive every sample.
         self.create_subscription(WrenchStamped, interfaces.CONTROL, self.on_control, control_qos, raw=True)
@@ -199,30 +172,15 @@ class PlantNode(QuadNode):
         else:
             self.plant.t += n * self.dt
 
-    def _declare_sync(self) -> SyncSchedule | None:
-        """sync, sync_loops, sync_rates_hz, sync_subscribers: the schedule, or None off sync."""
-        sync = declare(self, 'sync', False, 'synchronous simulated time: advance when every due loop is done')
-        loops = declare(
-            self,
-            'sync_loops',
-            ('position_controller', 'attitude_controller'),
-            'with sync: the loops, outermost first; the last one sends the commands the plant integrates',
-        )
-        rates = declare(self, 'sync_rates_hz', (50.0, 100.0), 'with sync: their rates (Hz)', 0.1, 10000.0)
-        self.sync_subscribers = declare(
-            self, 'sync_subscribers', 2, 'with sync: odometry subscribers to wait for before t = 0', 0, 1000
-        )
-        self.sync_stop_s = declare(
-            self, 'sync_stop_s', 0.0, 'with sync: hold the clock at this time (s; 0: run until stopped)', 0.0, 1e6
-        )
-        if not sync:
+    def _sync_schedule(self, s: PlantSettings) -> SyncSchedule | None:
+        """The schedule of synchronous time from the sync settings, or None off sync."""
+        if not s.sync:
             return None
         if not self.use_sim_time:
             raise StartupError('sync needs use_sim_time:=true (the plant publishes /clock)')
-        if len(loops) != len(rates):
-            raise StartupError(f'sync_loops has {len(loops)} names but sync_rates_hz {len(rates)} rates')
+        loops = s.sync_loops
         try:
-            schedule = SyncSchedule(dict(zip(loops, rates)), self.dt, commander=loops[-1] if loops else None)
+            schedule = SyncSchedule(dict(zip(loops, s.sync_rates_hz)), self.dt, commander=loops[-1] if loops else None)
         except ValueError as e:
             raise StartupError(str(e)) from None
         self.digest = SyncDigest()

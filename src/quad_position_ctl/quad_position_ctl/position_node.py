@@ -26,18 +26,17 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from quad_core.params import ParameterError
 from quad_core.state import RefSample
 from quad_core.timing import LoopTiming
-from quad_core.vehicles import VEHICLES, get_vehicle
+from quad_core.vehicles import get_vehicle
 from quad_msgs_util import interfaces
-from quad_node_framework.node_support import QuadNode, StartupError, declare, declare_schema, run_node
+from quad_node_framework.node_support import QuadNode, StartupError, declare_schema, declare_settings, run_node
 from quad_node_framework.sampling import SampledLoop
 
 from .core.base import outer_registry
 from .core.failsafe import ODOM_LOST, REFERENCE_HELD, PositionFailsafe, on_the_ground
 from .core.references import REFERENCES
+from .core.settings import FOLLOW_TOPIC, PositionSettings
 from .planner_inputs import GOAL, PlannerInputs
 from .visualization import FlightVisuals
-
-TOPIC = 'topic'
 
 
 class PositionNode(PlannerInputs, FlightVisuals, SampledLoop, QuadNode):
@@ -55,51 +54,24 @@ class PositionNode(PlannerInputs, FlightVisuals, SampledLoop, QuadNode):
         self.get_logger().info(f'controller {name} at {self.rate:g} Hz, reference {ref_name}')
 
     def _declare_settings(self) -> tuple[str, str]:
-        """The loop's choices, timeouts and offset: (controller name, reference name)."""
-        name = declare(self, 'controller', 'rct002', 'outer-loop controller', choices=tuple(sorted(outer_registry())))
-        self.vehicle = get_vehicle(
-            declare(
-                self, 'vehicle', 'paper002', 'nominal vehicle the controller assumes', choices=tuple(sorted(VEHICLES))
-            )
-        )
-        self.rate = declare(self, 'rate_hz', 50.0, 'control rate (Hz)', 0.1, 10000.0)
-        ref_name = declare(
+        """The loop's settings (core/settings.py), three of them live: (controller name, reference name)."""
+        s = declare_settings(
             self,
-            'reference',
-            'hover',
-            f'built-in reference, or {TOPIC!r} to follow the reference topic',
-            choices=tuple(sorted(REFERENCES)) + (TOPIC,),
+            PositionSettings,
+            choices={
+                'controller': tuple(sorted(outer_registry())),
+                'reference': tuple(sorted(REFERENCES)) + (FOLLOW_TOPIC,),
+            },
+            live={
+                'odom_timeout_s': lambda v: setattr(self, 'odom_timeout', v),
+                'reference_timeout_s': lambda v: setattr(self, 'reference_timeout', v),
+                'reference_offset': self.set_reference_offset,
+            },
         )
-        self.stats_path = declare(self, 'stats_path', '', 'write the loop counters and timing as JSON here on exit')
-        self.odom_timeout = declare(
-            self,
-            'odom_timeout_s',
-            0.25,
-            'no odometry for this long: stop publishing setpoints until it is back (s; 0: never)',
-            0.0,
-            3600.0,
-            on_change=lambda v: setattr(self, 'odom_timeout', v),
-        )
-        self.reference_timeout = declare(
-            self,
-            'reference_timeout_s',
-            1.0,
-            'with reference:=topic: no reference for this long: hold its last position (s; 0: never)',
-            0.0,
-            3600.0,
-            on_change=lambda v: setattr(self, 'reference_timeout', v),
-        )
-        self.reference_offset = np.array(
-            declare(
-                self,
-                'reference_offset',
-                (0.0, 0.0, 0.0),
-                'added to the built-in reference position (m, world ENU): several vehicles fly it apart',
-                on_change=self.set_reference_offset,
-                length=3,
-            )
-        )
-        return name, ref_name
+        self.vehicle, self.rate, self.stats_path = get_vehicle(s.vehicle), s.rate_hz, s.stats_path
+        self.odom_timeout, self.reference_timeout = s.odom_timeout_s, s.reference_timeout_s
+        self.reference_offset = np.array(s.reference_offset)
+        return s.controller, s.reference
 
     def _build_controller(self, name: str) -> None:
         """The controller from its schema's parameters, and the failsafe state machine."""
@@ -117,7 +89,7 @@ class PositionNode(PlannerInputs, FlightVisuals, SampledLoop, QuadNode):
         self.start_sampling(1.0 / self.rate)
         self.builtin = None
         self.ref_pub = None
-        if ref_name != TOPIC:
+        if ref_name != FOLLOW_TOPIC:
             ref_cls = REFERENCES.get_class(ref_name)
             self.builtin = ref_cls(
                 declare_schema(self, ref_cls.Params, f'{ref_name}.', on_change=self.retune_reference)
@@ -144,7 +116,7 @@ class PositionNode(PlannerInputs, FlightVisuals, SampledLoop, QuadNode):
         self.t_start: float | None = None
         self.clock_fields += ['reference_rx', 't_start']
         self.published = 0
-        self.source = TOPIC if self.builtin is None else 'builtin'
+        self.source = FOLLOW_TOPIC if self.builtin is None else 'builtin'
         self.timing = LoopTiming(1.0 / self.rate)
 
     def retune_controller(self, params: object) -> None:
@@ -189,7 +161,7 @@ class PositionNode(PlannerInputs, FlightVisuals, SampledLoop, QuadNode):
         self.topic_ref = r
         self.reference_rx = self.clock_s()
         if self.source == GOAL:
-            self.source = TOPIC
+            self.source = FOLLOW_TOPIC
             self.failsafe.follow_topic()
             self.get_logger().info('following the reference topic again')
 
@@ -255,7 +227,7 @@ class PositionNode(PlannerInputs, FlightVisuals, SampledLoop, QuadNode):
         ref = self.current_reference(0.0 if self.t_start is None else now - self.t_start)
         self.last_ref = ref
         self.keep_poses(now, self.meas, ref)
-        first_without_planner = self.published == 0 and self.source == TOPIC
+        first_without_planner = self.published == 0 and self.source == FOLLOW_TOPIC
         if first_without_planner and self.failsafe.idle_before_planner(on_the_ground(self.meas)):
             self.get_logger().info('on the ground: motors idle until ~/takeoff or a goal')
         self.check_landed()

@@ -8,10 +8,10 @@ from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
+from quad_attitude_ctl.core.settings import MODES
 from quad_core.params import ParameterError
 from quad_lab.core.scenarios import DEFAULT_SCENARIO, SCENARIOS, Scenario, get_scenario
 
-MODES = ('periodic', 'event')
 Command = Callable[[argparse.Namespace], int]
 
 
