@@ -13,6 +13,8 @@ import rclpy
 
 from quad_runner.graph import domain_lease, executable, graph_env
 
+SPIN_S = 0.01  # the longest one spin of a test's receiver waits for something to arrive
+
 
 @contextmanager
 def ros_domain():
@@ -63,15 +65,21 @@ def tree_state(path: Path) -> dict:
     return {str(p): (p.stat().st_size, p.stat().st_mtime_ns) for p in sorted(path.rglob('*')) if p.is_file()}
 
 
-def spin_until_exit(node, proc: subprocess.Popen, timeout: float = 30.0) -> str:
-    """Spin node while proc runs (and a little after, for the tail); return proc's output."""
+def spin_until_exit(node, proc: subprocess.Popen, timeout: float = 30.0, stalls: list | None = None) -> str:
+    """Spin node while proc runs (and a little after, for the tail); return proc's output.
+    stalls: gets, for every spin, how much longer than its timeout it took (s): how late this
+    receiver was to take what arrived, the receiving side's health on a busy machine."""
     from rclpy.executors import SingleThreadedExecutor
 
     ex = SingleThreadedExecutor(context=node.context)
     ex.add_node(node)
     deadline = time.monotonic() + timeout
-    while proc.poll() is None and time.monotonic() < deadline:
-        ex.spin_once(timeout_sec=0.01)
-    for _ in range(20):
-        ex.spin_once(timeout_sec=0.01)
+    spins = 0
+    while spins < 20:
+        began = time.monotonic()
+        ex.spin_once(timeout_sec=SPIN_S)
+        if stalls is not None:
+            stalls.append(max(0.0, time.monotonic() - began - SPIN_S))
+        if proc.poll() is not None or time.monotonic() > deadline:
+            spins += 1
     return proc.stdout.read()

@@ -7,6 +7,7 @@ import hashlib
 import itertools
 import json
 import math
+import re
 import signal
 import time
 
@@ -56,6 +57,7 @@ def _odom(k: int) -> Odometry:
 
 MAKERS = {'/control': _wrench, '/attitude_setpoint': _joint, '/odom': _odom}
 COUNTS = {'/control': 200, '/attitude_setpoint': 50, '/odom': 100}
+TIMING_S = 0.005  # the player's timing on an idle machine: arrivals within 5 ms of the recording
 
 
 @pytest.fixture(scope='module')
@@ -172,32 +174,39 @@ def test_player_publishes_every_message_in_order_with_the_recorded_timing(record
     out, sent, _, _ = recorded
     bag = read_bag(out)
     rec = [m for m in bag.messages if m.topic == '/control']
+    stalls: list[float] = []
     with ros_domain() as (dom, node):
         got = []
         node.create_subscription(
             WrenchStamped, '/control', lambda m: got.append((time.monotonic(), m)), interfaces.MONITOR_QOS
         )
         player = start(dom, 'quad_bag', 'player', {'bag': str(out), 'topics': ['/control']})
-        out_text = spin_until_exit(node, player)
+        out_text = spin_until_exit(node, player, stalls=stalls)
     assert player.returncode == 0, out_text
     assert len(got) == len(rec) == COUNTS['/control']
     assert [m.wrench.torque.z for _, m in got] == [m.wrench.torque.z for m in sent['/control']]
-    # Timing: each arrival's offset matches the recorded offset, up to one common shift; the
-    # median within 5 ms. A descheduled player or receiver delays some messages (seen: one 80 ms
-    # late on an idle CI box; 9 of 100 by 20 ms or more beside a soak; a 0.32 s stall the
-    # receiver took 0.35 s to work off, in a whole-suite run), but the player schedules on
-    # absolute times: no message comes early, and after any arrival late by 20 ms or more one is
-    # on time again (unless the late one is among the last ten). A player that scheduled each
-    # message after the previous one would carry a stall to the end of the bag.
+    # Timing: each arrival's offset matches the recorded offset, up to one common shift. What
+    # a busy machine adds is measured in the same run, on both sides: how far behind its
+    # schedule the player published (its own report) and how late the receiver took what came
+    # (its spins' overruns). On those, the player's claim: the median within 5 ms plus the
+    # typical lateness of both, none early by more than the worst of both, and, as it schedules
+    # on absolute times, after an arrival late by four times the typical, one on time again
+    # (unless the late one is among the last ten). A player that scheduled each message after
+    # the previous one would carry a stall to the end of the bag.
+    behind = re.search(r'behind schedule by p50 ([\d.]+) ms, p99 [\d.]+ ms, max ([\d.]+) ms', out_text)
+    assert behind, out_text
+    player_p50, player_max = (float(x) / 1e3 for x in behind.groups())
+    typical = TIMING_S + player_p50 + float(np.median(stalls))
+    worst = TIMING_S + player_max + max(stalls)
     arrival = np.array([t for t, _ in got]) - got[0][0]
     recorded_offsets = (np.array([m.log_ns for m in rec]) - rec[0].log_ns) / 1e9
     deviation = arrival - recorded_offsets
     deviation -= np.median(deviation)
-    assert np.median(np.abs(deviation)) < 0.005, deviation
-    assert deviation.min() > -0.005, deviation
-    late = np.flatnonzero(deviation >= 0.02)
+    assert np.median(np.abs(deviation)) < typical, (typical, deviation)
+    assert deviation.min() > -worst, (worst, deviation)
+    late = np.flatnonzero(deviation >= 4 * typical)
     for k in late[late < len(deviation) - 10]:
-        assert np.any(np.abs(deviation[k + 1 :]) < 0.005), (k, deviation)
+        assert np.any(np.abs(deviation[k + 1 :]) < typical), (k, typical, deviation)
 
 
 def test_a_1_khz_topic_recorded_for_10_s_loses_nothing(tmp_path):

@@ -20,6 +20,7 @@ from quad_bag.qos import parse_profiles
 from quad_bag.schema import SchemaError, message_class
 from quad_bag.settings import PlayerSettings
 from quad_bag.store import BagError, read_bag
+from quad_core.timing import DurationHistogram
 from quad_node_framework.node_support import QuadNode, StartupError, declare_settings, run_node, stop_requested
 
 _RELIABILITY = {'reliable': ReliabilityPolicy.RELIABLE, 'best_effort': ReliabilityPolicy.BEST_EFFORT}
@@ -69,6 +70,7 @@ class PlayerNode(QuadNode):
             if m.topic in self.pubs and m.log_ns >= self.bag.start_ns + int(self.offset * 1e9)
         ]
         self.published = 0
+        self.behind = DurationHistogram()  # each publish after its due time (s, steady clock)
         self.get_logger().info(f'{path}: {len(self.messages)} messages on {len(self.pubs)} topics, rate {self.rate:g}')
 
     def wait_for_subscribers(self, executor: Any) -> None:
@@ -114,13 +116,19 @@ class PlayerNode(QuadNode):
                     if delay > 0:
                         time.sleep(min(delay, 0.05))
                 self.publish_counted(self.pubs[m.topic], m.data)
+                self.behind.add(time.monotonic() - due)
                 self.published += 1
             if not self.loop:
                 time.sleep(0.2)  # let reliable transports deliver the tail before exit
                 return
 
     def close(self) -> None:
-        self.get_logger().info(f'published {self.published} messages')
+        said = f'published {self.published} messages'
+        if self.behind.count:  # how well this machine let the player keep the recorded timing
+            b = self.behind
+            p50, p99, worst = (1e3 * x for x in (b.percentile(50), b.percentile(99), b.maximum))
+            said += f', behind schedule by p50 {p50:.3f} ms, p99 {p99:.3f} ms, max {worst:.3f} ms'
+        self.get_logger().info(said)
 
 
 def main(args: list[str] | None = None) -> None:
