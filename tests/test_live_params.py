@@ -52,6 +52,8 @@ def _periodic(view):
 
 
 def test_param_set_changes_thresholds_and_mode_mid_flight_and_refuses_bad_values(tmp_path):
+    """On synchronous time: what a set changes is counted in the commands' own stamps, with no
+    sample lost to a busy machine."""
     bag_dir = tmp_path / 'bag'
     f = fly(
         get_scenario('demo'),
@@ -59,6 +61,7 @@ def test_param_set_changes_thresholds_and_mode_mid_flight_and_refuses_bad_values
         10.0,
         workdir=tmp_path / 'run',
         record=bag_dir,
+        sync=True,
         actions=[(1.0, _refuse_all), (3.0, _tighten), (6.5, _periodic)],
     )
     assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
@@ -69,24 +72,24 @@ def test_param_set_changes_thresholds_and_mode_mid_flight_and_refuses_bad_values
         assert needle in reasons and '\n' not in reasons, (values, reasons)
     assert tight_ok == [True] and periodic_ok == [True]
 
-    bag = read_bag(bag_dir)
-    control = report.find_topic(bag, 'control')
-    arrivals = np.array([m.log_ns * 1e-9 for m in bag.of(control)])
+    stamps = _control_stamps(bag_dir)
 
     def rate(lo: float, hi: float) -> float:
-        return float(np.sum((arrivals >= lo) & (arrivals < hi)) / (hi - lo))
+        return float(np.sum((stamps >= lo) & (stamps < hi)) / (hi - lo))
 
-    before = rate(t_tight - 2.0, t_tight)
-    tight = rate(t_tight + 0.5, t_periodic)
-    periodic = rate(t_periodic + 0.5, arrivals[-1])
-    # Headless: 5.0 sends/s before, 50 after; periodic 100 Hz (a loaded machine may miss
-    # samples, never double them).
-    assert tight > 4.0 * before, (before, tight)
-    assert periodic > max(60.0, tight + 20.0), (tight, periodic)
+    bag = read_bag(bag_dir)
     modes = report.traffic(bag)['control']['modes']
     assert [m['mode'] for m in modes] == ['event', 'periodic'], modes
-    switch = bag.start_ns * 1e-9 + modes[1]['from_s']
-    assert abs(switch - t_periodic) < 0.5, (switch, t_periodic)
+    # The mode is announced when the set is taken (logged then or later), and from the first
+    # sample after it every sample sends: at the latest one period after the set had answered.
+    period = 1.0 / get_scenario('demo').inner_rate_hz
+    assert bag.start_ns * 1e-9 + modes[1]['from_s'] >= 6.5, (bag.start_ns, modes)
+    gaps = np.diff(stamps)
+    periodic_from = stamps[np.flatnonzero(np.abs(gaps - period) > 1e-6)[-1] + 1]
+    assert periodic_from <= t_periodic + period + 1e-6 and stamps[-1] > 9.9, (periodic_from, t_periodic, stamps[-1])
+    # Headless: 5.0 sends/s before, 50 after the tightening.
+    before, tight = rate(t_tight - 2.0, t_tight), rate(t_tight + 0.5, t_periodic)
+    assert tight > 4.0 * before, (before, tight)
     assert f.node_stats['attitude_controller']['mode'] == 'periodic'
     assert f.report['tracking']['rms_m'] < 0.1
 

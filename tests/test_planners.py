@@ -1,6 +1,7 @@
 """Setpoints from a planner and an operator over the graph (docs/planners.md): take off from the
 ground with ~/takeoff, fly a PoseStamped goal and a nav_msgs/Path, refuse a goal in another
-frame, land with ~/land and end with the motors idle on the ground."""
+frame, land with ~/land and end with the motors idle on the ground. On synchronous time: each request
+comes at a simulated instant, and what the vehicle did is read on the same clock."""
 
 import numpy as np
 import pytest
@@ -65,6 +66,7 @@ def test_take_off_fly_a_goal_and_a_path_and_land_with_motors_idle(tmp_path):
         27.0,
         workdir=tmp_path / 'run',
         record=bag_dir,
+        sync=True,
         actions=[(1.0, _service('takeoff')), (5.0, _goal), (12.0, _path), (20.0, _service('land'))],
     )
     assert set(f.exit_codes.values()) == {0}, f.failed_nodes()
@@ -86,9 +88,8 @@ def test_take_off_fly_a_goal_and_a_path_and_land_with_motors_idle(tmp_path):
         assert np.min(np.linalg.norm(flown - corner, axis=1)) < 0.15 + TRACKING_M, corner
     assert np.linalg.norm(at(t_land - 0.2) - SQUARE[-1]) < TRACKING_M
     assert np.all(np.abs(xyz[times > t_land + 4.5][:, 2]) < NOISE_M)  # down from 1 m in about 2.5 s
-    # A loaded machine may deliver odometry older than its timeout (dropped as stale, counted).
-    dropped = f.node_stats['position_controller']['dropped']
-    assert {k: n for k, n in dropped.items() if k != 'odom_stale'} == {'goal_pose_frame': 1}, dropped
+    # On synchronous time no odometry goes stale: the goal in another frame is the one drop.
+    assert f.node_stats['position_controller']['dropped'] == {'goal_pose_frame': 1}
     assert flew_to_the_end(f.report['failsafe']['plant'], 'landed'), f.report['failsafe']['plant']
     last = [m.wrench.force.z for _, m in iter_decoded(bag, report.find_topic(bag, 'control'))][-1]
     assert last == 0.0  # motors idle
