@@ -199,7 +199,7 @@ def test_the_stack_example_brings_the_cascade_up_flies_the_planners_path_and_shu
     from nav_msgs.msg import Odometry
     from std_msgs.msg import String
 
-    from quad_cascade.example_planner import DEFAULT_WAYPOINTS
+    from quad_cascade.settings import DEFAULT_WAYPOINTS
 
     launch = Path(get_package_share_directory('quad_bringup')) / 'launch' / 'stack_example.launch.py'
     nodes = expand(launch)

@@ -1,8 +1,9 @@
-"""The nodes' own settings are one schema each (core/settings.py of each node package), declared
-by one helper (quad_node_framework.node_support.declare_settings): built in-process on a private
-context, each node declares every field of its schema with the schema's default and rule, refuses
-a bad value at start with one line, takes a live set only of the settings it names live, and
-holds a setting's extra rule live as at start."""
+"""The nodes' own settings are one schema each (`core/settings.py` of each domain package,
+`settings.py` of quad_bag and quad_cascade), declared by one helper
+(quad_node_framework.node_support.declare_settings): built in-process on a private context, each
+node declares every field of its schema with the schema's default, description and live flag,
+refuses a bad value at start with one line, takes a live set only of the settings it names live,
+and holds a setting's extra rule live as at start."""
 
 from __future__ import annotations
 
@@ -18,6 +19,9 @@ from quad_bag.player_node import PlayerNode
 from quad_bag.recorder_node import RecorderNode
 from quad_bag.settings import PlayerSettings, RecorderSettings
 from quad_bag.store import BagWriter
+from quad_cascade.example_planner import ExamplePlanner
+from quad_cascade.lifecycle_manager import LifecycleManager
+from quad_cascade.settings import ExamplePlannerSettings, LifecycleManagerSettings
 from quad_core.params import ParameterError, fields_of, param
 from quad_node_framework.node_support import QuadNode, StartupError, declare_settings
 from quad_plant.core.settings import PlantSettings
@@ -44,6 +48,7 @@ def _default(f: dataclasses.Field):
 
 
 NODES += ((RecorderNode, RecorderSettings), (PlayerNode, PlayerSettings))
+NODES += ((LifecycleManager, LifecycleManagerSettings), (ExamplePlanner, ExamplePlannerSettings))
 # The settings docs/parameters.md lists as live; every other one of the schemas is read-only.
 LIVE = {
     AttitudeNode: ('mode', 'plant_command_timeout_s'),
@@ -80,6 +85,7 @@ def test_each_node_declares_its_schema_with_its_defaults_and_descriptions(contex
         (PositionNode, 'reference', 'nowhere', "parameter reference='nowhere' is not one of"),
         (RecorderNode, 'types', ['std_msgs/msg/String'], 'parameter types has 1 entries for 0 topics'),
         (PlayerNode, 'rate', 0.0, 'parameter rate=0.0 is below its minimum 0.001'),
+        (ExamplePlanner, 'waypoints', [1.0, 2.0], 'parameter waypoints needs x, y, z triplets, got 2 values'),
     ],
 )
 def test_a_bad_setting_stops_the_node_at_start_with_one_line(context, node_class, name, value, says):

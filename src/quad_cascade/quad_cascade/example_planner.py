@@ -16,37 +16,20 @@ from nav_msgs.msg import Path
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from quad_core.params import ParameterError
+from quad_cascade.settings import ExamplePlannerSettings
 from quad_msgs_util import interfaces
-from quad_node_framework.node_support import StartupError, declare, run_node
+from quad_node_framework.node_support import declare_settings, run_node
 
 CHECK_PERIOD_S = 0.2  # how often it looks whether it may send
-# A square's three corners from the demo's start (0, 0, 1): up, across, back down to 1 m.
-DEFAULT_WAYPOINTS = (1.0, 0.0, 1.5, 1.0, 1.0, 1.5, 0.0, 1.0, 1.0)
-
-
-def waypoints_of(values: tuple[float, ...]) -> list[tuple[float, float, float]]:
-    """x, y, z triplets of a flat list (ParameterError if it is empty or not triplets)."""
-    if not values or len(values) % 3:
-        raise ParameterError(f'waypoints needs x, y, z triplets, got {len(values)} values')
-    return [tuple(values[i : i + 3]) for i in range(0, len(values), 3)]
 
 
 class ExamplePlanner(Node):
     def __init__(self, **node_options: Any) -> None:
         super().__init__('example_planner', **node_options)
-        values = declare(
-            self,
-            'waypoints',
-            DEFAULT_WAYPOINTS,
-            'the path: x, y, z of each waypoint (m, in frame_id)',
-        )
-        try:
-            self.waypoints = waypoints_of(values)
-        except ParameterError as e:
-            raise StartupError(f'parameter {e}') from None
-        self.yaw = declare(self, 'yaw', 0.0, 'heading at every waypoint (rad)', -3.15, 3.15)
-        self.frame_id = declare(self, 'frame_id', interfaces.WORLD_FRAME, 'frame of the path (the odometry frame)')
+        settings = declare_settings(self, ExamplePlannerSettings)
+        w = settings.waypoints
+        self.waypoints = [tuple(w[i : i + 3]) for i in range(0, len(w), 3)]
+        self.yaw, self.frame_id = settings.yaw, settings.frame_id
         self.flying = False
         self.sent = False
         self.path_pub = self.create_publisher(Path, interfaces.PATH, interfaces.STATE_QOS)

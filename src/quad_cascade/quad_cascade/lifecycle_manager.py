@@ -24,10 +24,10 @@ from rclpy.node import Node
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from quad_cascade.nodes import CASCADE
+from quad_cascade.settings import LifecycleManagerSettings
 from quad_msgs_util import interfaces
 from quad_node_framework.lifecycle import ANSWER_ATTEMPT_S, GOAL_OF
-from quad_node_framework.node_support import declare, run_node, stop_requested
+from quad_node_framework.node_support import declare_settings, run_node, stop_requested
 
 # (transition, its label, the states (lifecycle_msgs/State labels) in which a node is left as it is)
 CONFIGURE = (Transition.TRANSITION_CONFIGURE, 'configure', {'inactive', 'active'})
@@ -44,21 +44,9 @@ STOP_LOOK_S = 0.1  # how often a wait looks whether the manager is being stopped
 class LifecycleManager(Node):
     def __init__(self, **node_options: Any) -> None:
         super().__init__('lifecycle_manager', **node_options)
-        self.node_names = declare(
-            self,
-            'node_names',
-            tuple(spec.name for spec in CASCADE),
-            'the managed nodes (relative to this namespace), in bring-up order; brought down in reverse',
-        )
-        self.autostart = declare(self, 'autostart', True, 'configure and activate every node at start')
-        self.timeout_s = declare(
-            self,
-            'transition_timeout_s',
-            30.0,
-            'longest wait for a node to answer get_state or take a transition (s; a node not yet there is waited for)',
-            0.1,
-            3600.0,
-        )
+        settings = declare_settings(self, LifecycleManagerSettings)
+        self.node_names, self.autostart = settings.node_names, settings.autostart
+        self.timeout_s = settings.transition_timeout_s
         self.group = ReentrantCallbackGroup()
         self.change = {
             n: self.create_client(ChangeState, f'{n}/change_state', callback_group=self.group) for n in self.node_names
