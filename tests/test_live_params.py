@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from quad_bag import report
-from quad_bag.store import read_bag
+from quad_bag.flight_report import TRANSMISSIONS_TOPIC
+from quad_bag.store import iter_decoded, read_bag
 from quad_lab.core.scenarios import get_scenario
 from quad_runner.graph import fly
 
@@ -80,15 +81,24 @@ def test_param_set_changes_thresholds_and_mode_mid_flight_and_refuses_bad_values
     bag = read_bag(bag_dir)
     modes = report.traffic(bag)['control']['modes']
     assert [m['mode'] for m in modes] == ['event', 'periodic'], modes
-    # The mode is announced when the set is taken (logged then or later), and from the first
-    # sample after it every sample sends: at the latest one period after the set had answered.
+    # The node announces the mode when it takes the set, with the samples it had taken. Every
+    # instant is sampled on synchronous time, so the next sample is at the first one's stamp
+    # plus that many periods: from it on, every sample sends. The runner's clock only follows
+    # the plant's (it was 0.02 s behind in one CI run), so the set's instant is the node's count.
     period = 1.0 / get_scenario('demo').inner_rate_hz
-    assert bag.start_ns * 1e-9 + modes[1]['from_s'] >= 6.5, (bag.start_ns, modes)
-    gaps = np.diff(stamps)
-    periodic_from = stamps[np.flatnonzero(np.abs(gaps - period) > 1e-6)[-1] + 1]
-    assert periodic_from <= t_periodic + period + 1e-6 and stamps[-1] > 9.9, (periodic_from, t_periodic, stamps[-1])
+    announced = [
+        {kv.key: kv.value for kv in msg.values}
+        for _, msg in iter_decoded(bag, report.find_topic(bag, TRANSMISSIONS_TOPIC))
+    ]
+    at_switch = next(int(a['samples']) for a in announced if a.get('mode') == 'periodic')
+    first_periodic = stamps[0] + at_switch * period
+    assert first_periodic >= 6.5 - period, (first_periodic, t_periodic)
+    tail = stamps[stamps >= first_periodic - 1e-6]
+    expected = first_periodic + period * np.arange(len(tail))
+    assert tail[0] == pytest.approx(first_periodic, abs=1e-6) and np.allclose(tail, expected, atol=1e-6), tail[:5]
+    assert len(tail) > 10 and tail[-1] > 10.0 - period - 1e-6, (first_periodic, tail[-1])
     # Headless: 5.0 sends/s before, 50 after the tightening.
-    before, tight = rate(t_tight - 2.0, t_tight), rate(t_tight + 0.5, t_periodic)
+    before, tight = rate(t_tight - 2.0, t_tight), rate(t_tight + 0.5, first_periodic)
     assert tight > 4.0 * before, (before, tight)
     assert f.node_stats['attitude_controller']['mode'] == 'periodic'
     assert f.report['tracking']['rms_m'] < 0.1
