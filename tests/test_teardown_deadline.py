@@ -30,7 +30,12 @@ NODE = textwrap.dedent(
             # or one that keeps the GIL (a PyDLL call does not release it).
             time.sleep(60) if HOLDS_GIL is False else ctypes.PyDLL(None).sleep(60)
 
-    raise SystemExit(run_node(lambda: HangsInTeardown('hangs_in_teardown')))
+    def build():
+        node = HangsInTeardown('hangs_in_teardown')
+        print('node up', flush=True)
+        return node
+
+    raise SystemExit(run_node(build))
     """
 )
 
@@ -45,11 +50,15 @@ def test_a_node_that_hangs_in_teardown_exits_with_its_code_and_its_stacks(holds_
             stderr=subprocess.STDOUT,
             text=True,
         )
-        time.sleep(3.0)
-        assert proc.poll() is None
+        # SIGINT once the node is built: beside six busy processes its imports took over 3 s.
+        head = ''
+        while proc.poll() is None and 'node up' not in head:
+            head += proc.stdout.readline()
+        assert proc.poll() is None, head
         t0 = time.monotonic()
         proc.send_signal(signal.SIGINT)
         out, _ = proc.communicate(timeout=15)
+        out = head + out
     took = time.monotonic() - t0
     assert proc.returncode == 0, out
     assert 'work done' in out, out
