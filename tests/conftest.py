@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import os
 import subprocess
@@ -94,3 +95,20 @@ def command_stamps(messages: list) -> list[float]:
 def longest_stamp_gap(messages: list) -> float:
     """The longest time between consecutive stamps: a message lost, where log times show only delay."""
     return max(b - a for a, b in itertools.pairwise(command_stamps(messages)))
+
+
+@contextlib.contextmanager
+def private_ros_context():
+    """An rclpy context on a domain of its own (leased, so no other graph hears it), shut down
+    at the end: for tests that build nodes in-process."""
+    import rclpy
+
+    from quad_runner.graph import domain_lease
+
+    with domain_lease() as dom:
+        ctx = rclpy.Context()
+        rclpy.init(context=ctx, domain_id=dom)
+        try:
+            yield ctx
+        finally:
+            rclpy.try_shutdown(context=ctx)

@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
-import rclpy
+from conftest import private_ros_context
 from lifecycle_msgs.msg import Transition
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.parameter import Parameter
@@ -27,11 +27,8 @@ EVENT = {'lifecycle': True, 'mode': 'event', 'trigger': 'lowpass', 'lowpass.max_
 
 @pytest.fixture
 def context():
-    with domain_lease() as dom:
-        ctx = rclpy.Context()
-        rclpy.init(context=ctx, domain_id=dom)
+    with private_ros_context() as ctx:
         yield ctx
-        rclpy.try_shutdown(context=ctx)
 
 
 def _attitude(context, **params) -> AttitudeNode:

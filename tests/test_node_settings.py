@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 
 import pytest
-import rclpy
+from conftest import private_ros_context
 from rclpy.parameter import Parameter
 
 from quad_attitude_ctl.attitude_node import AttitudeNode
@@ -28,18 +28,14 @@ from quad_plant.core.settings import PlantSettings
 from quad_plant.plant_node import PlantNode
 from quad_position_ctl.core.settings import PositionSettings
 from quad_position_ctl.position_node import PositionNode
-from quad_runner.graph import domain_lease
 
 NODES = ((PlantNode, PlantSettings), (AttitudeNode, AttitudeSettings), (PositionNode, PositionSettings))
 
 
 @pytest.fixture(scope='module')
 def context():
-    with domain_lease() as dom:
-        ctx = rclpy.Context()
-        rclpy.init(context=ctx, domain_id=dom)
+    with private_ros_context() as ctx:
         yield ctx
-        rclpy.try_shutdown(context=ctx)
 
 
 def _default(f: dataclasses.Field):
